@@ -1,0 +1,237 @@
+"""The configuration catalogue of supplement D: which object, how scaled and coloured, in
+which pose, with which start offset, goal and camera views.
+
+Push, train: 60 meshes x 5 copies in canonical pose + keyboards/buses/cars/knives (21 meshes)
+x 5 copies x yaw 45/90/135 = 615. Push, test: 40 other meshes x 5 copies, each flipped onto a
+random side and turned about z = 200. Grasp: the same rules with plates added (6 train, 4
+test meshes): 645 train, 220 test. Copy 0 of a mesh is the mesh as generated; copies 1-4 are
+the supplement's augmentation (random scale and colour). The object draws of a (split,
+category, mesh, copy) are shared by both tasks; goals are drawn per task.
+"""
+from __future__ import annotations
+
+import colorsys
+import functools
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from vglb.errors import VglbError
+from vglb.objects.generators import CATEGORIES, generate
+from vglb.sim.camera import View, paper_views
+from vglb.sim.scene import WORKSPACE_CENTRE
+
+TASKS = ("grasp", "push")
+SPLITS = ("train", "test")
+CATALOGUE_SEED = 2021
+MESHES = {  # meshes per category and split (supplement D; plates are grasp-only, ours)
+    "train": dict(camera=6, cap=3, basket=6, keyboard=3, earphone=3, bottle=6, bowl=6, cup=6, can=3,
+                  bus=6, car=6, knife=6, plate=6),
+    # Supplement D lists 3 cameras, 2 caps, 3 baskets, ... for test, which sums to 31 meshes,
+    # but states 40 meshes and 200 configs twice. We keep the stated totals: 2/3 of each
+    # category's training meshes (6 -> 4, 3 -> 2), which is exactly 40.
+    "test": dict(camera=4, cap=2, basket=4, keyboard=2, earphone=2, bottle=4, bowl=4, cup=4, can=2,
+                 bus=4, car=4, knife=4, plate=4),
+}
+COPIES = 5
+TRAIN_YAWS = (45.0, 90.0, 135.0)
+ROTATED_AT_TRAIN = ("keyboard", "bus", "car", "knife")
+UPRIGHT_OR_UPSIDE_DOWN = ("car", "cup", "bowl", "plate")  # test flips of 0 or 180 deg only
+TEST_SHAPE_SEED_OFFSET = 1_000_000  # train seeds are 0.., test seeds start here: never shared
+# Start offsets around the workspace centre (the original: +-0.08 m in x, +-0.15 m in y).
+START_RANGE = np.array([0.08, 0.15])
+GOAL_RANGE = 0.15            # goal xy within this of the start
+GRASP_GOAL_HEIGHT = (0.1, 0.3)
+PUSH_MIN_GOAL_DISTANCE = 0.1  # so that doing nothing never succeeds
+
+# Flips: rotations (wxyz) that put a side of the object's box down, in the object frame.
+_S = np.sqrt(0.5)
+FLIPS = {
+    "none": (1.0, 0.0, 0.0, 0.0),
+    "x180": (0.0, 1.0, 0.0, 0.0),
+    "x90": (_S, _S, 0.0, 0.0),
+    "x-90": (_S, -_S, 0.0, 0.0),
+    "y90": (_S, 0.0, _S, 0.0),
+    "y-90": (_S, 0.0, -_S, 0.0),
+}
+
+
+@dataclass
+class Config:
+    """Everything needed to rebuild one episode's start exactly; `id` hashes all the rest."""
+
+    task: str
+    split: str
+    category: str
+    shape_seed: int
+    mesh_index: int
+    copy: int
+    scale: tuple = (1.0, 1.0, 1.0)
+    rgba: tuple = (0.6, 0.6, 0.6, 1.0)
+    flip: str = "none"
+    yaw: float = 0.0  # degrees about world z, after the flip
+    start_offset: tuple = (0.0, 0.0)  # xy from WORKSPACE_CENTRE, m
+    goal: tuple = (0.5, 0.0, 0.6)      # world, m
+    views: list = field(default_factory=lambda: [v.to_dict() for v in paper_views()])
+    mesh: dict | None = None  # user mesh: {"path", "scale", "mass"} (category "custom")
+    id: str = ""
+
+    def __post_init__(self):
+        if self.task not in TASKS:
+            raise VglbError(f"unknown task {self.task!r}; choose one of: {', '.join(TASKS)}")
+        if self.category not in CATEGORIES and self.category != "custom":
+            raise VglbError(f"unknown category {self.category!r}; choose one of: {', '.join(CATEGORIES)}")
+        if self.flip not in FLIPS:
+            raise VglbError(f"unknown flip {self.flip!r}; choose one of: {', '.join(FLIPS)}")
+        self.scale = tuple(float(s) for s in self.scale)
+        if any(s <= 0 for s in self.scale):
+            raise VglbError(f"scale must be positive, got {list(self.scale)}")
+        self.rgba = tuple(float(c) for c in self.rgba)
+        self.start_offset = tuple(float(x) for x in self.start_offset)
+        self.goal = tuple(float(x) for x in self.goal)
+        self.views = [View.from_dict(v).to_dict() if isinstance(v, dict) else v.to_dict() for v in self.views]
+        expected = self._hash()
+        if self.id and self.id != expected:
+            raise VglbError(f"config id {self.id} does not match its fields (expected {expected})")
+        self.id = expected
+
+    def _hash(self) -> str:
+        d = asdict(self)
+        d.pop("id")
+        return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Config":
+        return cls(**d)
+
+    def camera_views(self) -> list[View]:
+        return [View.from_dict(v) for v in self.views]
+
+    def shape(self):
+        """The object's shape: generated (or imported), scaled and coloured."""
+        if self.category == "custom":
+            from vglb.objects.mesh_import import import_mesh
+
+            m = self.mesh or {}
+            if "path" not in m:
+                raise VglbError("a custom config needs mesh={'path': ...}")
+            base = import_mesh(m["path"], scale=m.get("scale", 1.0), mass=m.get("mass"))
+        else:
+            base = _shape(self.category, self.shape_seed)
+        return base.scaled(self.scale).recoloured(self.rgba)
+
+    def shape_key(self) -> tuple:
+        """Equal keys, equal geometry: the env reuses a compiled model across such configs."""
+        return (self.category, self.shape_seed, self.scale, self.rgba, json.dumps(self.mesh, sort_keys=True))
+
+
+@functools.lru_cache(maxsize=256)
+def _shape(category: str, seed: int):
+    return generate(category, seed)
+
+
+def _rng(*key) -> np.random.Generator:
+    ints = [CATALOGUE_SEED] + [int.from_bytes(str(k).encode(), "little") % (2**32) if isinstance(k, str) else int(k)
+                               for k in key]
+    return np.random.default_rng(ints)
+
+
+def augment_scale(rng: np.random.Generator) -> tuple:
+    """Supplement D: x1 ~ U[0.707, 1.414] on all axes; one random axis gets clip(x1*x2, ...)."""
+    x1 = rng.uniform(0.707, 1.414)
+    d = int(rng.integers(3))
+    x2 = rng.uniform(0.707, 1.414)
+    s = [x1, x1, x1]
+    s[d] = float(np.clip(x1 * x2, 0.707, 1.414))
+    return tuple(float(v) for v in s)
+
+
+def random_colour(rng: np.random.Generator) -> tuple:
+    r, g, b = colorsys.hsv_to_rgb(rng.uniform(), rng.uniform(0.35, 0.9), rng.uniform(0.45, 0.95))
+    return (float(r), float(g), float(b), 1.0)
+
+
+def shape_seed(split: str, mesh_index: int) -> int:
+    return mesh_index + (TEST_SHAPE_SEED_OFFSET if split == "test" else 0)
+
+
+def catalogue(task: str, split: str) -> list[Config]:
+    """All configs of a task and split, in a fixed order."""
+    return list(_catalogue(task, split))
+
+
+@functools.lru_cache(maxsize=8)
+def _catalogue(task: str, split: str) -> tuple:
+    if task not in TASKS:
+        raise VglbError(f"unknown task {task!r}; choose one of: {', '.join(TASKS)}")
+    if split not in SPLITS:
+        raise VglbError(f"unknown split {split!r}; choose one of: {', '.join(SPLITS)}")
+    out = []
+    for category, n_meshes in MESHES[split].items():
+        if category == "plate" and task != "grasp":
+            continue
+        for mesh_index in range(n_meshes):
+            seed = shape_seed(split, mesh_index)
+            for copy in range(COPIES):
+                obj_rng = _rng(split, category, mesh_index, copy)
+                if copy == 0:
+                    scale, rgba = (1.0, 1.0, 1.0), _shape_colour(category, seed)
+                else:
+                    scale, rgba = augment_scale(obj_rng), random_colour(obj_rng)
+                if split == "train":
+                    yaws = [0.0] + (list(TRAIN_YAWS) if category in ROTATED_AT_TRAIN else [])
+                    poses = [("none", y) for y in yaws]
+                else:
+                    poses = [(_test_flip(obj_rng, category), float(obj_rng.uniform(0.0, 360.0)))]
+                for flip, yaw in poses:
+                    start_rng = _rng(split, category, mesh_index, copy, int(yaw), flip)
+                    goal_rng = _rng(task, split, category, mesh_index, copy, int(yaw), flip)
+                    offset = tuple(float(x) for x in start_rng.uniform(-START_RANGE, START_RANGE))
+                    out.append(Config(task=task, split=split, category=category, shape_seed=seed,
+                                      mesh_index=mesh_index, copy=copy, scale=scale, rgba=rgba, flip=flip,
+                                      yaw=yaw, start_offset=offset, goal=sample_goal(task, offset, goal_rng)))
+    return tuple(out)
+
+
+def _shape_colour(category: str, seed: int) -> tuple:
+    return random_colour(_rng("colour", category, seed))
+
+
+def _test_flip(rng: np.random.Generator, category: str) -> str:
+    if category in UPRIGHT_OR_UPSIDE_DOWN:
+        return str(rng.choice(["none", "x180"]))
+    if category == "bus":  # never on its smallest face (the ends, normal to its long x axis)
+        return str(rng.choice(["none", "x180", "x90", "x-90"]))
+    return str(rng.choice(list(FLIPS)))
+
+
+def sample_goal(task: str, offset, rng: np.random.Generator) -> tuple:
+    start = WORKSPACE_CENTRE[:2] + np.asarray(offset)
+    if task == "grasp":
+        xy = start + rng.uniform(-GOAL_RANGE, GOAL_RANGE, 2)
+        z = WORKSPACE_CENTRE[2] + rng.uniform(*GRASP_GOAL_HEIGHT)
+        return (float(xy[0]), float(xy[1]), float(z))
+    while True:  # push: on the table, far enough from the start that standing still fails
+        d = rng.uniform(-GOAL_RANGE, GOAL_RANGE, 2)
+        if np.linalg.norm(d) >= PUSH_MIN_GOAL_DISTANCE:
+            xy = start + d
+            return (float(xy[0]), float(xy[1]), float(WORKSPACE_CENTRE[2]))
+
+
+def get_config(task: str, split: str, index: int) -> Config:
+    configs = _catalogue(task, split)
+    if not 0 <= index < len(configs):
+        raise VglbError(f"index {index} out of range: {task}/{split} has configs 0..{len(configs) - 1}")
+    return configs[index]
+
+
+def counts(task: str, split: str) -> dict:
+    out: dict[str, int] = {}
+    for c in _catalogue(task, split):
+        out[c.category] = out.get(c.category, 0) + 1
+    return out

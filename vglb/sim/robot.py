@@ -1,0 +1,315 @@
+"""The Franka Panda: assets from pybullet's URDF, actuation, and a Cartesian controller.
+
+The URDF and meshes ship in the `pybullet` package. We patch the URDF for MuJoCo, decimate
+its visual meshes (software rendering cost grows with triangles) and cache the result.
+The arm is driven at the joints by position servos with the Panda's torque limits, and a
+damped-least-squares differential IK turns end-effector targets into joint targets, so
+joint limits and reach are real: an unreachable target is tracked as closely as the arm
+can and reported as unreachable.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from vglb.paths import cache_dir
+
+ARM_JOINTS = tuple(f"panda_joint{i}" for i in range(1, 8))
+FINGER_JOINTS = ("panda_finger_joint1", "panda_finger_joint2")
+# The standard "ready" posture: elbow up, hand pointing down, fingers along world y.
+HOME_Q = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+# Servo gains (N m/rad, N m s/rad); forces are clipped to the URDF effort limits (87 / 12 N m).
+ARM_KP = np.array([4500, 4500, 3500, 3500, 2000, 2000, 2000], float)
+ARM_KV = np.array([450, 450, 350, 350, 200, 200, 200], float)
+# Franka Hand: 70 N continuous grasping force, 0.04 m stroke per finger.
+GRIP_FORCE = 70.0
+FINGER_OPEN = 0.04
+VISUAL_FACES_PER_MESH = 1200
+ASSET_VERSION = "1"
+
+
+def _pybullet_panda_dir() -> Path:
+    try:
+        import pybullet_data
+    except ImportError as err:  # pragma: no cover - pybullet is a hard dependency
+        raise RuntimeError("pybullet is required for the Panda model: pip install pybullet") from err
+    return Path(pybullet_data.getDataPath()) / "franka_panda"
+
+
+def panda_urdf() -> Path:
+    """Path of the MuJoCo-ready Panda URDF in the cache, building it on first use."""
+    src = _pybullet_panda_dir()
+    urdf = (src / "panda.urdf").read_text()
+    key = hashlib.sha1((urdf + ASSET_VERSION + str(VISUAL_FACES_PER_MESH)).encode()).hexdigest()[:12]
+    out = cache_dir("panda") / key
+    if (out / "panda.urdf").exists():
+        return out / "panda.urdf"
+    # Build in a temporary folder and rename, so a killed build never leaves a half cache.
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=".build-"))
+    try:
+        _build_assets(src, urdf, tmp)
+        try:
+            os.rename(tmp, out)
+        except OSError:  # another process finished first
+            shutil.rmtree(tmp, ignore_errors=True)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    return out / "panda.urdf"
+
+
+def _build_assets(src: Path, urdf: str, dst: Path) -> None:
+    import trimesh
+    import fast_simplification
+
+    (dst / "visual").mkdir()
+    (dst / "collision").mkdir()
+    for f in (src / "meshes" / "collision").glob("*.obj"):
+        shutil.copy(f, dst / "collision" / f.name)
+    for f in (src / "meshes" / "visual").glob("*.obj"):
+        mesh = trimesh.load(f, force="mesh", process=True)
+        verts, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+        if len(faces) > VISUAL_FACES_PER_MESH:
+            reduction = 1.0 - VISUAL_FACES_PER_MESH / len(faces)
+            verts, faces = fast_simplification.simplify(verts, faces, target_reduction=reduction)
+        trimesh.Trimesh(verts, faces, process=False).export(dst / "visual" / f.name)
+    urdf = urdf.replace("package://meshes/", "")
+    # Mesh paths stay relative to the URDF, so the cache folder can be renamed into place.
+    compiler = '<mujoco><compiler discardvisual="false" fusestatic="false" strippath="false"/></mujoco>'
+    urdf = re.sub(r"(<robot [^>]*>)", r"\1" + compiler, urdf, count=1)
+    (dst / "panda.urdf").write_text(urdf)
+
+
+def _mesh_inertia(path: Path, mass: float, pos, quat):
+    """Centre of mass and principal inertia of a link, from its collision hull and URDF mass.
+
+    The URDF's inertias are placeholders (0.1 kg m^2 for every link, fingers included);
+    a uniform-density hull of the link is the better physical guess."""
+    import trimesh
+
+    hull = trimesh.load(path, force="mesh").convex_hull
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, np.asarray(quat, float))
+    tf = np.eye(4)
+    tf[:3, :3] = rot.reshape(3, 3)
+    tf[:3, 3] = pos
+    hull.apply_transform(tf)
+    hull.density = mass / hull.volume
+    comps, vecs = trimesh.inertia.principal_axis(hull.moment_inertia)
+    frame = vecs.T.copy()  # columns are principal axes
+    if np.linalg.det(frame) < 0:
+        frame[:, 2] *= -1
+    iquat = np.zeros(4)
+    mujoco.mju_mat2Quat(iquat, frame.flatten())
+    return hull.center_mass, np.maximum(comps, 1e-6), iquat
+
+
+def load_panda_spec(base_pos=(0.0, 0.0, 0.0)) -> mujoco.MjSpec:
+    """An MjSpec of the Panda with servos, gravity compensation, a TCP site and collision bits.
+
+    Robot geoms use contype 2 / conaffinity 1: they touch the table and objects (contype 1)
+    but not each other, so the arm's self-contacts never jam the simulation."""
+    path = panda_urdf()
+    spec = mujoco.MjSpec.from_file(str(path))
+    meshdir = path.parent
+    mesh_files = {m.name: meshdir / m.file for m in spec.meshes}
+    spec.body("panda_link0").pos = list(base_pos)
+    for geom in spec.geoms:
+        if geom.contype:  # collision geom: hidden group, carries no mass (inertia set below)
+            geom.contype, geom.conaffinity, geom.group = 2, 1, 3
+            geom.density = 0.0
+            body = geom.parent
+            if body.mass > 0 and geom.meshname in mesh_files:
+                ipos, inertia, iquat = _mesh_inertia(mesh_files[geom.meshname], body.mass,
+                                                     geom.pos, geom.quat)
+                body.ipos, body.inertia, body.iquat = ipos, inertia, iquat
+                body.fullinertia = [np.nan] * 6
+        else:
+            geom.group = 2
+            finger = "finger" in geom.parent.name
+            geom.rgba = [0.25, 0.25, 0.27, 1] if finger or geom.parent.name == "panda_hand" else [0.93, 0.93, 0.93, 1]
+    for i, name in enumerate(ARM_JOINTS):
+        joint = spec.joint(name)
+        joint.actgravcomp = True
+        joint.armature = 0.1  # reflected rotor inertia of the Panda's harmonic drives
+        act = spec.add_actuator(name=f"act_{name}", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.set_to_position(kp=ARM_KP[i], kv=ARM_KV[i])
+        act.ctrlrange = joint.range
+        act.forcerange = joint.actfrcrange
+    for body in spec.bodies:
+        if body.name.startswith("panda_"):
+            body.gravcomp = 1.0
+        if body.mass == 0:  # frame-only links (link8, grasptarget): the URDF gives them inertia
+            body.inertia, body.fullinertia = [0, 0, 0], [np.nan] * 6
+    for name in FINGER_JOINTS:
+        spec.joint(name).actfrcrange = [-2 * GRIP_FORCE, 2 * GRIP_FORCE]
+        spec.joint(name).damping = [10.0, 0.0, 0.0]
+    # One servo on finger 1; the URDF's mimic (imported as a joint equality) moves finger 2.
+    # Finger 1's servo carries both fingers' load, hence twice the per-finger force.
+    grip = spec.add_actuator(name="act_gripper", target=FINGER_JOINTS[0], trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    grip.set_to_position(kp=8000.0, kv=80.0)
+    grip.ctrlrange = [0.0, FINGER_OPEN]
+    grip.forcerange = [-2 * GRIP_FORCE, 2 * GRIP_FORCE]
+    # Tool centre point between the fingertips, z along the approach direction.
+    spec.body("panda_hand").add_site(name="tcp", pos=[0, 0, 0.1034], size=[0.005, 0, 0],
+                                     rgba=[1, 0, 0, 0], group=4)
+    return spec
+
+
+@dataclass
+class IKResult:
+    q: np.ndarray
+    pos_error: float  # m
+    rot_error: float  # rad
+    reachable: bool
+
+
+class PandaController:
+    """Cartesian control of the Panda: end-effector pose targets in, joint servo targets out.
+
+    Differential IK (damped least squares, with a null-space pull toward HOME_Q) is solved on
+    a scratch copy of the kinematics, warm-started from the last solution, with joint limits
+    enforced at every iteration. Joint targets move at most the Panda's joint speed per
+    control step, so the arm cannot jump."""
+
+    POS_TOL = 0.005  # m: a target is reachable if IK gets within this
+    ROT_TOL = np.deg2rad(3.0)
+    MAX_JOINT_SPEED = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])  # rad/s
+    ITERS_PER_STEP = 1
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, control_dt: float):
+        self.model, self.data, self.dt = model, data, control_dt
+        self.scratch = mujoco.MjData(model)
+        jids = [model.joint(n).id for n in ARM_JOINTS]
+        # The arm's joints, dofs and servos are consecutive (the URDF's chain order): slices,
+        # not index arrays, keep the per-step copies cheap.
+        self.qadr = _as_slice([model.jnt_qposadr[j] for j in jids])
+        self.dofadr = _as_slice([model.jnt_dofadr[j] for j in jids])
+        self.finger_qadr = _as_slice([model.jnt_qposadr[model.joint(n).id] for n in FINGER_JOINTS])
+        self.lo = model.jnt_range[jids, 0] + 1e-3
+        self.hi = model.jnt_range[jids, 1] - 1e-3
+        self.arm_act = _as_slice([model.actuator(f"act_{n}").id for n in ARM_JOINTS])
+        self.grip_act = model.actuator("act_gripper").id
+        self.site = model.site("tcp").id
+        self._jacp = np.zeros((3, model.nv))
+        self._jacr = np.zeros((3, model.nv))
+        self._tq, self._cq, self._err, self._jac = np.zeros(4), np.zeros(4), np.zeros(6), np.zeros((6, 7))
+        self._damp = {r: (0.02**2 * np.eye(r)).reshape(-1) for r in (3, 6)}
+        self._A = {r: np.zeros((r, r)) for r in (3, 6)}
+        self._sol, self._tmp, self._erot = np.zeros(6), np.zeros(6), np.zeros(3)
+        self._q, self._posture, self._dq = np.zeros(7), np.zeros(7), np.zeros(7)
+        self.q_target = HOME_Q.copy()
+        self._q_ik = HOME_Q.copy()
+        self._max_step = self.MAX_JOINT_SPEED * control_dt
+        self.last_ik: IKResult | None = None
+
+    # -- state -----------------------------------------------------------------------------
+    def reset(self, q=HOME_Q) -> None:
+        """Put the arm at joint configuration q (at rest) with the gripper open."""
+        self.data.qpos[self.qadr] = q
+        self.data.qvel[self.dofadr] = 0.0
+        self.data.qpos[self.finger_qadr] = FINGER_OPEN
+        self.q_target = np.array(q, float)
+        self._q_ik = self.q_target.copy()
+        self.data.ctrl[self.arm_act] = q
+        self.data.ctrl[self.grip_act] = FINGER_OPEN
+        self.last_ik = None
+
+    def tcp_pose(self, data: mujoco.MjData | None = None):
+        d = self.data if data is None else data
+        return d.site_xpos[self.site].copy(), d.site_xmat[self.site].reshape(3, 3).copy()
+
+    def finger_widths(self) -> np.ndarray:
+        return self.data.qpos[self.finger_qadr].copy()
+
+    # -- IK --------------------------------------------------------------------------------
+    def solve_ik(self, pos, rot=None, q0=None, iters: int = 100,
+                 final_check: bool = True) -> IKResult:
+        """Joint angles that put the TCP at pos (and rotation matrix rot, if given).
+
+        Damped least squares with a null-space pull toward HOME_Q (keeps the elbow where a
+        person would put it), joint limits enforced at every iteration. Starts from q0
+        (default: the last solution), stops early within 0.1 mm / 0.06 deg. With final_check
+        False the reported error is the one before the last update (one kinematics pass less).
+        The arithmetic uses MuJoCo's mju_* routines on preallocated buffers: at 7 joints,
+        numpy's per-call overhead would cost more than the physics step."""
+        m, d, site = self.model, self.scratch, self.site
+        q = self._q
+        q[:] = self._q_ik if q0 is None else q0
+        pos = np.asarray(pos, float)
+        rows = 3 if rot is None else 6
+        tq, cq, err, erot, J = self._tq, self._cq, self._err[:rows], self._erot, self._jac[:rows]
+        A, sol, tmp, posture, dq = self._A[rows], self._sol[:rows], self._tmp[:rows], self._posture, self._dq
+        self._err[:] = 0.0
+        epos, erw = self._err[:3], self._err[3:]
+        if rot is not None:
+            mujoco.mju_mat2Quat(tq, np.asarray(rot, float).reshape(9))
+        d.qpos[:] = self.data.qpos
+        xpos, xmat = d.site_xpos[site], d.site_xmat[site]
+        for it in range(iters + (1 if final_check else 0)):
+            d.qpos[self.qadr] = q
+            mujoco.mj_kinematics(m, d)
+            mujoco.mju_sub3(epos, pos, xpos)
+            if rot is not None:
+                mujoco.mju_mat2Quat(cq, xmat)
+                mujoco.mju_subQuat(erot, tq, cq)  # in the TCP frame; the Jacobian is in world
+                mujoco.mju_mulMatVec3(erw, xmat, erot)
+            if it == iters or (mujoco.mju_dot3(epos, epos) < 1e-8 and mujoco.mju_dot3(erw, erw) < 1e-6):
+                break
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_jacSite(m, d, self._jacp, self._jacr, site)
+            self._jac[:3] = self._jacp[:, self.dofadr]
+            self._jac[3:] = self._jacr[:, self.dofadr]
+            mujoco.mju_sub(posture, HOME_Q, q)
+            mujoco.mju_scl(posture, posture, 0.05)
+            mujoco.mju_mulMatMatT(A, J, J)
+            mujoco.mju_addTo(A.reshape(-1), self._damp[rows])
+            mujoco.mju_cholFactor(A, 0.0)
+            mujoco.mju_mulMatVec(tmp, J, posture)
+            mujoco.mju_sub(tmp, err, tmp)
+            mujoco.mju_cholSolve(sol, A, tmp)
+            mujoco.mju_mulMatTVec(dq, J, sol)
+            mujoco.mju_addTo(dq, posture)
+            np.clip(dq, -0.3, 0.3, out=dq)
+            mujoco.mju_addTo(q, dq)
+            np.clip(q, self.lo, self.hi, out=q)
+        self._q_ik = q.copy()
+        pe, re_ = float(np.sqrt(epos @ epos)), float(np.sqrt(erw @ erw))
+        return IKResult(self._q_ik, pe, re_, pe <= self.POS_TOL and (rot is None or re_ <= self.ROT_TOL))
+
+    def command(self, pos, rot=None, gripper: float | None = None) -> IKResult:
+        """Set servo targets for a TCP pose target; gripper in [0, 1] (0 closed, 1 open)."""
+        # One iteration per control step suffices: the solve is warm-started from the last
+        # one and keeps converging over the following steps while the servos move.
+        ik = self.solve_ik(pos, rot, iters=self.ITERS_PER_STEP, final_check=False)
+        step = self._max_step
+        self.q_target = np.clip(ik.q, self.q_target - step, self.q_target + step)
+        self.data.ctrl[self.arm_act] = self.q_target
+        if gripper is not None:
+            self.data.ctrl[self.grip_act] = min(max(float(gripper), 0.0), 1.0) * FINGER_OPEN
+        self.last_ik = ik
+        return ik
+
+
+def _as_slice(indices) -> slice:
+    idx = [int(i) for i in indices]
+    if idx != list(range(idx[0], idx[0] + len(idx))):
+        raise ValueError(f"expected consecutive indices, got {idx}")
+    return slice(idx[0], idx[0] + len(idx))
+
+
+def top_down_rotation(yaw: float = 0.0) -> np.ndarray:
+    """Hand rotation pointing straight down, fingers closing along world y rotated by yaw."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    x = np.array([c, s, 0.0])       # hand x
+    z = np.array([0.0, 0.0, -1.0])  # approach direction
+    y = np.cross(z, x)
+    return np.column_stack([x, y, z])

@@ -1,0 +1,81 @@
+"""The table-top scene: floor, table, lights, the Panda, and one object of convex pieces.
+
+World frame: z up, metres. The table top is at z = TABLE_TOP; the robot's base sits on the
+table at the origin (in x, y) facing +x; objects start around WORKSPACE_CENTRE. The table
+front (where camera azimuth 0 looks from) is the +x side, facing the robot.
+"""
+from __future__ import annotations
+
+import functools
+
+import mujoco
+import numpy as np
+
+from vglb.objects.shapes import ObjectShape
+from vglb.sim.robot import load_panda_spec
+
+TABLE_TOP = 0.4
+TABLE_CENTRE = np.array([0.35, 0.0])
+TABLE_HALF = np.array([0.55, 0.6])  # x spans -0.2 .. 0.9, y spans -0.6 .. 0.6
+WORKSPACE_CENTRE = np.array([0.5, 0.0, TABLE_TOP])
+TIMESTEP = 0.002
+SUBSTEPS = 20  # 25 Hz control, as the paper's simulation
+CONTROL_DT = TIMESTEP * SUBSTEPS
+OBJECT_BODY = "object"
+
+
+@functools.lru_cache(maxsize=1)
+def _base_spec() -> mujoco.MjSpec:
+    spec = load_panda_spec(base_pos=(0.0, 0.0, TABLE_TOP))
+    spec.modelname = "vglb_tabletop"
+    spec.option.timestep = TIMESTEP
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = 10.0  # stiffer friction cone: grasps slip less, as with real pads
+    vis = spec.visual
+    vis.global_.fovy = 45.0
+    vis.global_.ipd = 0.0  # mono cameras: no stereo eye offset in the extrinsics
+    vis.global_.offwidth = vis.global_.offheight = 128
+    vis.map.znear = 0.01
+    vis.map.zfar = 10.0
+    vis.headlight.ambient = [0.35, 0.35, 0.35]
+    vis.headlight.diffuse = [0.45, 0.45, 0.45]
+    vis.headlight.specular = [0.0, 0.0, 0.0]
+    vis.quality.shadowsize = 0
+    vis.quality.offsamples = 0  # no multisampling: blended edge pixels would corrupt mask ids and depth
+    world = spec.worldbody
+    floor = world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1],
+                           rgba=[0.55, 0.57, 0.6, 1])
+    table = world.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX,
+                           size=[TABLE_HALF[0], TABLE_HALF[1], TABLE_TOP / 2],
+                           pos=[TABLE_CENTRE[0], TABLE_CENTRE[1], TABLE_TOP / 2],
+                           rgba=[0.72, 0.6, 0.45, 1])
+    for g in (floor, table):
+        g.contype, g.conaffinity = 1, 3
+    world.add_light(name="sun", pos=[0.5, 0.3, 2.5], dir=[-0.1, -0.1, -1.0], diffuse=[0.5, 0.5, 0.5],
+                    castshadow=False, type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+    return spec
+
+
+def add_object(spec: mujoco.MjSpec, shape: ObjectShape, pos, quat, name: str = OBJECT_BODY) -> None:
+    """Add `shape` as a free body of convex mesh pieces; masses come from volume x density."""
+    body = spec.worldbody.add_body(name=name, pos=list(pos), quat=list(quat))
+    body.add_freejoint(name=f"{name}_joint")
+    for i, part in enumerate(shape.parts):
+        mesh = spec.add_mesh(name=f"{name}_part{i}", uservert=part.vertices.astype(float).flatten().tolist())
+        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX
+        geom = body.add_geom(name=f"{name}_part{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name,
+                             density=part.density, rgba=list(part.rgba or shape.rgba))
+        geom.contype, geom.conaffinity = 1, 3
+
+
+def build_model(shape: ObjectShape, pos, quat) -> mujoco.MjModel:
+    """Compile the scene with `shape` placed at pos / quat (wxyz)."""
+    spec = _base_spec().copy()
+    add_object(spec, shape, pos, quat)
+    return spec.compile()
+
+
+def on_table(xy, margin: float = 0.0) -> bool:
+    return (abs(xy[0] - TABLE_CENTRE[0]) <= TABLE_HALF[0] - margin
+            and abs(xy[1] - TABLE_CENTRE[1]) <= TABLE_HALF[1] - margin)

@@ -1,0 +1,296 @@
+"""Gymnasium tasks on the table top: the Panda, one object, a goal, multi-view RGB-D.
+
+Grasp (`vglb/Grasp-v0`): pick the object up and end with it within 5 cm of a goal 0.1-0.3 m
+above the table. Push (`vglb/Push-v0`): gripper held closed; end with the object's centre
+within 5 cm of a goal on the table (distance in the table plane). Success is judged on the
+state at the end of the episode; `info["is_success"]` reports it at every step.
+
+`reset(seed=..., options={"config": cfg})` rebuilds a catalogue config exactly; without a
+config one is drawn from the env's split with the seeded generator.
+
+Actions (`control="delta"`, default, as the Fetch tasks): [dx, dy, dz, grip] in [-1, 1]; the
+TCP target moves 5 cm per unit from where the TCP is, the hand pointing down, grip > 0 opens.
+`control="pose"`: [x, y, z, qw, qx, qy, qz, grip], an absolute TCP pose in the world.
+
+A physics blow-up, NaN state, or the object leaving the table ends the episode (terminated)
+as a failure with `info["failure"]` saying why.
+"""
+from __future__ import annotations
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from vglb.errors import VglbError
+from vglb.objects.catalogue import FLIPS, Config, catalogue
+from vglb.sim import scene
+from vglb.sim.camera import MultiViewRenderer, View
+from vglb.sim.robot import PandaController, top_down_rotation
+
+SUCCESS_DISTANCE = 0.05
+DELTA_SCALE = 0.05  # m per unit action, as the original's end-effector steps
+SETTLE_STEPS = 150  # physics steps (0.3 s) for the dropped object to come to rest
+MAX_OBJECT_SPEED = 10.0  # m/s: faster means the physics blew up
+TOP_DOWN = top_down_rotation(0.0)
+_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+# The E.3 state vector, in order.
+STATE_LAYOUT = {"object_pos": 3, "object_rel_pos": 3, "object_quat": 4, "gripper_pos": 3,
+                "finger_widths": 2, "object_size": 3}
+STATE_DIM = sum(STATE_LAYOUT.values())
+STATE_SLICES = {}
+_i = 0
+for _k, _n in STATE_LAYOUT.items():
+    STATE_SLICES[_k] = slice(_i, _i + _n)
+    _i += _n
+
+
+def quat_mul(a, b) -> np.ndarray:
+    out = np.zeros(4)
+    mujoco.mju_mulQuat(out, np.asarray(a, float), np.asarray(b, float))
+    return out
+
+
+def initial_quat(cfg: Config) -> np.ndarray:
+    """World orientation of the object at reset: the flip first, then the yaw about world z."""
+    yaw = np.deg2rad(cfg.yaw)
+    qz = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+    return quat_mul(qz, FLIPS[cfg.flip])
+
+
+class TableTopEnv(gym.Env):
+    metadata = {"render_modes": ["rgb_array"], "render_fps": int(round(1 / scene.CONTROL_DT))}
+    task = ""
+
+    def __init__(self, split: str = "train", control: str = "delta", render_views: bool = True,
+                 image_size: int = 128, n_views: int = 5, render_mode: str | None = None,
+                 video_size: tuple = (320, 240)):
+        if control not in ("delta", "pose"):
+            raise VglbError(f"unknown control {control!r}; choose 'delta' or 'pose'")
+        if render_mode not in (None, "rgb_array"):
+            raise VglbError(f"unknown render_mode {render_mode!r}; only 'rgb_array' is supported")
+        self.split, self.control, self.render_views = split, control, render_views
+        self.image_size, self.n_views, self.render_mode = int(image_size), int(n_views), render_mode
+        self.video_size = video_size
+        self._configs = catalogue(self.task, split)
+        if control == "delta":
+            self.action_space = spaces.Box(-1.0, 1.0, (4,), np.float32)
+        else:
+            lo = np.array([-1, -1, 0, -1, -1, -1, -1, -1], np.float32)
+            hi = np.array([2, 1, 2, 1, 1, 1, 1, 1], np.float32)
+            self.action_space = spaces.Box(lo, hi, dtype=np.float32)
+        vec = lambda n: spaces.Box(-np.inf, np.inf, (n,), np.float64)  # noqa: E731
+        obs = {"state": vec(STATE_DIM), "achieved_goal": vec(3), "desired_goal": vec(3)}
+        if render_views:
+            s = self.image_size
+            one = spaces.Dict({
+                "rgb": spaces.Box(0, 255, (s, s, 3), np.uint8),
+                "depth": spaces.Box(0.0, np.inf, (s, s), np.float32),
+                "mask": spaces.Box(0, 255, (s, s), np.int32),
+                "K": spaces.Box(-np.inf, np.inf, (3, 3), np.float64),
+                "extrinsics": spaces.Box(-np.inf, np.inf, (4, 4), np.float64),
+            })
+            obs["views"] = spaces.Tuple([one] * self.n_views)
+        self.observation_space = spaces.Dict(obs)
+        self.model = self.data = self.controller = None
+        self._shape_key = None
+        self._renderer = self._video_renderer = None
+        self.config: Config | None = None
+        self.views: list[View] = []
+
+    # -- episode ---------------------------------------------------------------------------
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        options = options or {}
+        cfg = options.get("config")
+        if cfg is None:
+            cfg = self._configs[int(self.np_random.integers(len(self._configs)))]
+        elif isinstance(cfg, dict):
+            cfg = Config.from_dict(cfg)
+        if cfg.task != self.task:
+            raise VglbError(f"config {cfg.id} is for task {cfg.task!r}, this env is {self.task!r}")
+        views = options.get("views")
+        self.views = [v if isinstance(v, View) else View.from_dict(v) for v in views] if views else cfg.camera_views()
+        if self.render_views and len(self.views) != self.n_views:
+            raise VglbError(f"{len(self.views)} views given but the env observes {self.n_views}; "
+                            f"make the env with n_views={len(self.views)}")
+        self.config = cfg
+        self._build(cfg)
+        self._place_object(cfg)
+        self.steps = 0
+        self.failure = None
+        return self._obs(), self._info()
+
+    def _build(self, cfg: Config) -> None:
+        key = cfg.shape_key()
+        if key != self._shape_key:  # compile only when the geometry changes
+            self.shape = cfg.shape()
+            self.model = scene.build_model(self.shape, (0, 0, 1), (1, 0, 0, 0))
+            self.data = mujoco.MjData(self.model)
+            self.controller = PandaController(self.model, self.data, scene.CONTROL_DT)
+            self.obj_body = self.model.body(scene.OBJECT_BODY).id
+            self.obj_qadr = self.model.jnt_qposadr[self.model.joint(f"{scene.OBJECT_BODY}_joint").id]
+            self.obj_dofadr = self.model.jnt_dofadr[self.model.joint(f"{scene.OBJECT_BODY}_joint").id]
+            self.obj_geoms = [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == self.obj_body]
+            self.obj_vertices = self.shape.vertices
+            for r in (self._renderer, self._video_renderer):
+                if r is not None:
+                    r.close()
+            self._renderer = self._video_renderer = None
+            self._shape_key = key
+        mujoco.mj_resetData(self.model, self.data)
+
+    def _place_object(self, cfg: Config) -> None:
+        quat = initial_quat(cfg)
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, quat)
+        lowest = (self.obj_vertices @ rot.reshape(3, 3).T)[:, 2].min()
+        xy = scene.WORKSPACE_CENTRE[:2] + np.asarray(cfg.start_offset)
+        pos = np.array([xy[0], xy[1], scene.TABLE_TOP - lowest + 0.002])
+        d = self.data
+        d.qpos[self.obj_qadr:self.obj_qadr + 3] = pos
+        d.qpos[self.obj_qadr + 3:self.obj_qadr + 7] = quat
+        self.controller.reset()
+        self._apply_gripper_rule()
+        mujoco.mj_forward(self.model, d)
+        mujoco.mj_step(self.model, d, SETTLE_STEPS)
+        mujoco.mj_forward(self.model, d)
+        self.start_pos = self.object_pos().copy()
+        self.goal = np.array(cfg.goal, float)
+
+    def _apply_gripper_rule(self) -> None:
+        """Push keeps the gripper closed; grasp starts open."""
+
+    def step(self, action):
+        if self.config is None:
+            raise RuntimeError("call reset() before step()")
+        action = np.asarray(action, float)
+        if action.shape != self.action_space.shape:
+            raise VglbError(f"action must have shape {self.action_space.shape}, got {action.shape}")
+        if self.failure is None:
+            self._act(action if np.isfinite(action.sum()) else np.nan_to_num(action))
+            mujoco.mj_step(self.model, self.data, scene.SUBSTEPS)
+            self.failure = self._check_failure()
+        self.steps += 1
+        obs, info = self._obs(), self._info()
+        # Same value as compute_reward(achieved, desired), without re-measuring the distance.
+        reward = 0.0 if info["distance"] <= SUCCESS_DISTANCE else -1.0
+        return obs, reward, self.failure is not None, False, info
+
+    def _act(self, a: np.ndarray) -> None:
+        c = self.controller
+        if self.control == "delta":
+            target = self.data.site_xpos[c.site] + DELTA_SCALE * np.clip(a[:3], -1, 1)
+            rot, grip = TOP_DOWN, a[3]
+        else:
+            target = a[:3]
+            q = a[3:7] / max(np.linalg.norm(a[3:7]), 1e-9)
+            rot = np.zeros(9)
+            mujoco.mju_quat2Mat(rot, q)
+            rot, grip = rot.reshape(3, 3), a[7]
+        c.command(target, rot, self._gripper_command(grip))
+
+    def _gripper_command(self, grip: float) -> float:
+        return min(max((float(grip) + 1.0) / 2.0, 0.0), 1.0)
+
+    def _check_failure(self) -> str | None:
+        d = self.data
+        # MuJoCo resets the state itself after a divergence and counts a warning.
+        if d.warning[_BADQACC].number > 0:
+            return "physics_unstable"
+        if not np.isfinite(d.qpos.sum() + d.qvel.sum()):
+            return "physics_nan"
+        v = d.qvel[self.obj_dofadr:self.obj_dofadr + 3]
+        if v @ v > MAX_OBJECT_SPEED**2:
+            return "physics_blowup"
+        p = d.xpos[self.obj_body]
+        if p[2] < scene.TABLE_TOP - 0.02 or not scene.on_table(p):
+            return "object_left_table"
+        return None
+
+    # -- observations ----------------------------------------------------------------------
+    def object_pos(self) -> np.ndarray:
+        return self.data.xpos[self.obj_body]
+
+    def object_box(self):
+        """World-aligned bounding box (low, high) of the object at its current pose."""
+        v = self.obj_vertices @ self.data.xmat[self.obj_body].reshape(3, 3).T + self.object_pos()
+        return v.min(0), v.max(0)
+
+    def state(self) -> np.ndarray:
+        d, c = self.data, self.controller
+        obj = d.xpos[self.obj_body]
+        tcp = d.site_xpos[c.site]
+        quat = d.xquat[self.obj_body]
+        lo, hi = self.object_box()
+        s = np.concatenate([obj, obj - tcp, quat if quat[0] >= 0 else -quat, tcp,
+                            d.qpos[c.finger_qadr], hi - lo])
+        return s if np.isfinite(s).all() else np.nan_to_num(s, nan=0.0, posinf=0.0, neginf=0.0)
+
+    def _obs(self) -> dict:
+        state = self.state()
+        obs = {"state": state, "achieved_goal": state[STATE_SLICES["object_pos"]].copy(),
+               "desired_goal": self.goal.copy()}
+        if self.render_views:
+            obs["views"] = tuple(self.observe_views())
+        return obs
+
+    def observe_views(self, views: list[View] | None = None, size: int | None = None) -> list[dict]:
+        """Render rgb/depth/mask/K/extrinsics for `views` (default: the episode's views)."""
+        size = self.image_size if size is None else int(size)
+        if self._renderer is None or self._renderer.width != size:
+            if self._renderer is not None:
+                self._renderer.close()
+            self._renderer = MultiViewRenderer(self.model, size, size)
+        return self._renderer.render(self.data, self.views if views is None else views)
+
+    def _distance(self, achieved, desired) -> np.ndarray:
+        return np.linalg.norm(np.asarray(achieved) - np.asarray(desired), axis=-1)
+
+    def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
+        """Sparse reward, vectorised for hindsight relabelling: 0 within 5 cm, else -1."""
+        return -(self._distance(achieved_goal, desired_goal) > SUCCESS_DISTANCE).astype(np.float64)
+
+    def _info(self) -> dict:
+        ik = self.controller.last_ik
+        dist = float(self._distance(self.object_pos(), self.goal))
+        return {"is_success": self.failure is None and dist <= SUCCESS_DISTANCE, "distance": dist,
+                "failure": self.failure, "config_id": self.config.id,
+                "target_reachable": True if ik is None else bool(ik.reachable),
+                "ik_error": 0.0 if ik is None else ik.pos_error}
+
+    # -- video -------------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode != "rgb_array" or self.model is None:
+            return None
+        w, h = self.video_size
+        if self._video_renderer is None:
+            self._video_renderer = MultiViewRenderer(self.model, w, h)
+        view = View(azimuth=30.0, elevation=30.0, distance=1.4, lookat=(0.35, 0.0, scene.TABLE_TOP + 0.15))
+        return self._video_renderer.render(self.data, [view])[0]["rgb"]
+
+    def close(self):
+        for r in (self._renderer, self._video_renderer):
+            if r is not None:
+                r.close()
+        self._renderer = self._video_renderer = None
+
+
+class GraspEnv(TableTopEnv):
+    task = "grasp"
+
+
+class PushEnv(TableTopEnv):
+    task = "push"
+
+    def _apply_gripper_rule(self) -> None:
+        c = self.controller
+        self.data.qpos[c.finger_qadr] = 0.0
+        self.data.ctrl[c.grip_act] = 0.0
+
+    def _gripper_command(self, grip: float) -> float:
+        return 0.0  # blocked closed, as the Fetch push task
+
+    def _distance(self, achieved, desired) -> np.ndarray:
+        a, d = np.asarray(achieved), np.asarray(desired)
+        return np.linalg.norm(a[..., :2] - d[..., :2], axis=-1)
