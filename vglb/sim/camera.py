@@ -55,7 +55,7 @@ class View:
         return cls(**{**d, "lookat": tuple(d.get("lookat", DEFAULT_LOOKAT))})
 
 
-def paper_views(elevation: float = 40.0, distance: float = 0.8) -> list[View]:
+def paper_views(elevation: float = 40.0, distance: float = 0.65) -> list[View]:
     """The paper's 5 views: azimuth -90, -45, 0, 45, 90 deg relative to the table front."""
     return [View(az, elevation, distance) for az in (-90.0, -45.0, 0.0, 45.0, 90.0)]
 

@@ -33,7 +33,7 @@ ARM_KV = np.array([450, 450, 350, 350, 200, 200, 200], float)
 GRIP_FORCE = 70.0
 FINGER_OPEN = 0.04
 VISUAL_FACES_PER_MESH = 1200
-ASSET_VERSION = "1"
+ASSET_VERSION = "4"
 
 
 def _pybullet_panda_dir() -> Path:
@@ -67,25 +67,39 @@ def panda_urdf() -> Path:
 
 
 def _build_assets(src: Path, urdf: str, dst: Path) -> None:
-    import trimesh
-    import fast_simplification
-
     (dst / "visual").mkdir()
     (dst / "collision").mkdir()
     for f in (src / "meshes" / "collision").glob("*.obj"):
         shutil.copy(f, dst / "collision" / f.name)
     for f in (src / "meshes" / "visual").glob("*.obj"):
-        mesh = trimesh.load(f, force="mesh", process=True)
-        verts, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
-        if len(faces) > VISUAL_FACES_PER_MESH:
-            reduction = 1.0 - VISUAL_FACES_PER_MESH / len(faces)
-            verts, faces = fast_simplification.simplify(verts, faces, target_reduction=reduction)
-        trimesh.Trimesh(verts, faces, process=False).export(dst / "visual" / f.name)
+        _decimate(f, dst / "visual" / f.name, VISUAL_FACES_PER_MESH)
     urdf = urdf.replace("package://meshes/", "")
     # Mesh paths stay relative to the URDF, so the cache folder can be renamed into place.
     compiler = '<mujoco><compiler discardvisual="false" fusestatic="false" strippath="false"/></mujoco>'
     urdf = re.sub(r"(<robot [^>]*>)", r"\1" + compiler, urdf, count=1)
     (dst / "panda.urdf").write_text(urdf)
+
+
+def _decimate(src: Path, dst: Path, budget: int) -> None:
+    """Simplify a visual mesh to about `budget` faces, each connected shell on its own
+    (simplifying the links' several shells together collapses the thin ones)."""
+    import fast_simplification
+    import trimesh
+
+    raw = trimesh.load(src, force="mesh", process=False)
+    mesh = trimesh.Trimesh(raw.vertices, raw.faces, process=False)
+    mesh.merge_vertices(merge_tex=True, merge_norm=True)
+    labels = trimesh.graph.connected_component_labels(mesh.face_adjacency, node_count=len(mesh.faces))
+    shells = []
+    for label in np.unique(labels):
+        shell = mesh.submesh([np.nonzero(labels == label)[0]], append=True)
+        target = max(16, int(budget * len(shell.faces) / len(mesh.faces)))
+        if len(shell.faces) > target:
+            v, fc = fast_simplification.simplify(np.asarray(shell.vertices), np.asarray(shell.faces),
+                                                 target_reduction=1.0 - target / len(shell.faces))
+            shell = trimesh.Trimesh(v, fc, process=False)
+        shells.append(shell)
+    trimesh.util.concatenate(shells).export(dst)
 
 
 def _mesh_inertia(path: Path, mass: float, pos, quat):
@@ -135,7 +149,7 @@ def load_panda_spec(base_pos=(0.0, 0.0, 0.0)) -> mujoco.MjSpec:
         else:
             geom.group = 2
             finger = "finger" in geom.parent.name
-            geom.rgba = [0.25, 0.25, 0.27, 1] if finger or geom.parent.name == "panda_hand" else [0.93, 0.93, 0.93, 1]
+            geom.rgba = [0.25, 0.25, 0.27, 1] if finger else [0.93, 0.93, 0.93, 1]
     for i, name in enumerate(ARM_JOINTS):
         joint = spec.joint(name)
         joint.actgravcomp = True
@@ -252,7 +266,6 @@ class PandaController:
         epos, erw = self._err[:3], self._err[3:]
         if rot is not None:
             mujoco.mju_mat2Quat(tq, np.asarray(rot, float).reshape(9))
-        d.qpos[:] = self.data.qpos
         xpos, xmat = d.site_xpos[site], d.site_xmat[site]
         for it in range(iters + (1 if final_check else 0)):
             d.qpos[self.qadr] = q

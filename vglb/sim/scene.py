@@ -44,7 +44,7 @@ def _base_spec() -> mujoco.MjSpec:
     vis.quality.shadowsize = 0
     vis.quality.offsamples = 0  # no multisampling: blended edge pixels would corrupt mask ids and depth
     world = spec.worldbody
-    floor = world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1],
+    floor = world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[8, 8, 0.1],
                            rgba=[0.55, 0.57, 0.6, 1])
     table = world.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX,
                            size=[TABLE_HALF[0], TABLE_HALF[1], TABLE_TOP / 2],

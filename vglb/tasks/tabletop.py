@@ -21,6 +21,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
+from scipy.spatial import ConvexHull
 
 from vglb.errors import VglbError
 from vglb.objects.catalogue import FLIPS, Config, catalogue
@@ -132,7 +133,9 @@ class TableTopEnv(gym.Env):
             self.obj_qadr = self.model.jnt_qposadr[self.model.joint(f"{scene.OBJECT_BODY}_joint").id]
             self.obj_dofadr = self.model.jnt_dofadr[self.model.joint(f"{scene.OBJECT_BODY}_joint").id]
             self.obj_geoms = [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == self.obj_body]
-            self.obj_vertices = self.shape.vertices
+            # Only hull vertices can be extreme: the per-step box needs no others.
+            verts = self.shape.vertices
+            self.obj_vertices = np.ascontiguousarray(verts[ConvexHull(verts).vertices])
             for r in (self._renderer, self._video_renderer):
                 if r is not None:
                     r.close()
@@ -214,8 +217,9 @@ class TableTopEnv(gym.Env):
 
     def object_box(self):
         """World-aligned bounding box (low, high) of the object at its current pose."""
-        v = self.obj_vertices @ self.data.xmat[self.obj_body].reshape(3, 3).T + self.object_pos()
-        return v.min(0), v.max(0)
+        v = self.obj_vertices @ self.data.xmat[self.obj_body].reshape(3, 3).T
+        p = self.data.xpos[self.obj_body]
+        return v.min(0) + p, v.max(0) + p
 
     def state(self) -> np.ndarray:
         d, c = self.data, self.controller

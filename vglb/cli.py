@@ -1,0 +1,163 @@
+"""The `vglb` command. User mistakes get one line on stderr and exit code 2."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from vglb.errors import VglbError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one clear line instead of usage + error
+        print(f"vglb: error: {message} (see 'vglb --help')", file=sys.stderr)
+        sys.exit(2)
+
+
+def _views(kind: str, seed: int):
+    import numpy as np
+
+    from vglb.sim.camera import original_views, paper_views, sample_views
+
+    if kind == "paper":
+        return paper_views()
+    if kind == "original":
+        return original_views()
+    return sample_views(np.random.default_rng(seed), 5)
+
+
+def cmd_objects(args) -> None:
+    from vglb.objects.catalogue import catalogue
+
+    configs = catalogue(args.task, args.split)
+    if args.category:
+        _check_category(args.category)
+        configs = [c for c in configs if c.category == args.category]
+    counts: dict[str, int] = {}
+    meshes: dict[str, set] = {}
+    for c in configs:
+        counts[c.category] = counts.get(c.category, 0) + 1
+        meshes.setdefault(c.category, set()).add(c.shape_seed)
+    if args.json:
+        print(json.dumps({"task": args.task, "split": args.split, "total": len(configs),
+                          "meshes": sum(len(v) for v in meshes.values()), "counts": counts,
+                          "configs": [{"index": i, **{k: v for k, v in c.to_dict().items() if k != "views"}}
+                                      for i, c in enumerate(configs)]}, indent=1))
+        return
+    print(f"{args.task}/{args.split}: {len(configs)} configs from {sum(len(v) for v in meshes.values())} meshes")
+    print(f"{'category':10s} {'meshes':>6s} {'configs':>7s}")
+    for cat, n in counts.items():
+        print(f"{cat:10s} {len(meshes[cat]):6d} {n:7d}")
+
+
+def _check_category(category: str) -> None:
+    from vglb.objects.generators import CATEGORIES
+
+    if category not in CATEGORIES:
+        raise VglbError(f"unknown category {category!r}; choose one of: {', '.join(CATEGORIES)}")
+
+
+def cmd_render(args) -> None:
+    from vglb.evaluation.media import views_sheet, write_image
+    from vglb.objects.catalogue import Config, catalogue, get_config
+    from vglb.tasks.tabletop import GraspEnv, PushEnv
+
+    if args.mesh:
+        from vglb.objects.mesh_import import import_mesh
+
+        import_mesh(args.mesh, scale=args.scale, mass=args.mass)  # validates before building a scene
+        cfg = Config(task=args.task, split=args.split, category="custom", shape_seed=0, mesh_index=0, copy=0,
+                     mesh={"path": str(Path(args.mesh).resolve()), "scale": args.scale, "mass": args.mass})
+    elif args.category:
+        _check_category(args.category)
+        configs = [c for c in catalogue(args.task, args.split) if c.category == args.category]
+        if not 0 <= args.index < len(configs):
+            raise VglbError(f"index {args.index} out of range: {args.task}/{args.split} has "
+                            f"{len(configs)} {args.category} configs (0..{len(configs) - 1})")
+        cfg = configs[args.index]
+    else:
+        cfg = get_config(args.task, args.split, args.index)
+    env = (GraspEnv if args.task == "grasp" else PushEnv)(split=args.split, render_views=False)
+    env.reset(seed=0, options={"config": cfg})
+    views = _views(args.views, args.seed)
+    sheet = views_sheet(env.observe_views(views, size=args.size))
+    out = Path(args.out)
+    if out.suffix.lower() not in (".png", ".jpg", ".jpeg"):
+        raise VglbError(f"--out must end in .png or .jpg, got {out.name!r}")
+    write_image(out, sheet)
+    print(f"wrote {out} ({cfg.category}, config {cfg.id}, {len(views)} views of rgb/depth/mask)")
+    env.close()
+
+
+def cmd_demo(args) -> None:
+    from vglb.evaluation.demo import run_demo
+
+    result = run_demo(Path(args.out), seed=args.seed)
+    for o in result["objects"]:
+        print(f"wrote {Path(args.out) / o['picture']}")
+    r = result["rollout"]
+    print(f"wrote {Path(args.out) / r['video']} ({r['steps']} control steps, behavior-free)")
+
+
+def cmd_bench(args) -> None:
+    from vglb.evaluation.bench import bench_sim
+
+    result = bench_sim(control_steps=args.steps)
+    if args.json:
+        print(json.dumps(result, indent=1))
+    else:
+        for k, v in result.items():
+            print(f"{k:24s} {v:.4g}" if isinstance(v, float) else f"{k:24s} {v}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="vglb", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    o = sub.add_parser("objects", help="list the configuration catalogue with counts per category")
+    o.add_argument("--task", choices=("grasp", "push"), required=True)
+    o.add_argument("--split", choices=("train", "test"), required=True)
+    o.add_argument("--category")
+    o.add_argument("--json", action="store_true")
+    o.set_defaults(func=cmd_objects)
+
+    r = sub.add_parser("render", help="write a picture of all views (rgb, depth, mask) of one config")
+    r.add_argument("--task", choices=("grasp", "push"), default="grasp")
+    r.add_argument("--split", choices=("train", "test"), default="test")
+    r.add_argument("--index", type=int, default=0, help="config index (within --category if given)")
+    r.add_argument("--category")
+    r.add_argument("--mesh", help="a user mesh file (OBJ, STL, GLB, ...) to render instead of a config")
+    r.add_argument("--scale", type=float, default=1.0, help="scale of --mesh")
+    r.add_argument("--mass", type=float, help="mass of --mesh in kg (default: from volume)")
+    r.add_argument("--views", choices=("paper", "original", "random"), default="paper")
+    r.add_argument("--seed", type=int, default=0, help="seed of --views random")
+    r.add_argument("--size", type=int, default=128)
+    r.add_argument("--out", required=True)
+    r.set_defaults(func=cmd_render)
+
+    d = sub.add_parser("demo", help="the main job on embedded defaults")
+    d.add_argument("--out", default="out/demo")
+    d.add_argument("--seed", type=int, default=0)
+    d.set_defaults(func=cmd_demo)
+
+    b = sub.add_parser("bench", help="benchmarks")
+    b.add_argument("what", choices=("sim",))
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--steps", type=int, default=3000, help="control steps to time")
+    b.set_defaults(func=cmd_bench)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except VglbError as err:
+        print(f"vglb: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
