@@ -44,7 +44,7 @@ TEST_SHAPE_SEED_OFFSET = 1_000_000  # train seeds are 0.., test seeds start here
 START_RANGE = np.array([0.08, 0.15])
 GOAL_RANGE = 0.15            # goal xy within this of the start
 GRASP_GOAL_HEIGHT = (0.1, 0.3)
-PUSH_MIN_GOAL_DISTANCE = 0.1  # so that doing nothing never succeeds
+MIN_GOAL_DISTANCE = 0.1  # goal to start, so that doing nothing never succeeds
 
 # Flips: rotations (wxyz) that put a side of the object's box down, in the object frame.
 _S = np.sqrt(0.5)
@@ -192,9 +192,11 @@ def _catalogue(task: str, split: str) -> tuple:
                     start_rng = _rng(split, category, mesh_index, copy, int(yaw), flip)
                     goal_rng = _rng(task, split, category, mesh_index, copy, int(yaw), flip)
                     offset = tuple(float(x) for x in start_rng.uniform(-START_RANGE, START_RANGE))
+                    height = _resting_centre_height(category, seed, scale, flip)
                     out.append(Config(task=task, split=split, category=category, shape_seed=seed,
                                       mesh_index=mesh_index, copy=copy, scale=scale, rgba=rgba, flip=flip,
-                                      yaw=yaw, start_offset=offset, goal=sample_goal(task, offset, goal_rng)))
+                                      yaw=yaw, start_offset=offset,
+                                      goal=sample_goal(task, offset, height, goal_rng)))
     return tuple(out)
 
 
@@ -210,17 +212,29 @@ def _test_flip(rng: np.random.Generator, category: str) -> str:
     return str(rng.choice(list(FLIPS)))
 
 
-def sample_goal(task: str, offset, rng: np.random.Generator) -> tuple:
-    start = WORKSPACE_CENTRE[:2] + np.asarray(offset)
-    if task == "grasp":
-        xy = start + rng.uniform(-GOAL_RANGE, GOAL_RANGE, 2)
-        z = WORKSPACE_CENTRE[2] + rng.uniform(*GRASP_GOAL_HEIGHT)
-        return (float(xy[0]), float(xy[1]), float(z))
-    while True:  # push: on the table, far enough from the start that standing still fails
+def _resting_centre_height(category: str, seed: int, scale, flip: str) -> float:
+    """Height of the object's box centre above the table when resting in `flip`."""
+    v = _shape(category, seed).vertices * np.asarray(scale)
+    w, x, y, z = FLIPS[flip]
+    rot_z = np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])  # 3rd row of R
+    return float(-(v @ rot_z).min())
+
+
+def sample_goal(task: str, offset, centre_height: float, rng: np.random.Generator) -> tuple:
+    """A goal far enough (MIN_GOAL_DISTANCE) from the object's start that doing nothing fails:
+    grasp, 0.1-0.3 m above the table (a tall object stood on end may already reach that
+    high); push, on the table, compared in the table plane."""
+    start = np.array([*(WORKSPACE_CENTRE[:2] + np.asarray(offset)), WORKSPACE_CENTRE[2] + centre_height])
+    while True:
         d = rng.uniform(-GOAL_RANGE, GOAL_RANGE, 2)
-        if np.linalg.norm(d) >= PUSH_MIN_GOAL_DISTANCE:
-            xy = start + d
-            return (float(xy[0]), float(xy[1]), float(WORKSPACE_CENTRE[2]))
+        if task == "grasp":
+            goal = np.array([start[0] + d[0], start[1] + d[1], WORKSPACE_CENTRE[2] + rng.uniform(*GRASP_GOAL_HEIGHT)])
+            far = np.linalg.norm(goal - start) >= MIN_GOAL_DISTANCE
+        else:
+            goal = np.array([start[0] + d[0], start[1] + d[1], WORKSPACE_CENTRE[2]])
+            far = np.linalg.norm(d) >= MIN_GOAL_DISTANCE
+        if far:
+            return tuple(float(g) for g in goal)
 
 
 def get_config(task: str, split: str, index: int) -> Config:

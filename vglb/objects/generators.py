@@ -16,8 +16,10 @@ from vglb.objects.shapes import (ObjectShape, Part, box, capsule, cylinder, elli
                                  ring_of_boxes, rot)
 
 # Plausible bulk densities (kg/m^3) for solid convex pieces of hollow everyday objects.
-PLASTIC, CERAMIC, STEEL, WOOD, FABRIC = 1000.0, 2300.0, 7800.0, 700.0, 300.0
-SHELL = 250.0  # a hollow plastic body modelled as a solid block (toy cars, cameras)
+PLASTIC, CERAMIC, STEEL, WOOD, WICKER, FABRIC = 1000.0, 2300.0, 7800.0, 700.0, 400.0, 80.0
+SHELL = 250.0  # a hollow plastic body modelled as a solid block (toy cars and buses)
+CAMERA = 650.0  # a camera body: electronics and glass in a shell
+CLOTH = (1.0, 0.02, 0.01)  # sliding, torsional, rolling: fabric deforms and damps rocking
 
 
 def _u(rng, lo, hi):
@@ -28,37 +30,37 @@ def camera(rng) -> ObjectShape:
     w, d, h = _u(rng, 0.09, 0.13), _u(rng, 0.04, 0.06), _u(rng, 0.06, 0.085)
     lens_r, lens_l = _u(rng, 0.018, min(0.03, h / 2 - 0.004)), _u(rng, 0.02, 0.045)
     lens_x = _u(rng, -0.15, 0.15) * w
-    parts = [Part(box((w / 2, d / 2, h / 2), (0, 0, h / 2)), SHELL),
+    parts = [Part(box((w / 2, d / 2, h / 2), (0, 0, h / 2)), CAMERA),
              Part(cylinder(lens_r, lens_l / 2, (lens_x, -d / 2 - lens_l / 2, h * 0.45), rot(np.pi / 2)),
-                  SHELL, (0.1, 0.1, 0.1, 1))]
+                  CAMERA, (0.1, 0.1, 0.1, 1))]
     if rng.random() < 0.7:  # viewfinder hump
         vw = _u(rng, 0.02, 0.04)
-        parts.append(Part(box((vw / 2, d * 0.35, 0.008), (lens_x, 0, h + 0.008)), SHELL))
+        parts.append(Part(box((vw / 2, d * 0.35, 0.008), (lens_x, 0, h + 0.008)), CAMERA))
     return ObjectShape("camera", parts, params=dict(w=w, d=d, h=h, lens_r=lens_r, lens_l=lens_l))
 
 
 def cap(rng) -> ObjectShape:
     rx, ry, h = _u(rng, 0.075, 0.095), _u(rng, 0.07, 0.09), _u(rng, 0.06, 0.09)
     brim_l, brim_t = _u(rng, 0.05, 0.075), 0.004
-    parts = [Part(ellipsoid((rx, ry, h), (0, 0, 0), z_min=0.0, rings=5, segments=14), FABRIC),
-             Part(cylinder((brim_l, ry * 0.8), brim_t, (rx * 0.75, 0, brim_t)), FABRIC)]
+    parts = [Part(ellipsoid((rx, ry, h), (0, 0, 0), z_min=0.0, rings=5, segments=14), FABRIC, friction=CLOTH),
+             Part(cylinder((brim_l, ry * 0.8), brim_t, (rx * 0.75, 0, brim_t)), FABRIC, friction=CLOTH)]
     return ObjectShape("cap", parts, params=dict(rx=rx, ry=ry, h=h, brim=brim_l))
 
 
 def basket(rng) -> ObjectShape:
     lx, ly, h = _u(rng, 0.07, 0.12), _u(rng, 0.06, 0.10), _u(rng, 0.06, 0.11)
     t = 0.005
-    parts = [Part(box((lx, ly, t), (0, 0, t)), WOOD)]
+    parts = [Part(box((lx, ly, t), (0, 0, t)), WICKER)]
     for sign in (-1, 1):  # four walls: a hollow box
-        parts.append(Part(box((t, ly, h / 2), (sign * (lx - t), 0, h / 2)), WOOD))
-        parts.append(Part(box((lx, t, h / 2), (0, sign * (ly - t), h / 2)), WOOD))
+        parts.append(Part(box((t, ly, h / 2), (sign * (lx - t), 0, h / 2)), WICKER))
+        parts.append(Part(box((lx, t, h / 2), (0, sign * (ly - t), h / 2)), WICKER))
     if rng.random() < 0.5:  # carrying handle arching over the long axis
         arc_h = _u(rng, 0.04, 0.08)
         for k in range(5):
             a0, a1 = np.pi * k / 5, np.pi * (k + 1) / 5
             p0 = np.array([-(lx - t) * np.cos(a0), 0, h + arc_h * np.sin(a0)])
             p1 = np.array([-(lx - t) * np.cos(a1), 0, h + arc_h * np.sin(a1)])
-            parts.append(Part(np.concatenate([box((0.004, 0.006, 0.004), p0), box((0.004, 0.006, 0.004), p1)]), WOOD))
+            parts.append(Part(np.concatenate([box((0.004, 0.006, 0.004), p0), box((0.004, 0.006, 0.004), p1)]), WICKER))
     return ObjectShape("basket", parts, params=dict(lx=lx, ly=ly, h=h))
 
 
@@ -105,7 +107,7 @@ def bottle(rng) -> ObjectShape:
 
 def bowl(rng) -> ObjectShape:
     r_top, h = _u(rng, 0.06, 0.10), _u(rng, 0.045, 0.085)
-    r_base, t = r_top * _u(rng, 0.45, 0.7), 0.005
+    r_base, t = r_top * _u(rng, 0.45, 0.7), 0.003
     n = 12
     tilt = np.arctan2(r_top - r_base, h)
     wall_h = np.hypot(h, r_top - r_base) / 2
@@ -115,7 +117,7 @@ def bowl(rng) -> ObjectShape:
 
 
 def cup(rng) -> ObjectShape:
-    r, h, t = _u(rng, 0.03, 0.045), _u(rng, 0.07, 0.11), 0.004
+    r, h, t = _u(rng, 0.03, 0.045), _u(rng, 0.07, 0.11), 0.003
     taper = _u(rng, 0.8, 1.0)
     n = 10
     tilt = np.arctan2(r * (1 - taper), h)
@@ -218,7 +220,7 @@ SIZE_RANGES: dict[str, tuple[tuple, tuple]] = {
     "earphone": ((0.14, 0.08, 0.056), (0.21, 0.18, 0.084)),
     "bottle": ((0.05, 0.05, 0.15), (0.08, 0.08, 0.24)),
     "bowl": ((0.12, 0.12, 0.045), (0.21, 0.21, 0.09)),
-    "cup": ((0.085, 0.06, 0.07), (0.13, 0.105, 0.11)),
+    "cup": ((0.085, 0.06, 0.07), (0.13, 0.105, 0.112)),
     "can": ((0.05, 0.05, 0.08), (0.072, 0.072, 0.13)),
     "bus": ((0.18, 0.06, 0.07), (0.28, 0.095, 0.11)),
     "car": ((0.12, 0.05, 0.04), (0.20, 0.08, 0.085)),

@@ -17,6 +17,9 @@ class Part:
     vertices: np.ndarray  # (N, 3) convex cloud, object frame
     density: float        # kg/m^3
     rgba: tuple | None = None  # None: the object's colour
+    # (sliding, torsional, rolling) friction; None: MuJoCo's defaults. Soft materials set a
+    # rolling resistance so they come to rest as they would (a cap on its dome stops rocking).
+    friction: tuple | None = None
 
 
 @dataclass
@@ -39,7 +42,7 @@ class ObjectShape:
         """The same shape with its bounding-box centre at the origin."""
         v = self.vertices
         c = (v.max(0) + v.min(0)) / 2
-        parts = [Part(p.vertices - c, p.density, p.rgba) for p in self.parts]
+        parts = [Part(p.vertices - c, p.density, p.rgba, p.friction) for p in self.parts]
         return ObjectShape(self.category, parts, self.rgba, dict(self.params))
 
     def scaled(self, scale) -> "ObjectShape":
@@ -48,7 +51,7 @@ class ObjectShape:
             from vglb.errors import VglbError
 
             raise VglbError(f"scale must be positive and finite, got {list(s)}")
-        parts = [Part(p.vertices * s, p.density, p.rgba) for p in self.parts]
+        parts = [Part(p.vertices * s, p.density, p.rgba, p.friction) for p in self.parts]
         return ObjectShape(self.category, parts, self.rgba, dict(self.params))
 
     def recoloured(self, rgba) -> "ObjectShape":

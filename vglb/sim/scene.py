@@ -67,6 +67,8 @@ def add_object(spec: mujoco.MjSpec, shape: ObjectShape, pos, quat, name: str = O
         geom = body.add_geom(name=f"{name}_part{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name,
                              density=part.density, rgba=list(part.rgba or shape.rgba))
         geom.contype, geom.conaffinity = 1, 3
+        if part.friction is not None:
+            geom.friction, geom.condim = list(part.friction), 6
 
 
 def build_model(shape: ObjectShape, pos, quat) -> mujoco.MjModel:

@@ -31,10 +31,14 @@ from vglb.sim.robot import PandaController, top_down_rotation
 
 SUCCESS_DISTANCE = 0.05
 DELTA_SCALE = 0.05  # m per unit action, as the original's end-effector steps
-SETTLE_STEPS = 150  # physics steps (0.3 s) for the dropped object to come to rest
+# The object is placed 2 mm above the table and simulated until it rests: at least 0.3 s,
+# then in 0.05 s chunks until it moves slower than 5 mm/s and 0.05 rad/s, at most 2 s.
+SETTLE_MIN_STEPS, SETTLE_CHUNK, SETTLE_MAX_STEPS = 150, 25, 1000
 MAX_OBJECT_SPEED = 10.0  # m/s: faster means the physics blew up
 TOP_DOWN = top_down_rotation(0.0)
-_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+# MuJoCo's divergence warnings; it resets the state itself when one fires.
+_DIVERGED = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                                   mujoco.mjtWarning.mjWARN_BADQACC))
 # The E.3 state vector, in order.
 STATE_LAYOUT = {"object_pos": 3, "object_rel_pos": 3, "object_quat": 4, "gripper_pos": 3,
                 "finger_widths": 2, "object_size": 3}
@@ -120,7 +124,8 @@ class TableTopEnv(gym.Env):
         self._place_object(cfg)
         self.steps = 0
         self.failure = None
-        return self._obs(), self._info()
+        self._last_obs = self._obs()
+        return self._last_obs, self._info(self._last_obs)
 
     def _build(self, cfg: Config) -> None:
         key = cfg.shape_key()
@@ -156,7 +161,12 @@ class TableTopEnv(gym.Env):
         self.controller.reset()
         self._apply_gripper_rule()
         mujoco.mj_forward(self.model, d)
-        mujoco.mj_step(self.model, d, SETTLE_STEPS)
+        mujoco.mj_step(self.model, d, SETTLE_MIN_STEPS)
+        steps = SETTLE_MIN_STEPS
+        vel = d.qvel[self.obj_dofadr:self.obj_dofadr + 6]
+        while steps < SETTLE_MAX_STEPS and (vel[:3] @ vel[:3] > 0.005**2 or vel[3:] @ vel[3:] > 0.05**2):
+            mujoco.mj_step(self.model, d, SETTLE_CHUNK)
+            steps += SETTLE_CHUNK
         mujoco.mj_forward(self.model, d)
         self.start_pos = self.object_pos().copy()
         self.goal = np.array(cfg.goal, float)
@@ -175,7 +185,13 @@ class TableTopEnv(gym.Env):
             mujoco.mj_step(self.model, self.data, scene.SUBSTEPS)
             self.failure = self._check_failure()
         self.steps += 1
-        obs, info = self._obs(), self._info()
+        if self.failure is not None and self.failure.startswith("physics"):
+            # MuJoCo reset the diverged state to the model's defaults: report the last
+            # physical observation instead of that meaningless one.
+            obs = self._last_obs
+        else:
+            obs = self._last_obs = self._obs()
+        info = self._info(obs)
         # Same value as compute_reward(achieved, desired), without re-measuring the distance.
         reward = 0.0 if info["distance"] <= SUCCESS_DISTANCE else -1.0
         return obs, reward, self.failure is not None, False, info
@@ -198,8 +214,7 @@ class TableTopEnv(gym.Env):
 
     def _check_failure(self) -> str | None:
         d = self.data
-        # MuJoCo resets the state itself after a divergence and counts a warning.
-        if d.warning[_BADQACC].number > 0:
+        if any(d.warning[w].number > 0 for w in _DIVERGED):
             return "physics_unstable"
         if not np.isfinite(d.qpos.sum() + d.qvel.sum()):
             return "physics_nan"
@@ -255,9 +270,9 @@ class TableTopEnv(gym.Env):
         """Sparse reward, vectorised for hindsight relabelling: 0 within 5 cm, else -1."""
         return -(self._distance(achieved_goal, desired_goal) > SUCCESS_DISTANCE).astype(np.float64)
 
-    def _info(self) -> dict:
+    def _info(self, obs: dict) -> dict:
         ik = self.controller.last_ik
-        dist = float(self._distance(self.object_pos(), self.goal))
+        dist = float(self._distance(obs["achieved_goal"], self.goal))
         return {"is_success": self.failure is None and dist <= SUCCESS_DISTANCE, "distance": dist,
                 "failure": self.failure, "config_id": self.config.id,
                 "target_reachable": True if ik is None else bool(ik.reachable),

@@ -1,0 +1,130 @@
+import subprocess
+import sys
+
+import mujoco
+import numpy as np
+import pytest
+
+from vglb.errors import VglbError
+from vglb.objects.catalogue import Config
+from vglb.objects.generators import CATEGORIES, SIZE_RANGES, generate
+from vglb.objects.mesh_import import import_mesh
+from vglb.sim import scene
+from vglb.sim.robot import PandaController
+
+
+def _rest(shape, seconds=1.0):
+    """Drop `shape` 2 mm above the table, let it settle 0.3 s, then watch it for `seconds`."""
+    z = scene.TABLE_TOP - shape.vertices[:, 2].min() + 0.002
+    model = scene.build_model(shape, [0.5, 0.0, z], [1, 0, 0, 0])
+    data = mujoco.MjData(model)
+    PandaController(model, data, scene.CONTROL_DT).reset()
+    body = model.body("object").id
+    mujoco.mj_forward(model, data)
+    mujoco.mj_step(model, data, 150)
+    p0, q0 = data.xpos[body].copy(), data.xquat[body].copy()
+    mujoco.mj_step(model, data, int(seconds / scene.TIMESTEP))
+    moved = np.linalg.norm(data.xpos[body] - p0)
+    turned = 2 * np.degrees(np.arccos(min(1.0, abs(q0 @ data.xquat[body]))))
+    return model, data, body, moved, turned
+
+
+@pytest.mark.parametrize("category", CATEGORIES)
+def test_generator_shapes_compile_fit_and_rest(category):
+    lo, hi = (np.array(r) for r in SIZE_RANGES[category])
+    shapes = [generate(category, 7000 + i) for i in range(20)]
+    assert len({tuple(sorted(s.params.items())) for s in shapes}) == 20  # 20 distinct shapes
+    for shape in shapes:
+        ext = shape.extents
+        assert np.all(ext >= lo - 1e-9) and np.all(ext <= hi + 1e-9), (category, ext)
+        model, data, body, moved, turned = _rest(shape)
+        assert np.isfinite(data.qpos).all()
+        assert moved < 0.005 and turned < 3.0, (category, shape.params, moved, turned)
+        assert scene.on_table(data.xpos[body]) and data.xpos[body][2] > scene.TABLE_TOP
+        mass = model.body_subtreemass[body]
+        assert 0.02 < mass < 1.5, (category, mass)  # hand-held household objects
+        # Collision geometry is convex pieces: every object geom is a (convex) mesh.
+        geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body]
+        assert all(model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH for g in geoms)
+
+
+def _inside_any_part(shape, point) -> bool:
+    from scipy.spatial import Delaunay
+
+    return any(Delaunay(p.vertices).find_simplex(point) >= 0 for p in shape.parts)
+
+
+@pytest.mark.parametrize("category", ["bowl", "cup", "basket"])
+def test_containers_are_hollow(category):
+    for seed in range(5):
+        shape = generate(category, seed)
+        lo, hi = shape.vertices.min(0), shape.vertices.max(0)
+        centre = (lo + hi) / 2
+        # Above the base (1.2 cm up) and below the rim, the centre line is empty space...
+        rim = lo[2] + shape.params["h"]
+        for z in np.linspace(lo[2] + 0.012, rim - 0.005, 6):
+            assert not _inside_any_part(shape, [centre[0], centre[1], z]), (category, seed, z)
+        # ...and the base is solid.
+        assert _inside_any_part(shape, [centre[0], centre[1], lo[2] + 0.002])
+
+
+def test_thin_long_and_flat_categories():
+    knife = generate("knife", 3).extents
+    assert knife[0] > 6 * knife[1] and knife[2] < 0.03
+    plate = generate("plate", 3).extents
+    assert plate[2] < 0.03 and plate[0] > 0.15  # flat and wider than the 8 cm gripper opening
+    cup = generate("cup", 3).extents
+    assert cup[0] > cup[1] + 0.015  # the handle sticks out
+
+
+def _l_shape_obj(path):
+    import trimesh
+
+    a = trimesh.creation.box((0.12, 0.04, 0.04))
+    b = trimesh.creation.box((0.04, 0.04, 0.10))
+    b.apply_translation((0.04, 0, 0.07))
+    trimesh.util.concatenate([a, b]).export(path)
+
+
+def test_user_mesh_imports_decomposes_and_rests(tmp_path):
+    path = tmp_path / "ell.obj"
+    _l_shape_obj(path)
+    shape = import_mesh(path, scale=1.5, mass=0.3)
+    assert len(shape.parts) >= 2  # a concave L needs more than one convex piece
+    assert np.allclose(shape.extents, np.array([0.12, 0.04, 0.14]) * 1.5, atol=0.01)
+    model, data, body, moved, turned = _rest(shape)
+    assert abs(model.body_subtreemass[body] - 0.3) < 1e-6
+    assert moved < 0.005 and turned < 3.0
+    # Decomposition is cached: the second import reads the cache and agrees.
+    again = import_mesh(path, scale=1.5, mass=0.3)
+    assert all(np.allclose(a.vertices, b.vertices) for a, b in zip(shape.parts, again.parts))
+    # And a custom config runs in the env.
+    from vglb.tasks.tabletop import GraspEnv
+
+    cfg = Config(task="grasp", split="test", category="custom", shape_seed=0, mesh_index=0, copy=0,
+                 mesh={"path": str(path), "scale": 1.0, "mass": 0.2})
+    env = GraspEnv(render_views=False)
+    obs, info = env.reset(options={"config": cfg})
+    assert info["failure"] is None and obs["state"][2] > scene.TABLE_TOP
+    env.close()
+
+
+def test_broken_mesh_gives_clear_error(tmp_path):
+    bad = tmp_path / "broken.obj"
+    bad.write_text("this is not a mesh\n")
+    with pytest.raises(VglbError, match="cannot read mesh"):
+        import_mesh(bad)
+    with pytest.raises(VglbError, match="not found"):
+        import_mesh(tmp_path / "missing.stl")
+    with pytest.raises(VglbError, match="unsupported mesh format"):
+        (tmp_path / "x.txt").write_text("v 0 0 0\n")
+        import_mesh(tmp_path / "x.txt")
+    good = tmp_path / "ell.obj"
+    _l_shape_obj(good)
+    with pytest.raises(VglbError, match="scale must be positive"):
+        import_mesh(good, scale=-1)
+    # From the command line: one line on stderr, exit code 2.
+    out = subprocess.run([sys.executable, "-m", "vglb.cli", "render", "--mesh", str(bad), "--out",
+                          str(tmp_path / "x.png")], capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stderr.strip().count("\n") == 0 and "cannot read mesh" in out.stderr
