@@ -36,7 +36,7 @@ DELTA_SCALE = 0.05  # m per unit action, as the original's end-effector steps
 SETTLE_MIN_STEPS, SETTLE_CHUNK, SETTLE_MAX_STEPS = 150, 25, 1000
 MAX_OBJECT_SPEED = 10.0  # m/s: faster means the physics blew up
 TOP_DOWN = top_down_rotation(0.0)
-# MuJoCo's divergence warnings; it resets the state itself when one fires.
+# MuJoCo's divergence warnings (bad qpos, qvel: NaN or huge values; bad qacc).
 _DIVERGED = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                                    mujoco.mjtWarning.mjWARN_BADQACC))
 # The E.3 state vector, in order.
@@ -182,8 +182,9 @@ class TableTopEnv(gym.Env):
             raise VglbError(f"action must have shape {self.action_space.shape}, got {action.shape}")
         if self.failure is None:
             self._act(action if np.isfinite(action.sum()) else np.nan_to_num(action))
+            t0 = self.data.time
             mujoco.mj_step(self.model, self.data, scene.SUBSTEPS)
-            self.failure = self._check_failure()
+            self.failure = self._check_failure(t0)
         self.steps += 1
         if self.failure is not None and self.failure.startswith("physics"):
             # MuJoCo reset the diverged state to the model's defaults: report the last
@@ -212,12 +213,12 @@ class TableTopEnv(gym.Env):
     def _gripper_command(self, grip: float) -> float:
         return min(max((float(grip) + 1.0) / 2.0, 0.0), 1.0)
 
-    def _check_failure(self) -> str | None:
+    def _check_failure(self, t0: float) -> str | None:
         d = self.data
-        if any(d.warning[w].number > 0 for w in _DIVERGED):
-            return "physics_unstable"
-        if not np.isfinite(d.qpos.sum() + d.qvel.sum()):
-            return "physics_nan"
+        # MuJoCo checks every step for NaN / huge values and, when it finds one, warns and
+        # resets the state (so the clock goes back): that is the cheap test to run each step.
+        if d.time <= t0:
+            return "physics_nan" if any(d.warning[w].number > 0 for w in _DIVERGED[:2]) else "physics_unstable"
         v = d.qvel[self.obj_dofadr:self.obj_dofadr + 3]
         if v @ v > MAX_OBJECT_SPEED**2:
             return "physics_blowup"
@@ -237,14 +238,19 @@ class TableTopEnv(gym.Env):
         return v.min(0) + p, v.max(0) + p
 
     def state(self) -> np.ndarray:
-        d, c = self.data, self.controller
-        obj = d.xpos[self.obj_body]
-        tcp = d.site_xpos[c.site]
+        """The E.3 vector (STATE_LAYOUT): object position, object minus gripper position,
+        object quaternion (w >= 0), gripper (TCP) position, finger openings, object box size."""
+        d, c, sl = self.data, self.controller, STATE_SLICES
+        s = np.empty(STATE_DIM)
+        obj = s[sl["object_pos"]] = d.xpos[self.obj_body]
+        tcp = s[sl["gripper_pos"]] = d.site_xpos[c.site]
+        s[sl["object_rel_pos"]] = obj - tcp
         quat = d.xquat[self.obj_body]
-        lo, hi = self.object_box()
-        s = np.concatenate([obj, obj - tcp, quat if quat[0] >= 0 else -quat, tcp,
-                            d.qpos[c.finger_qadr], hi - lo])
-        return s if np.isfinite(s).all() else np.nan_to_num(s, nan=0.0, posinf=0.0, neginf=0.0)
+        s[sl["object_quat"]] = quat if quat[0] >= 0 else -quat
+        s[sl["finger_widths"]] = d.qpos[c.finger_qadr]
+        v = self.obj_vertices @ d.xmat[self.obj_body].reshape(3, 3).T
+        s[sl["object_size"]] = v.max(0) - v.min(0)
+        return s
 
     def _obs(self) -> dict:
         state = self.state()
@@ -264,7 +270,8 @@ class TableTopEnv(gym.Env):
         return self._renderer.render(self.data, self.views if views is None else views)
 
     def _distance(self, achieved, desired) -> np.ndarray:
-        return np.linalg.norm(np.asarray(achieved) - np.asarray(desired), axis=-1)
+        diff = np.asarray(achieved) - np.asarray(desired)
+        return np.sqrt((diff * diff).sum(-1))
 
     def compute_reward(self, achieved_goal, desired_goal, info) -> np.ndarray:
         """Sparse reward, vectorised for hindsight relabelling: 0 within 5 cm, else -1."""
