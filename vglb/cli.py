@@ -100,10 +100,64 @@ def cmd_demo(args) -> None:
     print(f"wrote {Path(args.out) / r['video']} ({r['steps']} control steps, behavior-free)")
 
 
-def cmd_bench(args) -> None:
-    from vglb.evaluation.bench import bench_sim
+def cmd_behaviors(args) -> None:
+    from vglb.behaviors.base import behavior_names, make_behavior
 
-    result = bench_sim(control_steps=args.steps)
+    rows = [{"name": n, "params": make_behavior(args.task, n).params()} for n in behavior_names(args.task)]
+    if args.json:
+        print(json.dumps({"task": args.task, "behaviors": rows}, indent=1))
+        return
+    print(f"{len(rows)} {args.task} behaviors")
+    for r in rows:
+        print(f"  {r['name']:34s} {json.dumps(r['params'])}")
+
+
+def cmd_collect(args) -> None:
+    from vglb.labels.collect import collect
+
+    summary = collect(args.task, args.split, args.out, repeats=args.repeats, backend=args.backend,
+                      workers=args.workers, limit=args.limit, address=args.address, source=args.source,
+                      extra_views=args.extra_views)
+    c = summary["counts"]
+    print(f"{args.out}: {c['configs_done']}/{c['configs']} configs, {c['pairs_done']} pairs, "
+          f"{c['rollouts']} rollouts" + (", finalised" if summary["finalised"] else ""))
+    if "oracle" in summary:
+        print(f"oracle {summary['oracle']['success_rate']:.3f}   best fixed {summary['best_fixed']['behavior']} "
+              f"{summary['best_fixed']['success_rate']:.3f}")
+
+
+def cmd_dataset(args) -> None:
+    from vglb.labels.dataset import info
+
+    summary = info(Path(args.dir))
+    if args.json:
+        print(json.dumps(summary, indent=1, sort_keys=True))
+        return
+    c = summary["counts"]
+    print(f"{args.dir}: {summary['format']} v{summary['schema_version']}, {summary['task']}/{summary['split']}, "
+          f"{'finalised' if summary['finalised'] else 'in progress'}")
+    print(f"  {c['configs_done']}/{c['configs']} configs, {c['behaviors']} behaviors, {c['pairs_done']} pairs, "
+          f"{c['rollouts']} rollouts, {summary['repeats']} repeats, state from {summary['state_source']}")
+    if "behaviors" not in summary:
+        return
+    cats = list(summary["categories"])
+    print(f"\n  success rate per behavior and category (configs per category: "
+          + ", ".join(f"{k} {v}" for k, v in summary["categories"].items()) + ")")
+    print(f"  {'behavior':34s} {'all':>5s} {'best':>4s} " + " ".join(f"{c[:5]:>5s}" for c in cats))
+    for name, b in summary["behaviors"].items():
+        print(f"  {name:34s} {b['success_rate']:5.2f} {b['best_for']:4d} "
+              + " ".join(f"{b['per_category'][c]:5.2f}" for c in cats))
+    o, f = summary["oracle"], summary["best_fixed"]
+    print(f"  {'oracle (best per config)':34s} {o['success_rate']:5.2f}      "
+          + " ".join(f"{o['per_category'][c]:5.2f}" for c in cats))
+    print(f"  {'best fixed: ' + f['behavior']:34s} {f['success_rate']:5.2f}      "
+          + " ".join(f"{f['per_category'][c]:5.2f}" for c in cats))
+
+
+def cmd_bench(args) -> None:
+    from vglb.evaluation.bench import bench_collect, bench_sim
+
+    result = bench_sim(control_steps=args.steps) if args.what == "sim" else bench_collect()
     if args.json:
         print(json.dumps(result, indent=1))
     else:
@@ -141,8 +195,34 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--seed", type=int, default=0)
     d.set_defaults(func=cmd_demo)
 
+    be = sub.add_parser("behaviors", help="list a task's behavior library with its parameters")
+    be.add_argument("--task", choices=("grasp",), required=True)
+    be.add_argument("--json", action="store_true")
+    be.set_defaults(func=cmd_behaviors)
+
+    c = sub.add_parser("collect", help="run every behavior on every config of a split: the labels")
+    c.add_argument("--task", choices=("grasp",), required=True)
+    c.add_argument("--split", choices=("train", "test"), required=True)
+    c.add_argument("--out", required=True, help="dataset directory (run again to resume)")
+    c.add_argument("--repeats", type=int, default=5)
+    c.add_argument("--backend", choices=("local", "ray"), default="local")
+    c.add_argument("--workers", type=int, help="processes (local) or CPUs (local Ray); default all cores")
+    c.add_argument("--address", help="an existing Ray cluster (with --backend ray)")
+    c.add_argument("--limit", type=int, help="only the first N configs of the split")
+    c.add_argument("--source", choices=("ground_truth", "multiview"), default="ground_truth",
+                   help="where behaviors get the object state from")
+    c.add_argument("--extra-views", type=int, default=0, help="random views observed besides the paper's 5")
+    c.set_defaults(func=cmd_collect)
+
+    ds = sub.add_parser("dataset", help="inspect a label dataset")
+    ds_sub = ds.add_subparsers(dest="action", required=True, parser_class=_Parser)
+    di = ds_sub.add_parser("info", help="schema, counts and the per-behavior success table")
+    di.add_argument("dir")
+    di.add_argument("--json", action="store_true")
+    di.set_defaults(func=cmd_dataset)
+
     b = sub.add_parser("bench", help="benchmarks")
-    b.add_argument("what", choices=("sim",))
+    b.add_argument("what", choices=("sim", "collect"))
     b.add_argument("--json", action="store_true")
     b.add_argument("--steps", type=int, default=3000, help="control steps to time")
     b.set_defaults(func=cmd_bench)

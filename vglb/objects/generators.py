@@ -194,7 +194,8 @@ def knife(rng) -> ObjectShape:
 
 
 def plate(rng) -> ObjectShape:
-    r, h, t = _u(rng, 0.08, 0.13), _u(rng, 0.012, 0.022), 0.004
+    """Flat and wider than the gripper opening: dinner to deep plates, 5 mm ceramic."""
+    r, h, t = _u(rng, 0.08, 0.13), _u(rng, 0.02, 0.035), 0.0025
     r_base = r * _u(rng, 0.55, 0.75)
     tilt = np.arctan2(r - r_base, h)
     parts = [Part(cylinder(r_base, t, (0, 0, t), segments=20), CERAMIC)]

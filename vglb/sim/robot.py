@@ -32,6 +32,7 @@ ARM_KV = np.array([450, 450, 350, 350, 200, 200, 200], float)
 # Franka Hand: 70 N continuous grasping force, 0.04 m stroke per finger.
 GRIP_FORCE = 70.0
 FINGER_OPEN = 0.04
+FINGER_SPEED = 0.05  # m/s per finger
 VISUAL_FACES_PER_MESH = 1200
 ASSET_VERSION = "4"
 
@@ -139,6 +140,10 @@ def load_panda_spec(base_pos=(0.0, 0.0, 0.0)) -> mujoco.MjSpec:
     for geom in spec.geoms:
         if geom.contype:  # collision geom: hidden group, carries no mass (inertia set below)
             geom.contype, geom.conaffinity, geom.group = 2, 1, 3
+            if "finger" in geom.parent.name:
+                # Finger pads are soft and finite: they resist twisting (torsional friction,
+                # MuJoCo's default coefficient), which a point contact would not.
+                geom.condim = 4
             geom.density = 0.0
             body = geom.parent
             if body.mass > 0 and geom.meshname in mesh_files:
@@ -307,7 +312,11 @@ class PandaController:
         self.q_target = np.clip(ik.q, self.q_target - step, self.q_target + step)
         self.data.ctrl[self.arm_act] = self.q_target
         if gripper is not None:
-            self.data.ctrl[self.grip_act] = min(max(float(gripper), 0.0), 1.0) * FINGER_OPEN
+            # The finger servo's target moves at the Franka Hand's speed, not in one jump.
+            want = min(max(float(gripper), 0.0), 1.0) * FINGER_OPEN
+            now = self.data.ctrl[self.grip_act]
+            step = FINGER_SPEED * self.dt
+            self.data.ctrl[self.grip_act] = min(max(want, now - step), now + step)
         self.last_ik = ik
         return ik
 

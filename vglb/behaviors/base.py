@@ -1,0 +1,141 @@
+"""The Behavior protocol, the per-task registry, the abstract state behaviors act on, and the
+state sources that produce it.
+
+A behavior never sees pixels: it gets an AbstractState (object position, orientation,
+world-aligned 3D box, gripper state, goal) and returns an env action in `control="pose"`
+form, [x, y, z, qw, qx, qy, qz, grip]. Where the object part of the state comes from is the
+state source's business: the simulator's ground truth, or an estimate from the multi-view
+masks and depth (as the paper's real robot does with 5 views).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from vglb.errors import VglbError
+
+STATE_SOURCES = ("ground_truth", "multiview")
+
+
+@dataclass(frozen=True)
+class AbstractState:
+    object_pos: np.ndarray    # (3,) m, world
+    object_quat: np.ndarray   # (4,) wxyz; identity when the source cannot tell
+    box_lo: np.ndarray        # (3,) world-aligned box of the object
+    box_hi: np.ndarray
+    gripper_pos: np.ndarray   # (3,) TCP position
+    gripper_rot: np.ndarray   # (3, 3) TCP orientation (z: approach direction)
+    finger_widths: np.ndarray  # (2,) each finger's opening, 0 .. 0.04 m
+    goal: np.ndarray          # (3,)
+
+    @property
+    def box_centre(self) -> np.ndarray:
+        return (self.box_lo + self.box_hi) / 2
+
+    @property
+    def half_extents(self) -> np.ndarray:
+        return (self.box_hi - self.box_lo) / 2
+
+
+class Behavior:
+    """A named, parameterised closed-loop policy over the abstract state."""
+
+    name: str = ""
+    task: str = ""
+
+    def params(self) -> dict:
+        raise NotImplementedError
+
+    def reset(self, state: AbstractState) -> None:
+        """Called once at the start of an episode, with the first state."""
+
+    def act(self, state: AbstractState) -> np.ndarray:
+        raise NotImplementedError
+
+
+_REGISTRY: dict[str, dict[str, Callable[[], Behavior]]] = {}
+
+
+def register(task: str, name: str, factory: Callable[[], Behavior]) -> None:
+    """Add a behavior to a task's library; names are unique per task and never reused."""
+    lib = _REGISTRY.setdefault(task, {})
+    if name in lib:
+        raise ValueError(f"behavior {name!r} is already registered for {task}")
+    lib[name] = factory
+
+
+def behavior_names(task: str) -> list[str]:
+    _load(task)
+    if task not in _REGISTRY:
+        raise VglbError(f"no behaviors for task {task!r}; tasks with behaviors: {', '.join(sorted(_REGISTRY))}")
+    return list(_REGISTRY[task])
+
+
+def make_behavior(task: str, name: str) -> Behavior:
+    names = behavior_names(task)
+    if name not in names:
+        raise VglbError(f"unknown {task} behavior {name!r}; see 'vglb behaviors --task {task}'")
+    return _REGISTRY[task][name]()
+
+
+def _load(task: str) -> None:
+    # Libraries register themselves on import; import the one asked for.
+    if task == "grasp":
+        import vglb.behaviors.grasp  # noqa: F401
+
+
+# -- state sources ----------------------------------------------------------------------------
+
+class StateSource:
+    """Builds the AbstractState from an env. `noise_rng` adds a per-rollout perception error:
+    one constant offset of the object's estimated position and box, drawn at reset (standard
+    deviation `noise` metres), as a miscalibrated camera would give."""
+
+    def __init__(self, kind: str = "ground_truth", noise: float = 0.0, noise_rng=None, views=None):
+        if kind not in STATE_SOURCES:
+            raise VglbError(f"unknown state source {kind!r}; choose one of: {', '.join(STATE_SOURCES)}")
+        self.kind, self.noise, self.rng, self.views = kind, float(noise), noise_rng, views
+        self._offset = np.zeros(3)
+        self._estimate = None
+
+    def reset(self, env) -> AbstractState:
+        self._offset = self.rng.normal(0.0, self.noise, 3) if (self.rng is not None and self.noise > 0) else np.zeros(3)
+        self._estimate = None
+        if self.kind == "multiview":
+            from vglb.sim.scene import TABLE_TOP
+
+            self._estimate = estimate_object(env.observe_views(self.views), table_z=TABLE_TOP)
+        return self.state(env)
+
+    def state(self, env) -> AbstractState:
+        d, c = env.data, env.controller
+        if self._estimate is None:
+            lo, hi = env.object_box()
+            pos, quat = env.object_pos().copy(), d.xquat[env.obj_body].copy()
+        else:  # observed once, at the start: the grasp is open-loop on the object, as on the real robot
+            lo, hi = self._estimate
+            pos, quat = (lo + hi) / 2, np.array([1.0, 0.0, 0.0, 0.0])
+        o = self._offset
+        return AbstractState(pos + o, quat, lo + o, hi + o, d.site_xpos[c.site].copy(),
+                             d.site_xmat[c.site].reshape(3, 3).copy(), d.qpos[c.finger_qadr].copy(),
+                             env.goal.copy())
+
+
+def estimate_object(views: list[dict], table_z: float | None = None, trim: float = 0.5):
+    """World-aligned box (lo, hi) of the object from the views' masks and depth: the object's
+    pixels from every camera unprojected to one point cloud, with `trim` percent of points cut
+    from each end per axis against stray edge pixels. The box's bottom is dropped to the table
+    plane when given (the table hides it from every camera)."""
+    from vglb.sim.camera import MASK_OBJECT, unproject
+
+    pts = [unproject(v["depth"], v["K"], v["extrinsics"], v["mask"] == MASK_OBJECT) for v in views]
+    pts = np.concatenate(pts) if pts else np.zeros((0, 3))
+    if len(pts) < 10:
+        raise VglbError("the object is not visible in the views: cannot estimate its box")
+    lo, hi = np.percentile(pts, trim, axis=0), np.percentile(pts, 100 - trim, axis=0)
+    if table_z is not None:
+        lo[2] = min(lo[2], table_z)
+    return lo, hi
+

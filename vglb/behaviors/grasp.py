@@ -1,0 +1,168 @@
+"""The 30 grasp controllers of Table 2, each (alpha, beta, gamma, eta).
+
+Grasp point g = centre of the world-aligned object box + alpha * half-extents + beta (m).
+Approach azimuth d: the xy direction of that offset (+y when it is zero). Elevation gamma:
+the approach comes down at gamma degrees from the horizontal (90 = straight down) from the
+d side. Wrist yaw eta (degrees) is set on the top-down hand, before it tilts toward d: at
+eta = 0 the fingers close along world y, at 90 along world x. So the rim grasps at the +y
+edge (eta 0) and +x edge (eta 90) pinch across the rim, and the tilted side grasps close in
+the vertical plane of the approach, above and below an edge: the one that lifts flat plates.
+
+Execution (NOTES.md): open, go to a pre-grasp point 8 cm back along the approach axis, move
+in to g, close, lift, carry the object to the goal, hold until the step budget ends. The
+gripper opens only as wide as keeps both fingertips above the table at g (the table plane
+is known, as on any real setup): a tilted hand opened fully at a low grasp point would put
+its lower finger into the table and never arrive. Top grasps always open fully.
+
+Table 2 lists the first top grasp (yaw -90, depth -0.010) twice; the second copy opens the
+block of six at depth -0.023 whose other five yaws follow it, so we take it as the plainly
+intended ([0, 0, 1], [0, 0, -0.023], 90, -90).
+"""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from vglb.behaviors.base import AbstractState, Behavior, register
+from vglb.sim.robot import FINGER_OPEN
+from vglb.sim.scene import TABLE_TOP
+
+# (alpha, beta, gamma, eta) in Table 2's order.
+TABLE2 = [
+    *[((0, 0, 1), (0, 0, -0.010), 90, yaw) for yaw in (-90, -60, -30, 0, 30, 60)],
+    *[((0, 0, 1), (0, 0, -0.023), 90, yaw) for yaw in (-90, -60, -30, 0, 30, 60)],
+    ((0, -1, 1), (0, 0, -0.010), 90, 90),
+    ((0, 1, 1), (0, 0, -0.010), 90, 0),
+    ((1, 0, 1), (0, 0, -0.010), 90, 90),
+    ((0, -1, 1), (0, 0, -0.023), 90, 90),
+    ((0, 1, 1), (0, 0, -0.023), 90, 0),
+    ((1, 0, 1), (0, 0, -0.023), 90, 90),
+    ((0, -1, 1), (0, 0, -0.023), 81, 90),
+    ((0, 1, 1), (0, 0, -0.023), 81, 0),
+    ((1, 0, 1), (0, 0, -0.023), 81, 90),
+    ((0, 1, 1), (0, 0, -0.023), 72, 0),
+    ((0, 1, 1), (0, 0, -0.023), 63, 0),
+    ((0, 1, 1), (0, 0, -0.023), 54, 0),
+    ((0, 1, 1), (0, 0, -0.023), 45, 0),
+    ((0, 1, 1), (0, 0, -0.010), 81, 0),
+    ((0, 1, 1), (0, 0, -0.010), 63, 0),
+    ((0, 1, 1), (0, 0, -0.010), 54, 0),
+    ((0, 1, 1), (0, 0, -0.010), 45, 0),
+    ((0, 1, 1), (0, -0.02, -0.004), 45, 0),
+]
+TOP_GRASPS = 18  # the first 18 rows: gripper pointing straight down
+
+PREGRASP_BACKOFF = 0.08
+LIFT_HEIGHT = 0.08
+FINGERS_EMPTY = 0.002  # each finger closer than this to the centre: nothing between them
+FINGERTIP_CLEARANCE = 0.008  # m between a fingertip's centre and the table, when opening
+SPEED = {"approach": 0.02, "descend": 0.01, "lift": 0.015, "carry": 0.015}  # m per control step
+TIMEOUT = {"approach": 45, "descend": 20, "close": 22, "lift": 15, "carry": 40}  # control steps
+
+
+def grasp_name(index: int) -> str:
+    alpha, beta, gamma, eta = TABLE2[index]
+    where = "centre" if alpha[:2] == (0, 0) else {(0, -1): "-y", (0, 1): "+y", (1, 0): "+x"}[alpha[:2]]
+    kind = "top" if gamma == 90 else "side"
+    depth = f"d{round(-beta[2] * 1000):02d}"
+    extra = "_in20" if beta[1] else ""
+    return f"g{index:02d}_{kind}_{where}_el{gamma}_yaw{eta}_{depth}{extra}"
+
+
+def hand_rotation(d: np.ndarray, gamma_deg: float, eta_deg: float) -> np.ndarray:
+    """TCP orientation (columns: hand x, finger-closing y, approach z) for approach azimuth d
+    (unit, horizontal), elevation gamma and wrist yaw eta."""
+    eta = np.deg2rad(eta_deg)
+    y = np.array([-np.sin(eta), np.cos(eta), 0.0])
+    z = np.array([0.0, 0.0, -1.0])
+    top = np.column_stack([np.cross(y, z), y, z])
+    tilt = np.deg2rad(90.0 - gamma_deg)
+    axis = np.cross([0.0, 0.0, 1.0], d)
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, axis / np.linalg.norm(axis), tilt)
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    return rot.reshape(3, 3) @ top
+
+
+class GraspController(Behavior):
+    task = "grasp"
+
+    def __init__(self, index: int):
+        self.index = index
+        self.alpha, self.beta, self.gamma, self.eta = (np.array(TABLE2[index][0], float),
+                                                       np.array(TABLE2[index][1], float),
+                                                       float(TABLE2[index][2]), float(TABLE2[index][3]))
+        self.name = grasp_name(index)
+
+    def params(self) -> dict:
+        return {"alpha": self.alpha.tolist(), "beta": self.beta.tolist(), "gamma": self.gamma,
+                "eta": self.eta, "top_grasp": self.index < TOP_GRASPS}
+
+    def plan(self, state: AbstractState):
+        """Grasp point, approach direction (unit, toward the object) and hand rotation."""
+        offset = self.alpha * state.half_extents + self.beta
+        g = state.box_centre + offset
+        dxy = offset[:2]
+        d = np.array([0.0, 1.0, 0.0]) if np.linalg.norm(dxy) < 1e-6 else np.append(dxy / np.linalg.norm(dxy), 0.0)
+        gam = np.deg2rad(self.gamma)
+        approach = -(np.cos(gam) * d + np.array([0.0, 0.0, np.sin(gam)]))
+        return g, approach, hand_rotation(d, self.gamma, self.eta)
+
+    def reset(self, state: AbstractState) -> None:
+        self.grasp_point, self.approach, rot = self.plan(state)
+        # Opening per finger (0..0.04 m) that keeps the fingertips g +- w * (closing axis) above the table.
+        drop = abs(rot[2, 1])
+        room = self.grasp_point[2] - TABLE_TOP - FINGERTIP_CLEARANCE
+        self.opening = 1.0 if drop < 1e-6 else float(np.clip(room / drop / FINGER_OPEN, 0.1, 1.0))
+        self.quat = np.zeros(4)
+        mujoco.mju_mat2Quat(self.quat, rot.reshape(9))
+        self.pregrasp = self.grasp_point - PREGRASP_BACKOFF * self.approach
+        self.cmd = state.gripper_pos.copy()
+        self.phase, self.phase_steps = "approach", 0
+        self.notes = {"empty_grasp": False, "unreached": []}
+        self.carry_target = None
+
+    def _goto(self, state: AbstractState, waypoint, speed) -> bool:
+        """Move the commanded point toward waypoint; True once both it and the TCP are there."""
+        delta = waypoint - self.cmd
+        dist = np.linalg.norm(delta)
+        self.cmd = waypoint.copy() if dist <= speed else self.cmd + delta * (speed / dist)
+        return dist <= speed and np.linalg.norm(state.gripper_pos - waypoint) < 0.01
+
+    def _next(self, phase: str, reached: bool) -> None:
+        if not reached and phase in ("approach", "descend"):
+            self.notes["unreached"].append(self.phase)
+        self.phase, self.phase_steps = phase, 0
+
+    def act(self, state: AbstractState) -> np.ndarray:
+        self.phase_steps += 1
+        grip, p = 2.0 * self.opening - 1.0, self.phase
+        if p == "approach":
+            reached = self._goto(state, self.pregrasp, SPEED[p])
+            if reached or self.phase_steps >= TIMEOUT[p]:
+                self._next("descend", reached)
+        elif p == "descend":
+            reached = self._goto(state, self.grasp_point, SPEED[p])
+            if reached or self.phase_steps >= TIMEOUT[p]:
+                self._next("close", reached)
+        elif p == "close":
+            grip = -1.0
+            if self.phase_steps >= TIMEOUT[p]:
+                self.notes["empty_grasp"] = bool(np.all(state.finger_widths < FINGERS_EMPTY))
+                # Carry so that the object's centre, not the hand, arrives at the goal.
+                self.carry_target = state.goal + (state.gripper_pos - state.object_pos)
+                self.lift_point = self.cmd + np.array([0.0, 0.0, LIFT_HEIGHT])
+                self._next("lift", True)
+        elif p == "lift":
+            grip = -1.0
+            if self._goto(state, self.lift_point, SPEED[p]) or self.phase_steps >= TIMEOUT[p]:
+                self._next("carry", True)
+        else:  # carry, then hold at the goal for the rest of the budget
+            grip = -1.0
+            self._goto(state, self.carry_target, SPEED["carry"])
+        return np.concatenate([self.cmd, self.quat, [grip]])
+
+
+for _i in range(len(TABLE2)):
+    register("grasp", grasp_name(_i), lambda i=_i: GraspController(i))
