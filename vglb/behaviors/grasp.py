@@ -54,7 +54,6 @@ TOP_GRASPS = 18  # the first 18 rows: gripper pointing straight down
 
 PREGRASP_BACKOFF = 0.08
 LIFT_HEIGHT = 0.08
-FINGERS_EMPTY = 0.002  # each finger closer than this to the centre: nothing between them
 FINGERTIP_CLEARANCE = 0.008  # m between a fingertip's centre and the table, when opening
 SPEED = {"approach": 0.02, "descend": 0.01, "lift": 0.015, "carry": 0.015}  # m per control step
 TIMEOUT = {"approach": 45, "descend": 20, "close": 22, "lift": 15, "carry": 40}  # control steps
@@ -120,7 +119,7 @@ class GraspController(Behavior):
         self.pregrasp = self.grasp_point - PREGRASP_BACKOFF * self.approach
         self.cmd = state.gripper_pos.copy()
         self.phase, self.phase_steps = "approach", 0
-        self.notes = {"empty_grasp": False, "unreached": []}
+        self.notes = {"unreached": []}
         self.carry_target = None
 
     def _goto(self, state: AbstractState, waypoint, speed) -> bool:
@@ -149,7 +148,6 @@ class GraspController(Behavior):
         elif p == "close":
             grip = -1.0
             if self.phase_steps >= TIMEOUT[p]:
-                self.notes["empty_grasp"] = bool(np.all(state.finger_widths < FINGERS_EMPTY))
                 # Carry so that the object's centre, not the hand, arrives at the goal.
                 self.carry_target = state.goal + (state.gripper_pos - state.object_pos)
                 self.lift_point = self.cmd + np.array([0.0, 0.0, LIFT_HEIGHT])

@@ -11,6 +11,7 @@ from vglb.tasks import MAX_EPISODE_STEPS
 
 PERCEPTION_NOISE = 0.003  # m: per-rollout offset of the perceived object (see StateSource)
 LIFTED = 0.03  # m above its start: the object left the table
+FINGERS_EMPTY = 0.002  # m: both fingers closer than this to the centre hold nothing
 
 
 @dataclass
@@ -21,6 +22,7 @@ class Rollout:
     final_distance: float  # object to goal, m
     max_lift: float        # highest the object got above its start, m
     seed: int
+    physics_steps: int     # mj_step calls since reset, settling included (for benchmarks)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -51,22 +53,22 @@ def run_rollout(env, behavior: Behavior, cfg: Config, seed: int, source: str = "
         if terminated:
             break
         state = src.state(env)
-    return Rollout(bool(info["is_success"]), _reason(info, behavior, max_lift), t + 1,
-                   float(info["distance"]), max_lift, int(seed))
+    final_lift = float(env.object_pos()[2] - start_z)
+    empty = bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY))
+    return Rollout(bool(info["is_success"]), _reason(info, behavior, max_lift, final_lift, empty), t + 1,
+                   float(info["distance"]), max_lift, int(seed), int(round(env.data.time / env.model.opt.timestep)))
 
 
-def _reason(info: dict, behavior: Behavior, max_lift: float) -> str:
+def _reason(info: dict, behavior: Behavior, max_lift: float, final_lift: float, empty: bool) -> str:
+    """Why an episode failed, first cause first."""
     if info["is_success"]:
         return "success"
     if info["failure"]:
-        return info["failure"]
-    notes = getattr(behavior, "notes", {})
-    if notes.get("unreached"):
-        return "unreachable"  # the arm could not get the hand to the pre-grasp or grasp point
-    if notes.get("empty_grasp"):
-        return "empty_grasp"  # the fingers closed on nothing
+        return info["failure"]  # physics divergence, object off the table
+    if getattr(behavior, "notes", {}).get("unreached"):
+        return "unreachable"    # the arm could not bring the hand to the pre-grasp or grasp point
     if max_lift < LIFTED:
-        return "not_lifted"
-    if info["distance"] > 0.05 and max_lift >= LIFTED:
-        return "dropped_or_off_goal"
-    return "off_goal"
+        return "empty_grasp" if empty else "not_lifted"  # closed on nothing / held but not raised
+    if final_lift < LIFTED:
+        return "dropped"        # raised, then fell back
+    return "off_goal"           # still held, more than 5 cm from the goal

@@ -73,3 +73,61 @@ def _cpu_count() -> int:
     import os
 
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+
+
+def bench_collect(n_configs: int = 4, n_behaviors: int = 6, seed: int = 0) -> dict:
+    """Label-collection throughput: grasp rollouts per second per worker against the bare
+    physics bound for the same number of physics steps, and the speed-up from 1 to 2 workers.
+
+    The same jobs (n_configs train configs x n_behaviors behaviors x 1 rollout each) run with 1
+    and with 2 worker processes; the bound is mj_step in a tight loop on the same scenes for the
+    same number of physics steps (settling included)."""
+    from vglb.behaviors.base import behavior_names
+    from vglb.labels.collect import _run
+    from vglb.objects.catalogue import catalogue
+
+    rng = np.random.default_rng(seed)
+    configs = catalogue("grasp", "train")
+    picks = [configs[int(i)] for i in rng.choice(len(configs), n_configs, replace=False)]
+    names = behavior_names("grasp")
+    names = [names[int(i)] for i in np.linspace(0, len(names) - 1, n_behaviors).astype(int)]
+    jobs = [{"config": c.to_dict(), "behaviors": names, "repeats": 1, "source": "ground_truth", "observe": False,
+             "extra_views": 0, "image_size": 128} for c in picks]
+
+    def timed(workers: int):
+        t0 = time.perf_counter()
+        results = list(_run(jobs, "local", workers, None))
+        wall = time.perf_counter() - t0
+        pairs = [p for r in results for p in r["pairs"]]
+        return wall, sum(p["rollouts"] for p in pairs), sum(p["physics_steps"] for p in pairs)
+
+    timed(1)  # warm-up: asset cache, imports
+    wall1, rollouts, phys = timed(1)
+    wall2, _, _ = timed(2)
+    # Bare bound on the same scenes: physics steps per second of mj_step alone.
+    from vglb.tasks.tabletop import GraspEnv
+
+    env = GraspEnv(split="train", render_views=False)
+    bare_s, bare_steps = 0.0, 0
+    per_config = phys // len(picks)
+    for c in picks:
+        env.reset(options={"config": c})
+        t0 = time.perf_counter()
+        mujoco.mj_step(env.model, env.data, per_config)
+        bare_s += time.perf_counter() - t0
+        bare_steps += per_config
+    env.close()
+    bare_rate = bare_steps / bare_s
+    achieved = rollouts / wall1
+    bound = bare_rate / (phys / rollouts)
+    return {
+        "rollouts_per_s_per_worker": achieved,
+        "bare_bound_rollouts_per_s": bound,
+        "bare_bound_ratio": achieved / bound,
+        "speedup_2_workers": wall1 / wall2,
+        "rollouts": rollouts,
+        "physics_steps_per_rollout": phys / rollouts,
+        "wall_1_worker_s": wall1,
+        "wall_2_workers_s": wall2,
+        "machine": f"{platform.machine()} {_cpu_count()} cores",
+    }

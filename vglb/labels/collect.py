@@ -62,7 +62,8 @@ def label_config(job: dict) -> dict:
                 break
         pairs.append({"config_id": cfg.id, "behavior": name, "successes": sum(o.success for o in outcomes),
                       "rollouts": len(outcomes), "reasons": [o.reason for o in outcomes],
-                      "seeds": [o.seed for o in outcomes], "steps": int(sum(o.steps for o in outcomes))})
+                      "seeds": [o.seed for o in outcomes], "steps": int(sum(o.steps for o in outcomes)),
+                      "physics_steps": int(sum(o.physics_steps for o in outcomes))})
     obs = None
     if job["observe"]:
         env.reset(seed=0, options={"config": cfg})
