@@ -90,7 +90,6 @@ def test_resume_after_kill_9_matches_uninterrupted_run(reference, tmp_path):
 def test_two_workers_and_ray_give_identical_labels(reference, tmp_path):
     collect(**SMALL, out=tmp_path / "pool", workers=2)
     assert _rows(tmp_path / "pool") == _rows(reference)
-    pytest.importorskip("ray")
     collect(**SMALL, out=tmp_path / "ray", backend="ray", workers=2)
     assert _rows(tmp_path / "ray") == _rows(reference)
     assert json.dumps(info(tmp_path / "ray"), sort_keys=True) == json.dumps(info(reference), sort_keys=True)

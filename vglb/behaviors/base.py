@@ -15,6 +15,7 @@ from typing import Callable
 import numpy as np
 
 from vglb.errors import VglbError
+from vglb.perception.geometry import estimate_object_box
 
 STATE_SOURCES = ("ground_truth", "multiview")
 
@@ -106,7 +107,7 @@ class StateSource:
         if self.kind == "multiview":
             from vglb.sim.scene import TABLE_TOP
 
-            self._estimate = estimate_object(env.observe_views(self.views), table_z=TABLE_TOP)
+            self._estimate = estimate_object_box(env.observe_views(self.views), table_z=TABLE_TOP)
         return self.state(env)
 
     def state(self, env) -> AbstractState:
@@ -121,21 +122,3 @@ class StateSource:
         return AbstractState(pos + o, quat, lo + o, hi + o, d.site_xpos[c.site].copy(),
                              d.site_xmat[c.site].reshape(3, 3).copy(), d.qpos[c.finger_qadr].copy(),
                              env.goal.copy())
-
-
-def estimate_object(views: list[dict], table_z: float | None = None, trim: float = 0.5):
-    """World-aligned box (lo, hi) of the object from the views' masks and depth: the object's
-    pixels from every camera unprojected to one point cloud, with `trim` percent of points cut
-    from each end per axis against stray edge pixels. The box's bottom is dropped to the table
-    plane when given (the table hides it from every camera)."""
-    from vglb.sim.camera import MASK_OBJECT, unproject
-
-    pts = [unproject(v["depth"], v["K"], v["extrinsics"], v["mask"] == MASK_OBJECT) for v in views]
-    pts = np.concatenate(pts) if pts else np.zeros((0, 3))
-    if len(pts) < 10:
-        raise VglbError("the object is not visible in the views: cannot estimate its box")
-    lo, hi = np.percentile(pts, trim, axis=0), np.percentile(pts, 100 - trim, axis=0)
-    if table_z is not None:
-        lo[2] = min(lo[2], table_z)
-    return lo, hi
-

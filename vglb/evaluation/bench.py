@@ -45,34 +45,33 @@ def bench_sim(control_steps: int = 2000, render_repeats: int = 30, seed: int = 0
     n_control = episode * n_episodes
     n_phys = n_control * scene.SUBSTEPS
 
-    renderer_env = GraspEnv(split="train", render_views=True)
-    renderer_env.reset(seed=seed, options={"config": cfg})
+    env.reset(seed=seed, options={"config": cfg})
     views = paper_views()
-    renderer_env.observe_views(views)  # warm-up: GL context and mesh upload
+    env.observe_views(views)  # warm-up: GL context and mesh upload
     t0 = time.perf_counter()
     for _ in range(render_repeats):
-        renderer_env.observe_views(views)
+        env.observe_views(views)
     render_ms = (time.perf_counter() - t0) / render_repeats * 1e3
-    renderer_env.close()
     env.close()
     return {
         "bare_steps_per_s": n_phys / bare_s,
-        "env_steps_per_s": control_steps / env_s,
+        "env_steps_per_s": n_control / env_s,
         "env_physics_steps_per_s": n_phys / env_s,
         "overhead": env_s / bare_s,
         "render_5views_ms": render_ms,
         "image_size": 128,
         "control_steps": n_control,
         "substeps": scene.SUBSTEPS,
-        "machine": f"{platform.machine()} {platform.processor() or ''} {_cpu_count()} cores".strip(),
+        "machine": _machine(),
         "mujoco": mujoco.__version__,
     }
 
 
-def _cpu_count() -> int:
+def _machine() -> str:
     import os
 
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return f"{platform.machine()}, {cores} cores"
 
 
 def bench_collect(n_configs: int = 4, n_behaviors: int = 6, seed: int = 0) -> dict:
@@ -129,5 +128,5 @@ def bench_collect(n_configs: int = 4, n_behaviors: int = 6, seed: int = 0) -> di
         "physics_steps_per_rollout": phys / rollouts,
         "wall_1_worker_s": wall1,
         "wall_2_workers_s": wall2,
-        "machine": f"{platform.machine()} {_cpu_count()} cores",
+        "machine": _machine(),
     }

@@ -1,9 +1,8 @@
 """Cameras: view specifications, view layouts, and multi-view RGB-D + instance-mask rendering.
 
-Conventions (DESIGN.md): K is 3x3 for pixel-index coordinates (the centre of pixel (u, v)
-is at (u, v)); extrinsics are 4x4 camera-to-world in OpenCV convention (x right, y down,
-z forward). MuJoCo's cameras look down -z with y up; `_opencv_extrinsics` is the one place
-that converts. Depth is metres along the optical axis, 0 where nothing was hit.
+Array conventions are those of vglb.perception.geometry (K, OpenCV camera-to-world, depth in
+metres, mask ids). MuJoCo's cameras look down -z with y up; `_opencv_extrinsics` is the one
+place that converts.
 """
 from __future__ import annotations
 
@@ -14,10 +13,8 @@ import mujoco
 import numpy as np
 
 from vglb.errors import VglbError
+from vglb.perception.geometry import MASK_BACKGROUND, MASK_OBJECT, MASK_ROBOT, MASK_TABLE, intrinsics
 from vglb.sim.scene import OBJECT_BODY, WORKSPACE_CENTRE
-
-# Instance ids in `mask`.
-MASK_BACKGROUND, MASK_OBJECT, MASK_ROBOT, MASK_TABLE = 0, 1, 2, 3
 DEFAULT_LOOKAT = tuple(WORKSPACE_CENTRE + np.array([0.0, 0.0, 0.05]))
 
 
@@ -79,11 +76,6 @@ def sample_views(rng: np.random.Generator, n: int, azimuth=(-90.0, 90.0), elevat
     return views
 
 
-def intrinsics(width: int, height: int, fovy_deg: float) -> np.ndarray:
-    f = 0.5 * height / np.tan(np.deg2rad(fovy_deg) / 2)
-    return np.array([[f, 0.0, (width - 1) / 2], [0.0, f, (height - 1) / 2], [0.0, 0.0, 1.0]])
-
-
 def _opencv_extrinsics(glcam_left, glcam_right) -> np.ndarray:
     """Camera-to-world (OpenCV axes) from MuJoCo's GL camera pair (averaged: mono render)."""
     pos = (np.asarray(glcam_left.pos) + np.asarray(glcam_right.pos)) / 2
@@ -96,15 +88,6 @@ def _opencv_extrinsics(glcam_left, glcam_right) -> np.ndarray:
     tf = np.eye(4)
     tf[:3, 0], tf[:3, 1], tf[:3, 2], tf[:3, 3] = right, -up, fwd, pos
     return tf
-
-
-def unproject(depth: np.ndarray, K: np.ndarray, cam_to_world: np.ndarray, pixels=None) -> np.ndarray:
-    """World points (N, 3) of the depth pixels given as a boolean mask (all valid if None)."""
-    valid = depth > 0 if pixels is None else (pixels & (depth > 0))
-    v, u = np.nonzero(valid)
-    z = depth[v, u]
-    pts = np.stack([(u - K[0, 2]) * z / K[0, 0], (v - K[1, 2]) * z / K[1, 1], z], 1)
-    return pts @ cam_to_world[:3, :3].T + cam_to_world[:3, 3]
 
 
 class MultiViewRenderer:

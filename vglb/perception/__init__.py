@@ -1,0 +1,1 @@
+"""Perception on arrays only (never the simulator): frames from a real RGB-D camera work the same."""

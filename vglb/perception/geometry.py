@@ -1,0 +1,44 @@
+"""Camera geometry on plain arrays: intrinsics, depth unprojection, multi-view object boxes.
+
+Conventions (DESIGN.md): K is 3x3 for pixel-index coordinates (the centre of pixel (u, v) is
+at (u, v)); extrinsics are 4x4 camera-to-world in OpenCV convention (x right, y down, z
+forward); depth is metres along the optical axis, 0 where nothing was hit; masks hold
+instance ids (MASK_*).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from vglb.errors import VglbError
+
+MASK_BACKGROUND, MASK_OBJECT, MASK_ROBOT, MASK_TABLE = 0, 1, 2, 3
+
+
+def intrinsics(width: int, height: int, fovy_deg: float) -> np.ndarray:
+    """K of a pinhole camera with square pixels and vertical field of view fovy."""
+    f = 0.5 * height / np.tan(np.deg2rad(fovy_deg) / 2)
+    return np.array([[f, 0.0, (width - 1) / 2], [0.0, f, (height - 1) / 2], [0.0, 0.0, 1.0]])
+
+
+def unproject(depth: np.ndarray, K: np.ndarray, cam_to_world: np.ndarray, pixels=None) -> np.ndarray:
+    """World points (N, 3) of the depth pixels given as a boolean mask (all valid if None)."""
+    valid = depth > 0 if pixels is None else (pixels & (depth > 0))
+    v, u = np.nonzero(valid)
+    z = depth[v, u]
+    pts = np.stack([(u - K[0, 2]) * z / K[0, 0], (v - K[1, 2]) * z / K[1, 1], z], 1)
+    return pts @ cam_to_world[:3, :3].T + cam_to_world[:3, 3]
+
+
+def estimate_object_box(views: list[dict], table_z: float | None = None, trim: float = 0.5):
+    """World-aligned box (lo, hi) of the object from the views' masks and depth: the object's
+    pixels from every camera unprojected to one point cloud, with `trim` percent of points cut
+    from each end per axis against stray edge pixels. The box's bottom is dropped to the table
+    plane when given (the table hides it from every camera)."""
+    pts = [unproject(v["depth"], v["K"], v["extrinsics"], v["mask"] == MASK_OBJECT) for v in views]
+    pts = np.concatenate(pts) if pts else np.zeros((0, 3))
+    if len(pts) < 10:
+        raise VglbError("the object is not visible in the views: cannot estimate its box")
+    lo, hi = np.percentile(pts, trim, axis=0), np.percentile(pts, 100 - trim, axis=0)
+    if table_z is not None:
+        lo[2] = min(lo[2], table_z)
+    return lo, hi
