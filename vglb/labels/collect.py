@@ -47,7 +47,7 @@ def label_config(job: dict) -> dict:
     from vglb.behaviors.base import make_behavior
     from vglb.behaviors.rollout import rollout_seed, run_rollout
     from vglb.objects.catalogue import Config
-    from vglb.sim.camera import View, sample_views
+    from vglb.sim.camera import sample_views
 
     cfg = Config.from_dict(job["config"])
     env = _env(cfg.task, cfg.split, job["image_size"])
