@@ -9,6 +9,8 @@ setup: $(STAMP)
 
 $(STAMP): pyproject.toml
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	# torch first, pinned: anything that pulls it in unpinned would fetch a multi-GB CUDA build.
+	$(VENV)/bin/pip install -q torch==2.13.0
 	$(VENV)/bin/pip install -q -e '.[test]'
 	touch $(STAMP)
 
