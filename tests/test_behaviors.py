@@ -64,3 +64,54 @@ def test_top_grasp_on_a_flat_plate_fails_for_the_stated_reason(env):
     for cfg in plates[:3]:
         r = run_rollout(env, make_behavior("grasp", name), cfg, rollout_seed(cfg.id, name, 0))
         assert not r.success and r.reason == "empty_grasp" and r.max_lift < 0.01, r
+
+
+# (controller index, grasp/train config index): for each controller, a config of the kind it is
+# for, taken from the full train labels (5 of 5 rollouts succeed there), preferring configs
+# where few other controllers succeed, i.e. the controller's niche: top grasps at a yaw on long
+# objects turned that way (knives, buses, cars), rim and side grasps on baskets and bowls,
+# the low side grasp and the +y rim grasp on plates.
+DESIGNED_FOR = [
+    (0, 166),  # g00_top_centre_el90_yaw-90_d10: bottle yaw 0, 1 controllers succeed there
+    (1, 499),  # g01_top_centre_el90_yaw-60_d10: knife yaw 0, 1 controllers succeed there
+    (2, 533),  # g02_top_centre_el90_yaw-30_d10: knife yaw 90, 2 controllers succeed there
+    (3, 327),  # g03_top_centre_el90_yaw0_d10: bus yaw 0, 2 controllers succeed there
+    (4, 553),  # g04_top_centre_el90_yaw30_d10: knife yaw 90, 1 controllers succeed there
+    (5, 316),  # g05_top_centre_el90_yaw60_d10: bus yaw 45, 3 controllers succeed there
+    (6, 273),  # g06_top_centre_el90_yaw-90_d23: bus yaw 90, 1 controllers succeed there
+    (7, 555),  # g07_top_centre_el90_yaw-60_d23: knife yaw 0, 1 controllers succeed there
+    (8, 334),  # g08_top_centre_el90_yaw-30_d23: bus yaw 135, 1 controllers succeed there
+    (9, 299),  # g09_top_centre_el90_yaw0_d23: bus yaw 0, 1 controllers succeed there
+    (10, 364),  # g10_top_centre_el90_yaw30_d23: bus yaw 45, 1 controllers succeed there
+    (11, 424),  # g11_top_centre_el90_yaw60_d23: car yaw 45, 1 controllers succeed there
+    (12, 345),  # g12_top_-y_el90_yaw90_d10: bus yaw 90, 9 controllers succeed there
+    (13, 633),  # g13_top_+y_el90_yaw0_d10: plate yaw 0, 1 controllers succeed there
+    (14, 545),  # g14_top_+x_el90_yaw90_d10: knife yaw 90, 2 controllers succeed there
+    (15, 345),  # g15_top_-y_el90_yaw90_d23: bus yaw 90, 9 controllers succeed there
+    (16, 431),  # g16_top_+y_el90_yaw0_d23: car yaw 0, 3 controllers succeed there
+    (17, 147),  # g17_top_+x_el90_yaw90_d23: earphone yaw 0, 1 controllers succeed there
+    (18, 477),  # g18_side_-y_el81_yaw90_d23: car yaw 90, 4 controllers succeed there
+    (19, 187),  # g19_side_+y_el81_yaw0_d23: bowl yaw 0, 4 controllers succeed there
+    (20, 72),  # g20_side_+x_el81_yaw90_d23: basket yaw 0, 1 controllers succeed there
+    (21, 46),  # g21_side_+y_el72_yaw0_d23: basket yaw 0, 4 controllers succeed there
+    (22, 52),  # g22_side_+y_el63_yaw0_d23: basket yaw 0, 5 controllers succeed there
+    (23, 191),  # g23_side_+y_el54_yaw0_d23: bowl yaw 0, 3 controllers succeed there
+    (24, 188),  # g24_side_+y_el45_yaw0_d23: bowl yaw 0, 1 controllers succeed there
+    (25, 10),  # g25_side_+y_el81_yaw0_d10: camera yaw 0, 7 controllers succeed there
+    (26, 50),  # g26_side_+y_el63_yaw0_d10: basket yaw 0, 12 controllers succeed there
+    (27, 64),  # g27_side_+y_el54_yaw0_d10: basket yaw 0, 10 controllers succeed there
+    (28, 204),  # g28_side_+y_el45_yaw0_d10: bowl yaw 0, 11 controllers succeed there
+    (29, 621),  # g29_side_+y_el45_yaw0_d04_in20: plate yaw 0 (the flat-object grasp)
+]
+
+
+@pytest.mark.parametrize("index,config_index", DESIGNED_FOR)
+def test_each_controller_succeeds_on_a_config_it_is_designed_for(env, index, config_index):
+    name = behavior_names("grasp")[index]
+    cfg = get_config("grasp", "train", config_index)
+    r = run_rollout(env, make_behavior("grasp", name), cfg, rollout_seed(cfg.id, name, 0))
+    assert r.success, (name, cfg.category, r)
+
+
+def test_designed_for_covers_all_30():
+    assert sorted(i for i, _ in DESIGNED_FOR) == list(range(30))
