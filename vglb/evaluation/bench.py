@@ -74,59 +74,92 @@ def _machine() -> str:
     return f"{platform.machine()}, {cores} cores"
 
 
-def bench_collect(n_configs: int = 4, n_behaviors: int = 6, seed: int = 0) -> dict:
+def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> dict:
     """Label-collection throughput: grasp rollouts per second per worker against the bare
-    physics bound for the same number of physics steps, and the speed-up from 1 to 2 workers.
+    physics bound for the same physics steps, and the speed-up from 1 to 2 workers.
 
-    The same jobs (n_configs train configs x n_behaviors behaviors x 1 rollout each) run with 1
-    and with 2 worker processes; the bound is mj_step in a tight loop on the same scenes for the
-    same number of physics steps (settling included)."""
-    from vglb.behaviors.base import behavior_names
-    from vglb.labels.collect import _run
+    Per worker: n_configs train configs x n_behaviors behaviors, one rollout each, in this
+    process, every servo command recorded; the bound replays those commands from the same
+    start states with mj_step in a tight loop (the same physics, nothing else), and charges
+    the settling steps at the same rate. Speed-up: the same jobs through a pool of 1 and of 2
+    spawned workers, each warmed up (env built) before the clock starts."""
+    import multiprocessing as mp
+
+    from vglb.behaviors.base import behavior_names, make_behavior
+    from vglb.behaviors.rollout import rollout_seed, run_rollout
+    from vglb.labels.collect import label_config
     from vglb.objects.catalogue import catalogue
+    from vglb.tasks.tabletop import GraspEnv
 
     rng = np.random.default_rng(seed)
     configs = catalogue("grasp", "train")
     picks = [configs[int(i)] for i in rng.choice(len(configs), n_configs, replace=False)]
     names = behavior_names("grasp")
     names = [names[int(i)] for i in np.linspace(0, len(names) - 1, n_behaviors).astype(int)]
+
+    class Recording(GraspEnv):
+        def reset(self, **kw):
+            out = super().reset(**kw)
+            start = mujoco.MjData(self.model)
+            mujoco.mj_copyData(start, self.model, self.data)
+            self.episodes.append((self.model, start, []))
+            return out
+
+        def step(self, action):
+            out = super().step(action)
+            self.episodes[-1][2].append(self.data.ctrl.copy())
+            return out
+
+    env = Recording(split="train", control="pose", render_views=False)
+    env.episodes = []
+    run_rollout(env, make_behavior("grasp", names[0]), picks[0], 0)  # warm-up
+    env.episodes = []
+    t0 = time.perf_counter()
+    phys = 0
+    for c in picks:
+        for n in names:
+            phys += run_rollout(env, make_behavior("grasp", n), c, rollout_seed(c.id, n, 0)).physics_steps
+    wall = time.perf_counter() - t0
+    rollouts = len(picks) * len(names)
+    bare_s, bare_steps = 0.0, 0
+    for model, data, ctrls in env.episodes:
+        t0 = time.perf_counter()
+        for c in ctrls:
+            data.ctrl[:] = c
+            mujoco.mj_step(model, data, scene.SUBSTEPS)
+        bare_s += time.perf_counter() - t0
+        bare_steps += len(ctrls) * scene.SUBSTEPS
+    env.close()
+    bound = (bare_steps / bare_s) / (phys / rollouts)
+    achieved = rollouts / wall
+
     jobs = [{"config": c.to_dict(), "behaviors": names, "repeats": 1, "source": "ground_truth", "observe": False,
              "extra_views": 0, "image_size": 128} for c in picks]
-
-    def timed(workers: int):
-        t0 = time.perf_counter()
-        results = list(_run(jobs, "local", workers, None))
-        wall = time.perf_counter() - t0
-        pairs = [p for r in results for p in r["pairs"]]
-        return wall, sum(p["rollouts"] for p in pairs), sum(p["physics_steps"] for p in pairs)
-
-    timed(1)  # warm-up: asset cache, imports
-    wall1, rollouts, phys = timed(1)
-    wall2, _, _ = timed(2)
-    # Bare bound on the same scenes: physics steps per second of mj_step alone.
-    from vglb.tasks.tabletop import GraspEnv
-
-    env = GraspEnv(split="train", render_views=False)
-    bare_s, bare_steps = 0.0, 0
-    per_config = phys // len(picks)
-    for c in picks:
-        env.reset(options={"config": c})
-        t0 = time.perf_counter()
-        mujoco.mj_step(env.model, env.data, per_config)
-        bare_s += time.perf_counter() - t0
-        bare_steps += per_config
-    env.close()
-    bare_rate = bare_steps / bare_s
-    achieved = rollouts / wall1
-    bound = bare_rate / (phys / rollouts)
+    walls = {}
+    for workers in (1, 2):
+        with mp.get_context("spawn").Pool(workers, initializer=_warm_worker) as pool:
+            pool.map(_noop, range(workers))  # wait until every worker is up and warm
+            t0 = time.perf_counter()
+            pool.map(label_config, jobs, chunksize=1)
+            walls[workers] = time.perf_counter() - t0
     return {
         "rollouts_per_s_per_worker": achieved,
         "bare_bound_rollouts_per_s": bound,
         "bare_bound_ratio": achieved / bound,
-        "speedup_2_workers": wall1 / wall2,
+        "speedup_2_workers": walls[1] / walls[2],
         "rollouts": rollouts,
         "physics_steps_per_rollout": phys / rollouts,
-        "wall_1_worker_s": wall1,
-        "wall_2_workers_s": wall2,
+        "wall_pool_1_worker_s": walls[1],
+        "wall_pool_2_workers_s": walls[2],
         "machine": _machine(),
     }
+
+
+def _warm_worker() -> None:
+    from vglb.labels.collect import _env
+
+    _env("grasp", "train", 128)
+
+
+def _noop(_) -> None:
+    time.sleep(0.2)
