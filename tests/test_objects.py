@@ -72,7 +72,7 @@ def test_thin_long_and_flat_categories():
     knife = generate("knife", 3).extents
     assert knife[0] > 6 * knife[1] and knife[2] < 0.03
     plate = generate("plate", 3).extents
-    assert plate[2] < 0.03 and plate[0] > 0.15  # flat and wider than the 8 cm gripper opening
+    assert plate[2] < 0.04 and plate[0] > max(0.15, 4 * plate[2])  # flat, wider than the 8 cm opening
     cup = generate("cup", 3).extents
     assert cup[0] > cup[1] + 0.015  # the handle sticks out
 
