@@ -21,6 +21,7 @@ def bench_sim(control_steps: int = 2000, render_repeats: int = 30, seed: int = 0
     rng = np.random.default_rng(seed)
     episode = 150
     env_s = bare_s = 0.0
+    ratios = []  # per episode: robust to the load changes of a shared machine
     n_episodes = max(1, control_steps // episode)
     for _ in range(n_episodes):
         env.reset(options={"config": cfg})
@@ -28,11 +29,11 @@ def bench_sim(control_steps: int = 2000, render_repeats: int = 30, seed: int = 0
         mujoco.mj_copyData(bare, env.model, env.data)
         # Smooth random actions that sweep the arm through the workspace.
         actions = np.clip(np.cumsum(rng.normal(0, 0.3, (episode, 4)), 0) * 0.1, -1, 1)
-        ctrls = []
+        ctrls, episode_env_s = [], 0.0
         for a in actions:
             t0 = time.perf_counter()
             env.step(a)
-            env_s += time.perf_counter() - t0
+            episode_env_s += time.perf_counter() - t0
             ctrls.append(env.data.ctrl.copy())
         # Bare bound, right after each episode (so both see the same machine load): the same
         # physics, from the same start state with the same servo commands, stepped by
@@ -41,7 +42,9 @@ def bench_sim(control_steps: int = 2000, render_repeats: int = 30, seed: int = 0
         for c in ctrls:
             bare.ctrl[:] = c
             mujoco.mj_step(env.model, bare, scene.SUBSTEPS)
-        bare_s += time.perf_counter() - t0
+        episode_bare_s = time.perf_counter() - t0
+        env_s, bare_s = env_s + episode_env_s, bare_s + episode_bare_s
+        ratios.append(episode_env_s / episode_bare_s)
     n_control = episode * n_episodes
     n_phys = n_control * scene.SUBSTEPS
 
@@ -57,7 +60,8 @@ def bench_sim(control_steps: int = 2000, render_repeats: int = 30, seed: int = 0
         "bare_steps_per_s": n_phys / bare_s,
         "env_steps_per_s": n_control / env_s,
         "env_physics_steps_per_s": n_phys / env_s,
-        "overhead": env_s / bare_s,
+        "overhead": float(np.median(ratios)),  # median over episodes of env time / bare time
+        "overhead_total": env_s / bare_s,
         "render_5views_ms": render_ms,
         "image_size": 128,
         "control_steps": n_control,
