@@ -85,8 +85,8 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
     Per worker: n_configs train configs x n_behaviors behaviors, one rollout each, in this
     process, every servo command recorded; the bound replays those commands from the same
     start states with mj_step in a tight loop (the same physics, nothing else), and charges
-    the settling steps at the same rate. Speed-up: the same jobs through a pool of 1 and of 2
-    spawned workers, each warmed up (env built) before the clock starts."""
+    the settling steps at the same rate. Speed-up: the same rollouts through a pool of 1 and
+    of 2 spawned workers, each warmed up (env built) before the clock starts."""
     import multiprocessing as mp
 
     from vglb.behaviors.base import behavior_names, make_behavior
@@ -137,8 +137,9 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
     bound = (bare_steps / bare_s) / (phys / rollouts)
     achieved = rollouts / wall
 
-    jobs = [{"config": c.to_dict(), "behaviors": names, "repeats": 1, "source": "ground_truth", "observe": False,
-             "extra_views": 0, "image_size": 128} for c in picks]
+    # One job per (config, behavior): small jobs keep two workers evenly loaded to the end.
+    jobs = [{"config": c.to_dict(), "behaviors": [n], "repeats": 1, "source": "ground_truth", "observe": False,
+             "extra_views": 0, "image_size": 128} for c in picks for n in names]
     walls = {}
     for workers in (1, 2):
         with mp.get_context("spawn").Pool(workers, initializer=_warm_worker) as pool:
