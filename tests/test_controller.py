@@ -3,7 +3,7 @@ import numpy as np
 
 from vglb.objects.catalogue import get_config
 from vglb.sim import scene
-from vglb.sim.robot import PandaController, top_down_rotation
+from vglb.sim.robot import top_down_rotation
 
 
 def _track(env, target, rot, steps=60):

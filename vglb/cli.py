@@ -141,7 +141,7 @@ def cmd_dataset(args) -> None:
     if "behaviors" not in summary:
         return
     cats = list(summary["categories"])
-    print(f"\n  success rate per behavior and category (configs per category: "
+    print("\n  success rate per behavior and category (configs per category: "
           + ", ".join(f"{k} {v}" for k, v in summary["categories"].items()) + ")")
     print(f"  {'behavior':34s} {'all':>5s} {'best':>4s} " + " ".join(f"{c[:5]:>5s}" for c in cats))
     for name, b in summary["behaviors"].items():
