@@ -154,6 +154,18 @@ def cmd_dataset(args) -> None:
           + " ".join(f"{f['per_category'][c]:5.2f}" for c in cats))
 
 
+def cmd_train(args) -> None:
+    from vglb.behaviors.base import behavior_names
+    from vglb.selector.train import offline_test, train
+
+    result = train(args.data, args.out, epochs=args.epochs, batch=args.batch, lr=args.lr, seed=args.seed,
+                   soft_labels=args.soft_labels)
+    print(f"wrote {args.out} ({result['train_configs']} training configs, {result['val_configs']} held out)")
+    if args.test_data:
+        report = offline_test(result["model"], behavior_names(args.task), args.test_data, seed=args.seed)
+        print(json.dumps({"offline_test": report}))
+
+
 def cmd_bench(args) -> None:
     from vglb.evaluation.bench import bench_collect, bench_sim
 
@@ -213,6 +225,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="where behaviors get the object state from")
     c.add_argument("--extra-views", type=int, default=0, help="random views observed besides the paper's 5")
     c.set_defaults(func=cmd_collect)
+
+    t = sub.add_parser("train", help="train the visual selector on a label dataset (CPU)")
+    t.add_argument("--task", choices=("grasp",), required=True)
+    t.add_argument("--data", required=True, help="label dataset directory (vglb collect)")
+    t.add_argument("--out", required=True, help="checkpoint file to write")
+    t.add_argument("--epochs", type=int, default=30)
+    t.add_argument("--batch", type=int, default=8)
+    t.add_argument("--lr", type=float, default=1e-3)
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--soft-labels", action="store_true", help="fit success rates instead of 1[rate >= 0.8]")
+    t.add_argument("--test-data", help="another label dataset to report the offline metric on")
+    t.set_defaults(func=cmd_train)
 
     ds = sub.add_parser("dataset", help="inspect a label dataset")
     ds_sub = ds.add_subparsers(dest="action", required=True, parser_class=_Parser)

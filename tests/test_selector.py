@@ -1,0 +1,82 @@
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from vglb.errors import VglbError
+
+BEHAVIORS = ["g00_top_centre_el90_yaw-90_d10", "g09_top_centre_el90_yaw0_d23", "g16_top_+y_el90_yaw0_d23",
+             "g24_side_+y_el45_yaw0_d23"]
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    from vglb.labels.collect import collect
+
+    out = tmp_path_factory.mktemp("tiny") / "labels"
+    collect("grasp", "train", out, repeats=1, limit=6, behaviors=BEHAVIORS, workers=1, progress=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def trained(tiny, tmp_path_factory):
+    from vglb.selector.train import train
+
+    ckpt = tmp_path_factory.mktemp("ckpt") / "selector.pt"
+    result = train(tiny, ckpt, epochs=40, batch=6, lr=3e-3, seed=0, views=(5, 5), log=lambda _: None)
+    return ckpt, result
+
+
+def test_training_overfits_a_tiny_label_set(tiny, trained):
+    from vglb.labels.dataset import LabelDataset
+
+    ckpt, result = trained
+    hist = result["history"]
+    assert hist[-1]["train_loss"] < 0.5 * hist[0]["train_loss"]
+    data = LabelDataset(tiny)
+    model = result["model"].eval()
+    with torch.no_grad():
+        logits = model([{k: data[i][k] for k in ("rgb", "depth", "mask", "K", "extrinsics")} for i in range(len(data))])
+    accuracy = ((logits > 0).float().numpy() == data.labels).mean()
+    assert accuracy >= 0.95, accuracy
+    assert hist[-1]["train_selected_success"] >= hist[0]["train_selected_success"]
+
+
+def test_selector_runs_on_saved_arrays_without_the_simulator(tiny, trained):
+    ckpt, _ = trained
+    script = f"""
+import sys
+from vglb.labels.dataset import LabelDataset
+from vglb.selector.train import load_checkpoint
+model, meta = load_checkpoint({str(ckpt)!r}, task="grasp", behaviors={BEHAVIORS!r})
+item = LabelDataset({str(tiny)!r})[0]
+scores = model([{{k: item[k][:3] for k in ("rgb", "depth", "mask", "K", "extrinsics")}}])
+assert scores.shape == (1, {len(BEHAVIORS)})
+loaded = [m for m in sys.modules if m == "mujoco" or m.startswith(("mujoco.", "vglb.sim", "vglb.tasks.tabletop"))]
+assert not loaded, loaded
+print("ok")
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
+
+
+def test_bad_checkpoints_get_clear_errors(trained, tmp_path):
+    from vglb.selector.train import load_checkpoint
+
+    ckpt, _ = trained
+    with pytest.raises(VglbError, match="behaviors"):
+        load_checkpoint(ckpt, task="grasp", behaviors=BEHAVIORS[:3])
+    with pytest.raises(VglbError, match="not push"):
+        load_checkpoint(ckpt, task="push")
+    broken = tmp_path / "broken.pt"
+    broken.write_bytes(ckpt.read_bytes()[:1000])
+    with pytest.raises(VglbError, match="not a readable checkpoint"):
+        load_checkpoint(broken)
+    other = tmp_path / "other.pt"
+    torch.save({"weights": np.zeros(3).tolist()}, other)
+    with pytest.raises(VglbError, match="not a vglb selector"):
+        load_checkpoint(other)
+    with pytest.raises(VglbError, match="not found"):
+        load_checkpoint(tmp_path / "missing.pt")
