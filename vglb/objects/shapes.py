@@ -116,15 +116,13 @@ def capsule(radius, half_length, pos=(0, 0, 0), r=None) -> np.ndarray:
     return _place(np.concatenate([top, bot]), pos, r)
 
 
-def ring_of_boxes(n: int, radius, half_thick, half_height, z, tilt: float = 0.0,
-                  radius_y=None) -> list[np.ndarray]:
-    """n wall segments on an ellipse of radii (radius, radius_y), tilted outward by `tilt` rad."""
-    ry = radius if radius_y is None else radius_y
+def ring_of_boxes(n: int, radius, half_thick, half_height, z, tilt: float = 0.0) -> list[np.ndarray]:
+    """n wall segments on a circle of `radius`, tilted outward by `tilt` rad: a closed wall."""
     walls = []
     for k in range(n):
         a = 2 * np.pi * k / n
-        # Segment length: chord of the larger radius, with a little overlap to stay closed.
-        half_len = max(radius, ry) * np.sin(np.pi / n) * 1.15
-        centre = (radius * np.cos(a), ry * np.sin(a), z)
+        # Segment length: the chord, with a little overlap to stay closed.
+        half_len = radius * np.sin(np.pi / n) * 1.15
+        centre = (radius * np.cos(a), radius * np.sin(a), z)
         walls.append(box((half_thick, half_len, half_height), centre, rot(rz=a) @ rot(ry=tilt)))
     return walls

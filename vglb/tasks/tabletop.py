@@ -137,7 +137,6 @@ class TableTopEnv(gym.Env):
             self.obj_body = self.model.body(scene.OBJECT_BODY).id
             self.obj_qadr = self.model.jnt_qposadr[self.model.joint(f"{scene.OBJECT_BODY}_joint").id]
             self.obj_dofadr = self.model.jnt_dofadr[self.model.joint(f"{scene.OBJECT_BODY}_joint").id]
-            self.obj_geoms = [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == self.obj_body]
             # Only hull vertices can be extreme: the per-step box needs no others.
             verts = self.shape.vertices
             self.obj_vertices = np.ascontiguousarray(verts[ConvexHull(verts).vertices])
