@@ -80,3 +80,20 @@ def test_bad_checkpoints_get_clear_errors(trained, tmp_path):
         load_checkpoint(other)
     with pytest.raises(VglbError, match="not found"):
         load_checkpoint(tmp_path / "missing.pt")
+
+
+def test_original_size_configuration_scores_from_a_scene_grid(tiny):
+    from vglb.labels.dataset import LabelDataset
+    from vglb.selector.model import Selector, preset
+
+    cfg = preset("original", len(BEHAVIORS))
+    assert (cfg.scene_grid, cfg.grid) == (64, 32)
+    model = Selector(cfg).eval()
+    item = LabelDataset(tiny)[0]
+    views = {k: item[k] for k in ("rgb", "depth", "mask", "K", "extrinsics")}
+    grid = model.object_grid(*views.values())
+    assert grid.shape == (cfg.feat2d + 1, 32, 32, 32) and grid[-1].sum() > 20  # occupancy on the object
+    with torch.no_grad():
+        assert model([views]).shape == (1, len(BEHAVIORS))
+    with pytest.raises(VglbError, match="unknown selector configuration"):
+        preset("huge", 3)

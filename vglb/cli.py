@@ -156,10 +156,12 @@ def cmd_dataset(args) -> None:
 
 def cmd_train(args) -> None:
     from vglb.behaviors.base import behavior_names
+    from vglb.selector.model import preset
     from vglb.selector.train import offline_test, train
 
+    config = preset(args.config, len(behavior_names(args.task)), args.task)
     result = train(args.data, args.out, epochs=args.epochs, batch=args.batch, lr=args.lr, seed=args.seed,
-                   soft_labels=args.soft_labels)
+                   soft_labels=args.soft_labels, config=config)
     print(f"wrote {args.out} ({result['train_configs']} training configs, {result['val_configs']} held out)")
     if args.test_data:
         report = offline_test(result["model"], behavior_names(args.task), args.test_data, seed=args.seed)
@@ -167,14 +169,15 @@ def cmd_train(args) -> None:
 
 
 def cmd_bench(args) -> None:
-    from vglb.evaluation.bench import bench_collect, bench_sim
+    from vglb.evaluation import bench
 
-    result = bench_sim(control_steps=args.steps) if args.what == "sim" else bench_collect()
+    result = {"sim": lambda: bench.bench_sim(control_steps=args.steps), "collect": bench.bench_collect,
+              "selector": bench.bench_selector}[args.what]()
     if args.json:
         print(json.dumps(result, indent=1))
     else:
         for k, v in result.items():
-            print(f"{k:24s} {v:.4g}" if isinstance(v, float) else f"{k:24s} {v}")
+            print(f"{k:26s} {v:.4g}" if isinstance(v, float) else f"{k:26s} {v}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -235,6 +238,8 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--lr", type=float, default=1e-3)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--soft-labels", action="store_true", help="fit success rates instead of 1[rate >= 0.8]")
+    t.add_argument("--config", choices=("default", "original"), default="default",
+                   help="selector sizes: ours, or the original's 64^3 scene grid and 32^3 crop")
     t.add_argument("--test-data", help="another label dataset to report the offline metric on")
     t.set_defaults(func=cmd_train)
 
@@ -246,7 +251,7 @@ def build_parser() -> argparse.ArgumentParser:
     di.set_defaults(func=cmd_dataset)
 
     b = sub.add_parser("bench", help="benchmarks")
-    b.add_argument("what", choices=("sim", "collect"))
+    b.add_argument("what", choices=("sim", "collect", "selector"))
     b.add_argument("--json", action="store_true")
     b.add_argument("--steps", type=int, default=3000, help="control steps to time")
     b.set_defaults(func=cmd_bench)

@@ -168,3 +168,58 @@ def _warm_worker() -> None:
 
 def _noop(_) -> None:
     time.sleep(0.2)
+
+
+def bench_selector(n_objects: int = 8, batch: int = 8, steps: int = 5, decisions: int = 10, seed: int = 0) -> dict:
+    """Selector speed on this CPU, for our default configuration and the original's sizes:
+    training steps per second (batch of `batch` objects, 5 views each, random labels: the
+    cost does not depend on them) and milliseconds per decision (5 views in, behavior out,
+    the object box estimated from the views included)."""
+    import torch
+    import torch.nn.functional as F
+
+    from vglb.behaviors.base import behavior_names
+    from vglb.objects.catalogue import catalogue
+    from vglb.selector.model import PRESETS, Selector, preset
+    from vglb.tasks.tabletop import GraspEnv
+
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    configs = catalogue("grasp", "test")
+    env = GraspEnv(split="test", render_views=False)
+    samples = []
+    for i in rng.choice(len(configs), n_objects, replace=False):
+        env.reset(options={"config": configs[int(i)]})
+        obs = env.observe_views(paper_views())
+        samples.append({k: np.stack([o[k] for o in obs]) for k in ("rgb", "depth", "mask", "K", "extrinsics")})
+    env.close()
+    n_behaviors = len(behavior_names("grasp"))
+    out = {"batch": batch, "views": 5, "threads": torch.get_num_threads(), "machine": _machine()}
+    for name in PRESETS:
+        model = Selector(preset(name, n_behaviors))
+        opt = torch.optim.Adam(model.parameters(), lr=1e-3)
+        target = torch.randint(0, 2, (batch, n_behaviors)).float()
+
+        def train_step():
+            loss = F.binary_cross_entropy_with_logits(model([samples[j % len(samples)] for j in range(batch)]), target)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+
+        model.train()
+        train_step()  # warm-up
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            train_step()
+        train_s = (time.perf_counter() - t0) / steps
+        model.eval()
+        with torch.no_grad():
+            model([samples[0]])
+            t0 = time.perf_counter()
+            for k in range(decisions):
+                int(model([samples[k % len(samples)]]).argmax())
+            decide_s = (time.perf_counter() - t0) / decisions
+        out[name] = {"train_steps_per_s": 1.0 / train_s, "decision_ms": decide_s * 1e3,
+                     "parameters": int(sum(p.numel() for p in model.parameters())),
+                     "config": {k: v for k, v in model.cfg.to_dict().items() if k != "n_behaviors"}}
+    return out

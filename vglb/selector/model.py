@@ -16,7 +16,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 from vglb.perception.geometry import MASK_OBJECT, estimate_object_box
-from vglb.perception.lift import Grid, lift
+from vglb.perception.lift import SCENE_HI, SCENE_LO, Grid, crop, lift
 
 
 @dataclass
@@ -29,9 +29,25 @@ class SelectorConfig:
     image_stride: int = 2     # the 2D features (and the depth they are lifted with) are 1/stride size
     margin: float = 0.15      # crop grown by this fraction of the box on each side
     temperature: float = 0.1
+    # 0: lift straight onto the object's box (the crop is the grid). N: lift into an N^3 grid
+    # over the whole workspace, then resample the crop from it, as the original code does.
+    scene_grid: int = 0
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+# Named configurations: ours (trains on this CPU) and the original code's sizes (NOTES.md:
+# 64^3 scene grid, 32^3 object crop).
+PRESETS = {"default": {}, "original": {"scene_grid": 64, "grid": 32}}
+
+
+def preset(name: str, n_behaviors: int, task: str = "grasp") -> SelectorConfig:
+    if name not in PRESETS:
+        from vglb.errors import VglbError
+
+        raise VglbError(f"unknown selector configuration {name!r}; choose one of: {', '.join(PRESETS)}")
+    return SelectorConfig(n_behaviors=n_behaviors, task=task, **PRESETS[name])
 
 
 class Encoder2D(nn.Module):
@@ -78,6 +94,8 @@ class Selector(nn.Module):
         lo, hi = np.asarray(box[0], float), np.asarray(box[1], float)
         centre, half = (lo + hi) / 2, np.full(3, ((hi - lo) / 2).max() * (1 + 2 * c.margin))
         grid = Grid(tuple(centre - half), tuple(centre + half), c.grid)
+        if c.scene_grid:
+            grid = Grid(SCENE_LO, SCENE_HI, c.scene_grid)
         s = c.image_stride
         rgb_t = torch.as_tensor(np.asarray(rgb)).float().permute(0, 3, 1, 2) / 255.0
         depth_t = torch.as_tensor(np.asarray(depth)).float()
@@ -88,7 +106,10 @@ class Selector(nn.Module):
         k = torch.as_tensor(np.asarray(K)).float().clone()
         k[:, :2] /= s  # pixel (u, v) at 1/s size sees what pixel (s u, s v) did
         f, occ = lift(feats, depth_s, k, extrinsics, grid, valid=obj_s)
-        return torch.cat([f, occ[None]], 0)
+        g = torch.cat([f, occ[None]], 0)
+        if c.scene_grid:  # the object-centric crop, resampled from the scene grid
+            g = crop(g, grid, lo, hi, c.grid, margin=c.margin)
+        return g
 
     def code(self, grids: torch.Tensor) -> torch.Tensor:
         return F.normalize(self.enc3d(grids), dim=1)
