@@ -1,11 +1,11 @@
 """Pictures and videos a person looks at: multi-view sheets and rollout videos."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from vglb.paths import atomic_path
 
 # Instance colours for masks: background, object, robot, table.
 MASK_COLOURS = np.array([[20, 20, 20], [230, 80, 40], [90, 140, 230], [180, 160, 120]], np.uint8)
@@ -44,7 +44,8 @@ def write_image(path, img: np.ndarray) -> Path:
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _atomic(path, lambda tmp: iio.imwrite(tmp, img, extension=path.suffix))
+    with atomic_path(path) as tmp:
+        iio.imwrite(tmp, img, extension=path.suffix)
     return path
 
 
@@ -55,7 +56,7 @@ def write_video(path, frames: list[np.ndarray], fps: int = 25) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
 
-    def write(tmp):
+    with atomic_path(path) as tmp:
         if path.suffix.lower() == ".gif":
             imageio.mimsave(tmp, frames, format="GIF", duration=1000 / fps, loop=0)
         else:
@@ -63,19 +64,4 @@ def write_video(path, frames: list[np.ndarray], fps: int = 25) -> Path:
                                     macro_block_size=8, ffmpeg_log_level="error") as w:
                 for f in frames:
                     w.append_data(f)
-
-    _atomic(path, write)
     return path
-
-
-def _atomic(path: Path, write) -> None:
-    """Write through a temporary file and rename, so no half-written file looks complete."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.chmod(tmp, 0o644)  # mkstemp makes files private; results are for sharing
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)

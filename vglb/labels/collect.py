@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-import tempfile
 import time
 from pathlib import Path
 
@@ -22,6 +21,7 @@ import numpy as np
 
 from vglb.errors import VglbError
 from vglb.labels import dataset as ds
+from vglb.paths import atomic_path
 
 DEFAULT_REPEATS = 5
 EARLY_STOP_FAILURES = 2  # the paper's early stop: no more rollouts after the second failure
@@ -114,24 +114,14 @@ class Journal:
             if result["obs"] is not None:
                 self.db.execute("INSERT INTO observed VALUES (?)", (result["config_id"],))
 
-    def rows(self) -> list[tuple]:
-        return list(self.db.execute("SELECT config_id, behavior, successes, rollouts, reasons, seeds, steps "
-                                    "FROM pairs ORDER BY config_id, behavior"))
-
     def close(self) -> None:
         self.db.close()
 
 
 def _write_shard(path: Path, obs: dict) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         np.savez(tmp, box=obs["box"], pose=obs["pose"], goal=obs["goal"],
                  views=np.array(json.dumps(obs["views"])), **obs["arrays"])
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 # -- the collection ------------------------------------------------------------------------------

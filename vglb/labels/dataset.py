@@ -27,12 +27,12 @@ import json
 import os
 import shutil
 import sqlite3
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from vglb.errors import VglbError
+from vglb.paths import atomic_path
 
 FORMAT = "vglb-labels"
 SCHEMA_VERSION = 1
@@ -94,13 +94,11 @@ def is_finalised(out: Path) -> bool:
 
 
 def _atomic_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        with open(tmp, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
 
 
 def _journal_rows(out: Path, repeats: int) -> list[dict]:
@@ -139,22 +137,18 @@ def finalise(out: Path) -> bool:
     rows.sort(key=lambda r: order[(r["config_id"], r["behavior"])])
     table = pa.table({k: [r[k] for r in rows] for k in ("config_id", "behavior", "successes", "rollouts",
                                                           "success_rate", "reasons", "seeds", "steps")})
-    fd, tmp = tempfile.mkstemp(dir=out, suffix=".parquet")
-    os.close(fd)
-    pq.write_table(table, tmp)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, out / LABELS)
-    fd, tmp = tempfile.mkstemp(dir=out, suffix=".h5")
-    os.close(fd)
-    try:
+    with atomic_path(out / LABELS) as tmp:
+        pq.write_table(table, tmp)
+    with atomic_path(out / OBSERVATIONS) as tmp:
         with h5py.File(tmp, "w") as h5:
-            first = np.load(shards / f"{ids[0]}.npz")
+            with np.load(shards / f"{ids[0]}.npz") as z:
+                shapes = {k: z[k].shape for k in z.files}
             n = len(ids)
             sets = {}
             for key, dtype in (("rgb", np.uint8), ("depth", np.float32), ("mask", np.uint8), ("K", np.float64),
                                ("extrinsics", np.float64), ("box", np.float64), ("pose", np.float64),
                                ("goal", np.float64)):
-                shape = first[key].shape
+                shape = shapes[key]
                 chunks = (1,) + shape
                 sets[key] = h5.create_dataset(key, (n,) + shape, dtype=dtype, chunks=chunks,
                                               compression="gzip", compression_opts=4, shuffle=True)
@@ -167,11 +161,6 @@ def finalise(out: Path) -> bool:
                     views[k] = str(z["views"])
                 cid[k] = i
             h5.attrs["schema_version"] = SCHEMA_VERSION
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, out / OBSERVATIONS)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
     m["finalised"] = True
     _atomic_text(out / MANIFEST, json.dumps(m, indent=1))
     shutil.rmtree(shards, ignore_errors=True)

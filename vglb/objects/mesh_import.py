@@ -6,15 +6,13 @@ by their hash under the vglb cache; scale and mass are applied afterwards and co
 from __future__ import annotations
 
 import hashlib
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from vglb.errors import VglbError
 from vglb.objects.shapes import ObjectShape, Part
-from vglb.paths import cache_dir
+from vglb.paths import atomic_path, cache_dir
 
 MESH_SUFFIXES = (".obj", ".stl", ".glb", ".gltf", ".ply", ".off")
 DEFAULT_DENSITY = 500.0  # kg/m^3, when no mass is given
@@ -66,11 +64,8 @@ def _decomposition(path: Path) -> list[np.ndarray]:
     hulls = [np.asarray(v, float) for v, _ in parts if len(v) >= 4]
     if not hulls:
         raise VglbError(f"convex decomposition of {path} produced no solid piece")
-    # Write then rename: a killed process never leaves a truncated cache entry.
-    fd, tmp = tempfile.mkstemp(dir=cached.parent, suffix=".npz")
-    os.close(fd)
-    np.savez(tmp, **{f"h{i}": h for i, h in enumerate(hulls)})
-    os.replace(tmp, cached)
+    with atomic_path(cached) as tmp:  # a killed process never leaves a truncated cache entry
+        np.savez(tmp, **{f"h{i}": h for i, h in enumerate(hulls)})
     return hulls
 
 

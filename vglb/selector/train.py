@@ -10,8 +10,6 @@ history, and are written atomically after every epoch.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import time
 from pathlib import Path
 
@@ -20,6 +18,7 @@ import torch
 import torch.nn.functional as F
 
 from vglb.errors import VglbError
+from vglb.paths import atomic_path
 from vglb.selector.model import Selector, SelectorConfig
 
 CHECKPOINT_FORMAT, CHECKPOINT_VERSION = "vglb-selector", 1
@@ -117,15 +116,8 @@ def save_checkpoint(path, model: Selector, behaviors: list[str], history: list, 
     payload = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "config": model.cfg.to_dict(),
                "behaviors": list(behaviors), "state_dict": model.state_dict(), "history": history,
                "train_args": train_args}
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".pt")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         torch.save(payload, tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def load_checkpoint(path, task: str | None = None, behaviors: list[str] | None = None) -> tuple[Selector, dict]:
