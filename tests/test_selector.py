@@ -91,7 +91,7 @@ def test_original_size_configuration_scores_from_a_scene_grid(tiny):
     model = Selector(cfg).eval()
     item = LabelDataset(tiny)[0]
     views = {k: item[k] for k in ("rgb", "depth", "mask", "K", "extrinsics")}
-    grid = model.object_grid(*views.values())
+    grid = model.object_grid(views)
     assert grid.shape == (cfg.feat2d + 1, 32, 32, 32) and grid[-1].sum() > 20  # occupancy on the object
     with torch.no_grad():
         assert model([views]).shape == (1, len(BEHAVIORS))

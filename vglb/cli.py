@@ -155,17 +155,46 @@ def cmd_dataset(args) -> None:
 
 
 def cmd_train(args) -> None:
-    from vglb.behaviors.base import behavior_names
+    from vglb.behaviors.base import behavior_names, make_behavior
     from vglb.selector.model import preset
     from vglb.selector.train import offline_test, train
 
-    config = preset(args.config, len(behavior_names(args.task)), args.task)
+    names = behavior_names(args.task)
+    if args.behaviors == "top":
+        names = [n for n in names if make_behavior(args.task, n).params().get("top_grasp")]
+    # "front": one camera, the paper's 0-degree view (index 2 of its 5): the single-view protocol
+    view_pool, views = ([2], (1, 1)) if args.train_views == "front" else (None, (args.min_views, args.max_views))
+    config = preset(args.config, len(names), args.task, encoder=args.encoder, aux_occupancy=args.aux_occupancy)
     result = train(args.data, args.out, epochs=args.epochs, batch=args.batch, lr=args.lr, seed=args.seed,
-                   soft_labels=args.soft_labels, config=config)
-    print(f"wrote {args.out} ({result['train_configs']} training configs, {result['val_configs']} held out)")
+                   soft_labels=args.soft_labels, config=config, behaviors=names, view_pool=view_pool, views=views)
+    print(f"wrote {args.out} ({result['train_configs']} training configs, {result['val_configs']} held out, "
+          f"{len(names)} behaviors; best fixed on the training labels: {result['best_fixed']})")
     if args.test_data:
-        report = offline_test(result["model"], behavior_names(args.task), args.test_data, seed=args.seed)
+        report = offline_test(result["model"], names, args.test_data, seed=args.seed)
         print(json.dumps({"offline_test": report}))
+
+
+def cmd_evaluate(args) -> None:
+    from vglb.evaluation.evaluate import evaluate
+
+    selectors = {"selector_3d": args.selector}
+    for name, path in (("selector_2d", args.selector_2d), ("top_grasps_only", args.selector_top)):
+        if path:
+            selectors[name] = path
+    for extra in args.extra or []:
+        name, sep, path = extra.partition("=")
+        if not sep or not name or not path:
+            raise VglbError(f"--extra wants NAME=CHECKPOINT, got {extra!r}")
+        if name in selectors or name in ("oracle", "best_fixed", "random"):
+            raise VglbError(f"--extra name {name!r} is taken")
+        selectors[name] = path
+    results = evaluate(args.out, selectors, task=args.task, split=args.split, labels=args.labels,
+                       protocols=[p for p in args.protocols.split(",") if p], n_views=args.views, limit=args.limit,
+                       source=args.source, workers=args.workers, videos=args.videos,
+                       command="vglb " + " ".join(sys.argv[1:]))
+    print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
+    for p, block in results["protocols"].items():
+        print(f"views {p}: " + "  ".join(f"{n} {m['success_rate']:.3f}" for n, m in block["methods"].items()))
 
 
 def cmd_bench(args) -> None:
@@ -240,8 +269,35 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--soft-labels", action="store_true", help="fit success rates instead of 1[rate >= 0.8]")
     t.add_argument("--config", choices=("default", "original"), default="default",
                    help="selector sizes: ours, or the original's 64^3 scene grid and 32^3 crop")
+    t.add_argument("--encoder", choices=("3d", "2d"), default="3d",
+                   help="3d: features lifted to a 3D grid (the paper's selector); 2d: per-view crops (its baseline)")
+    t.add_argument("--behaviors", choices=("all", "top"), default="all", help="top: the 18 top grasps only")
+    t.add_argument("--aux-occupancy", type=float, default=0.0,
+                   help="weight of the occupancy self-supervision loss (3d encoder; 0: off)")
+    t.add_argument("--train-views", choices=("all", "front"), default="all",
+                   help="all: random subsets of every observed view; front: the 0-degree view only")
+    t.add_argument("--min-views", type=int, default=2)
+    t.add_argument("--max-views", type=int, default=5)
     t.add_argument("--test-data", help="another label dataset to report the offline metric on")
     t.set_defaults(func=cmd_train)
+
+    e = sub.add_parser("evaluate", help="select and execute behaviors on a split, beside the baselines")
+    e.add_argument("--task", choices=("grasp",), required=True)
+    e.add_argument("--split", choices=("train", "test"), default="test")
+    e.add_argument("--selector", required=True, help="the 3D selector's checkpoint (vglb train)")
+    e.add_argument("--selector-2d", help="the 2D baseline's checkpoint (vglb train --encoder 2d)")
+    e.add_argument("--selector-top", help="the top-grasps-only checkpoint (vglb train --behaviors top)")
+    e.add_argument("--extra", action="append", metavar="NAME=CKPT", help="more selectors to run beside")
+    e.add_argument("--labels", help="the split's label dataset: the oracle row and the offline metric")
+    e.add_argument("--out", required=True, help="output directory (run again to resume)")
+    e.add_argument("--protocols", default="random,unseen,front", help="view protocols, comma-separated")
+    e.add_argument("--views", type=int, default=3, help="cameras per config (random and unseen protocols)")
+    e.add_argument("--limit", type=int, help="only the first N configs of the split")
+    e.add_argument("--source", choices=("multiview", "ground_truth"), default="multiview",
+                   help="where the behaviors get the object state from")
+    e.add_argument("--workers", type=int, help="processes (default all cores)")
+    e.add_argument("--videos", type=int, default=2, help="videos of this many successes and failures")
+    e.set_defaults(func=cmd_evaluate)
 
     ds = sub.add_parser("dataset", help="inspect a label dataset")
     ds_sub = ds.add_subparsers(dest="action", required=True, parser_class=_Parser)

@@ -36,10 +36,12 @@ def rollout_seed(config_id: str, behavior: str, repeat: int) -> int:
 
 
 def run_rollout(env, behavior: Behavior, cfg: Config, seed: int, source: str = "ground_truth",
-                noise: float = PERCEPTION_NOISE, max_steps: int | None = None, frames: list | None = None) -> Rollout:
-    """One episode of `behavior` on `cfg` in `env` (made with control="pose")."""
+                noise: float = PERCEPTION_NOISE, max_steps: int | None = None, frames: list | None = None,
+                views=None) -> Rollout:
+    """One episode of `behavior` on `cfg` in `env` (made with control="pose"). `views`: the
+    cameras the multiview state source observes (default: the config's)."""
     env.reset(seed=seed, options={"config": cfg})
-    src = StateSource(source, noise=noise, noise_rng=np.random.default_rng(seed))
+    src = StateSource(source, noise=noise, noise_rng=np.random.default_rng(seed), views=views)
     state = src.reset(env)
     behavior.reset(state)
     start_z = env.object_pos()[2]

@@ -168,7 +168,7 @@ def collect(task: str, split: str, out, repeats: int = DEFAULT_REPEATS, backend:
                          "observe": c.id not in observed, "extra_views": extra_views, "image_size": image_size})
     bar = _Progress(total_pairs=len(configs) * len(names), done_pairs=len(done), enabled=progress)
     try:
-        for result in _run(jobs, backend, workers, address):
+        for result in run_jobs(label_config, jobs, backend, workers, address):
             journal.commit(result, obs_dir)
             bar.update(result["pairs"])
     finally:
@@ -178,29 +178,32 @@ def collect(task: str, split: str, out, repeats: int = DEFAULT_REPEATS, backend:
     return ds.info(out)
 
 
-def _run(jobs: list[dict], backend: str, workers: int | None, address: str | None):
+def run_jobs(fn, jobs: list[dict], backend: str = "local", workers: int | None = None, address: str | None = None):
+    """Yield fn(job) for every job, in completion order: in this process (1 worker), a spawn
+    process pool, or Ray. `fn` must be a module-level function (workers import it)."""
     if not jobs:
         return
     if backend == "ray":
-        yield from _run_ray(jobs, workers, address)
+        yield from _run_ray(fn, jobs, workers, address)
         return
     workers = workers or len(os.sched_getaffinity(0))
     if workers == 1:
         for job in jobs:
-            yield label_config(job)
+            yield fn(job)
         return
     import multiprocessing as mp
 
     # spawn, not fork: each worker gets a fresh GL and MuJoCo state.
     with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
-        yield from pool.imap_unordered(label_config, jobs, chunksize=1)
+        yield from pool.imap_unordered(fn, jobs, chunksize=1)
 
 
 def _worker_init() -> None:
+    os.environ["OMP_NUM_THREADS"] = "1"  # one core per worker process (read when torch loads)
     import vglb  # noqa: F401  (GL backend chosen before MuJoCo loads)
 
 
-def _run_ray(jobs: list[dict], workers: int | None, address: str | None):
+def _run_ray(fn, jobs: list[dict], workers: int | None, address: str | None):
     try:
         import ray
     except ImportError as err:
@@ -210,7 +213,7 @@ def _run_ray(jobs: list[dict], workers: int | None, address: str | None):
         kwargs = {"address": address} if address else {"num_cpus": workers or len(os.sched_getaffinity(0))}
         ray.init(include_dashboard=False, logging_level="ERROR", log_to_driver=False, **kwargs)
     try:
-        task = ray.remote(num_cpus=1)(label_config)
+        task = ray.remote(num_cpus=1)(fn)
         pending = [task.remote(j) for j in jobs]
         while pending:
             ready, pending = ray.wait(pending, num_returns=1)

@@ -1,10 +1,16 @@
 """The visually grounded selector: multi-view RGB-D in, one score per behavior out.
 
-A small 2D CNN encodes each view (RGB-D); its features are lifted with depth, K and the
-camera-to-world extrinsics into a world-aligned grid placed on the object's 3D box (a cube on
-its longest side, estimated from the views' masks and depth), averaged over the views; a 3D
-CNN turns that grid into an object code; one learned key per behavior; the score of behavior
-k is cos(code, key_k) / temperature. Arrays only: no simulator is imported here.
+The 3D selector (the paper's): a small 2D CNN encodes each view (RGB-D); its features are
+lifted with depth, K and the camera-to-world extrinsics into a world-aligned grid placed on
+the object's 3D box (a cube on its longest side, estimated from the views' masks and depth),
+averaged over the views; a 3D CNN turns that grid into an object code; one learned key per
+behavior; the score of behavior k is cos(code, key_k) / temperature. Optionally a decoder
+predicts, from the code's features, the object's occupancy as all the observed views see it
+(the original's occupancy self-supervision; its view prediction is not implemented).
+
+The 2D selector (the paper's 2D baseline): the same box projected into each view, a square
+RGB-D crop around it resampled to 64 x 64, a 2D CNN per view, the view embeddings averaged
+(any number of views), the same keys and loss. Arrays only: no simulator is imported here.
 """
 from __future__ import annotations
 
@@ -32,22 +38,56 @@ class SelectorConfig:
     # 0: lift straight onto the object's box (the crop is the grid). N: lift into an N^3 grid
     # over the whole workspace, then resample the crop from it, as the original code does.
     scene_grid: int = 0
+    encoder: str = "3d"       # "3d": lifted grid (the paper's selector); "2d": per-view crops (its baseline)
+    crop2d: int = 64          # 2D crops' side, pixels
+    aux_occupancy: float = 0.0  # weight of the occupancy self-supervision loss (3d only; 0 = off)
+
+    def __post_init__(self):
+        from vglb.errors import VglbError
+
+        if self.encoder not in ENCODERS:
+            raise VglbError(f"unknown encoder {self.encoder!r}; choose one of: {', '.join(ENCODERS)}")
+        if self.encoder == "2d" and self.aux_occupancy:
+            raise VglbError("occupancy self-supervision needs the 3d encoder")
 
     def to_dict(self) -> dict:
         return asdict(self)
 
+
+ENCODERS = ("3d", "2d")
 
 # Named configurations: ours (trains on this CPU) and the original code's sizes (NOTES.md:
 # 64^3 scene grid, 32^3 object crop).
 PRESETS = {"default": {}, "original": {"scene_grid": 64, "grid": 32}}
 
 
-def preset(name: str, n_behaviors: int, task: str = "grasp") -> SelectorConfig:
+def preset(name: str, n_behaviors: int, task: str = "grasp", **overrides) -> SelectorConfig:
     if name not in PRESETS:
         from vglb.errors import VglbError
 
         raise VglbError(f"unknown selector configuration {name!r}; choose one of: {', '.join(PRESETS)}")
-    return SelectorConfig(n_behaviors=n_behaviors, task=task, **PRESETS[name])
+    return SelectorConfig(n_behaviors=n_behaviors, task=task, **{**PRESETS[name], **overrides})
+
+
+def build_selector(cfg: SelectorConfig) -> "SelectorBase":
+    return Selector2D(cfg) if cfg.encoder == "2d" else Selector(cfg)
+
+
+def _box(sample: dict):
+    """The object's world box: given, or estimated from the sample's views (as at test time)."""
+    if sample.get("box") is not None:
+        return np.asarray(sample["box"][0], float), np.asarray(sample["box"][1], float)
+    views = [{"depth": d, "mask": m, "K": k, "extrinsics": e}
+             for d, m, k, e in zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])]
+    return estimate_object_box(views)
+
+
+def _image_stack(rgb, depth, mask) -> tuple:
+    """[V, 5, H, W] network input (rgb in [0, 1], depth in m, object mask), depth, object mask."""
+    rgb_t = torch.as_tensor(np.asarray(rgb)).float().permute(0, 3, 1, 2) / 255.0
+    depth_t = torch.as_tensor(np.asarray(depth)).float()
+    obj = torch.as_tensor(np.asarray(mask) == MASK_OBJECT)
+    return torch.cat([rgb_t, depth_t[:, None], obj[:, None].float()], 1), depth_t, obj
 
 
 class Encoder2D(nn.Module):
@@ -77,47 +117,130 @@ class Encoder3D(nn.Module):
         return self.head(self.net(x).flatten(1))
 
 
-class Selector(nn.Module):
+class SelectorBase(nn.Module):
+    """A batch is a list of samples, each a dict of one object's views: rgb [V, H, W, 3] uint8,
+    depth [V, H, W] m, mask [V, H, W], K [V, 3, 3], extrinsics [V, 4, 4] camera-to-world
+    (OpenCV), optionally box [2, 3] (otherwise estimated from the views)."""
+
     def __init__(self, cfg: SelectorConfig):
         super().__init__()
         self.cfg = cfg
-        self.enc2d = Encoder2D(cfg.feat2d)
-        self.enc3d = Encoder3D(cfg.feat2d + 1, cfg.code, cfg.grid)
         self.keys = nn.Parameter(torch.randn(cfg.n_behaviors, cfg.code) * 0.1)
 
-    def object_grid(self, rgb, depth, mask, K, extrinsics, box=None) -> torch.Tensor:
-        """[C + 1, G, G, G]: lifted features and occupancy on the object's box."""
-        c = self.cfg
-        if box is None:
-            views = [{"depth": d, "mask": m, "K": k, "extrinsics": e} for d, m, k, e in zip(depth, mask, K, extrinsics)]
-            box = estimate_object_box(views)
-        lo, hi = np.asarray(box[0], float), np.asarray(box[1], float)
-        centre, half = (lo + hi) / 2, np.full(3, ((hi - lo) / 2).max() * (1 + 2 * c.margin))
-        grid = Grid(tuple(centre - half), tuple(centre + half), c.grid)
-        if c.scene_grid:
-            grid = Grid(SCENE_LO, SCENE_HI, c.scene_grid)
-        s = c.image_stride
-        rgb_t = torch.as_tensor(np.asarray(rgb)).float().permute(0, 3, 1, 2) / 255.0
-        depth_t = torch.as_tensor(np.asarray(depth)).float()
-        obj = torch.as_tensor(np.asarray(mask) == MASK_OBJECT)
-        x = torch.cat([rgb_t, depth_t[:, None], obj[:, None].float()], 1)
-        feats = self.enc2d(x)
-        depth_s, obj_s = depth_t[:, ::s, ::s], obj[:, ::s, ::s]
-        k = torch.as_tensor(np.asarray(K)).float().clone()
-        k[:, :2] /= s  # pixel (u, v) at 1/s size sees what pixel (s u, s v) did
-        f, occ = lift(feats, depth_s, k, extrinsics, grid, valid=obj_s)
-        g = torch.cat([f, occ[None]], 0)
-        if c.scene_grid:  # the object-centric crop, resampled from the scene grid
-            g = crop(g, grid, lo, hi, c.grid, margin=c.margin)
-        return g
-
-    def code(self, grids: torch.Tensor) -> torch.Tensor:
-        return F.normalize(self.enc3d(grids), dim=1)
+    def codes(self, batch: list[dict]) -> torch.Tensor:
+        """[B, code] unit-length object codes."""
+        raise NotImplementedError
 
     def scores(self, code: torch.Tensor) -> torch.Tensor:
         return code @ F.normalize(self.keys, dim=1).T / self.cfg.temperature
 
     def forward(self, batch: list[dict]) -> torch.Tensor:
-        grids = torch.stack([self.object_grid(b["rgb"], b["depth"], b["mask"], b["K"], b["extrinsics"],
-                                              b.get("box")) for b in batch])
-        return self.scores(self.code(grids))
+        return self.scores(self.codes(batch))
+
+
+class Selector(SelectorBase):
+    """The 3D selector: lifted features on the object's box, 3D CNN, keys."""
+
+    def __init__(self, cfg: SelectorConfig):
+        super().__init__(cfg)
+        self.enc2d = Encoder2D(cfg.feat2d)
+        self.enc3d = Encoder3D(cfg.feat2d + 1, cfg.code, cfg.grid)
+        if cfg.aux_occupancy:  # 128 x (G/4)^3 features back up to G^3 occupancy logits
+            self.occupancy_head = nn.Sequential(
+                nn.ConvTranspose3d(128, 64, 4, stride=2, padding=1), nn.LeakyReLU(0.1),
+                nn.ConvTranspose3d(64, 1, 4, stride=2, padding=1))
+
+    def object_box_grid(self, sample: dict) -> tuple:
+        """The object-centric Grid (a cube on the box's longest side, grown by the margin) and the box."""
+        lo, hi = _box(sample)
+        centre, half = (lo + hi) / 2, np.full(3, ((hi - lo) / 2).max() * (1 + 2 * self.cfg.margin))
+        return Grid(tuple(centre - half), tuple(centre + half), self.cfg.grid), lo, hi
+
+    def object_grid(self, sample: dict) -> torch.Tensor:
+        """[C + 1, G, G, G]: lifted features and occupancy on the object's box."""
+        c = self.cfg
+        grid, lo, hi = self.object_box_grid(sample)
+        if c.scene_grid:
+            grid = Grid(SCENE_LO, SCENE_HI, c.scene_grid)
+        s = c.image_stride
+        x, depth_t, obj = _image_stack(sample["rgb"], sample["depth"], sample["mask"])
+        feats = self.enc2d(x)
+        depth_s, obj_s = depth_t[:, ::s, ::s], obj[:, ::s, ::s]
+        k = torch.as_tensor(np.asarray(sample["K"])).float().clone()
+        k[:, :2] /= s  # pixel (u, v) at 1/s size sees what pixel (s u, s v) did
+        f, occ = lift(feats, depth_s, k, sample["extrinsics"], grid, valid=obj_s)
+        g = torch.cat([f, occ[None]], 0)
+        if c.scene_grid:  # the object-centric crop, resampled from the scene grid
+            g = crop(g, grid, lo, hi, c.grid, margin=c.margin)
+        return g
+
+    def codes(self, batch: list[dict]) -> torch.Tensor:
+        return self.codes_and_features(batch)[0]
+
+    def codes_and_features(self, batch: list[dict]) -> tuple:
+        grids = torch.stack([self.object_grid(b) for b in batch])
+        h = self.enc3d.net(grids)
+        return F.normalize(self.enc3d.head(h.flatten(1)), dim=1), h
+
+    def occupancy_loss(self, features: torch.Tensor, batch: list[dict], targets: list[dict]) -> torch.Tensor:
+        """Self-supervision: predict, from the features of the views a sample has, the object
+        surface that all of the config's observed views see, on the same object-centric grid."""
+        occ = []
+        for b, t in zip(batch, targets):
+            grid, _, _ = self.object_box_grid(b)
+            obj = np.asarray(t["mask"]) == MASK_OBJECT
+            depth = np.asarray(t["depth"], np.float32)
+            _, o = lift(np.zeros((len(depth), 1) + depth.shape[1:], np.float32), depth, t["K"], t["extrinsics"],
+                        grid, valid=obj)
+            occ.append(o)
+        target = torch.stack(occ)[:, None]
+        logits = self.occupancy_head(features)
+        pos = target.mean().clamp(min=1e-3)  # the surface is a few percent of the grid: balance it
+        return F.binary_cross_entropy_with_logits(logits, target, pos_weight=(1 - pos) / pos)
+
+
+class Selector2D(SelectorBase):
+    """The 2D baseline: per-view RGB-D crops around the projected box, 2D CNN, mean over views."""
+
+    def __init__(self, cfg: SelectorConfig):
+        super().__init__(cfg)
+        self.net = nn.Sequential(
+            nn.Conv2d(5, 32, 3, stride=2, padding=1), nn.ReLU(),
+            nn.Conv2d(32, 64, 3, stride=2, padding=1), nn.BatchNorm2d(64), nn.ReLU(),
+            nn.Conv2d(64, 128, 3, stride=2, padding=1), nn.BatchNorm2d(128), nn.ReLU(),
+            nn.Conv2d(128, 128, 3, stride=2, padding=1), nn.BatchNorm2d(128), nn.ReLU(),
+        )
+        self.head = nn.Linear(128 * (cfg.crop2d // 16) ** 2, cfg.code)
+
+    def view_crops(self, sample: dict) -> torch.Tensor:
+        """[V, 5, S, S]: each view's square crop around the projected object box (rgb, depth
+        relative to the box centre's depth, object mask), bilinear resample."""
+        lo, hi = _box(sample)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        x, depth_t, _ = _image_stack(sample["rgb"], sample["depth"], sample["mask"])
+        V, _, H, W = x.shape
+        S, theta = self.cfg.crop2d, []
+        centre_depth = []
+        for v in range(V):
+            T = np.asarray(sample["extrinsics"][v], float)
+            k = np.asarray(sample["K"][v], float)
+            cam = (np.vstack([corners, (lo + hi) / 2]) - T[:3, 3]) @ T[:3, :3]  # world -> camera
+            z = np.maximum(cam[:, 2], 1e-3)
+            u, w = k[0, 0] * cam[:, 0] / z + k[0, 2], k[1, 1] * cam[:, 1] / z + k[1, 2]
+            cu, cv = (u[:8].min() + u[:8].max()) / 2, (w[:8].min() + w[:8].max()) / 2
+            side = max(u[:8].max() - u[:8].min(), w[:8].max() - w[:8].min()) * (1 + 2 * self.cfg.margin) + 4
+            # affine map from the crop's [-1, 1]^2 to the image's normalised coordinates
+            theta.append([[side / W, 0, (2 * cu + 1) / W - 1], [0, side / H, (2 * cv + 1) / H - 1]])
+            centre_depth.append(z[8])
+        theta = torch.tensor(theta, dtype=torch.float32)
+        rel = torch.where(depth_t > 0, depth_t - torch.tensor(centre_depth, dtype=torch.float32)[:, None, None], 0.0)
+        x = torch.cat([x[:, :3], rel[:, None] * 10.0, x[:, 4:]], 1)  # decimetres: a unit-scale channel
+        g = F.affine_grid(theta, (V, 5, S, S), align_corners=False)
+        return F.grid_sample(x, g, mode="bilinear", padding_mode="zeros", align_corners=False)
+
+    def codes(self, batch: list[dict]) -> torch.Tensor:
+        out = []
+        for b in batch:
+            h = self.net(self.view_crops(b)).flatten(1)
+            out.append(self.head(h).mean(0))
+        return F.normalize(torch.stack(out), dim=1)

@@ -1,0 +1,205 @@
+"""The evaluation report: Markdown tables, the t-SNE figure of the object codes (supplement
+A.5) and rollout videos of the 3D selector's successes and failures."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from vglb.paths import atomic_path
+
+PAPER_TABLE1 = {"selector_3d": 0.78, "top_grasps_only": 0.67}
+ROW_ORDER = ("selector_3d", "selector_2d", "top_grasps_only", "oracle", "best_fixed", "random")
+
+
+def tsne(x: np.ndarray, perplexity: float = 20.0, iters: int = 1000, seed: int = 0) -> np.ndarray:
+    """2-D t-SNE embedding of the rows of x (exact: fine for a few hundred points)."""
+    x = np.asarray(x, float)
+    n = len(x)
+    d2 = np.square(x[:, None] - x[None]).sum(-1)
+    perplexity = min(perplexity, (n - 1) / 3)
+    p = np.zeros((n, n))
+    target = np.log(perplexity)
+    for i in range(n):  # binary search of each point's kernel width for the perplexity
+        lo, hi, beta = 0.0, np.inf, 1.0
+        di = np.delete(d2[i], i)
+        for _ in range(60):
+            w = np.exp(-(di - di.min()) * beta)
+            pi = w / w.sum()
+            h = -np.sum(pi * np.log(np.maximum(pi, 1e-12)))
+            if abs(h - target) < 1e-5:
+                break
+            if h > target:
+                lo, beta = beta, beta * 2 if hi == np.inf else (beta + hi) / 2
+            else:
+                hi, beta = beta, (beta + lo) / 2
+        p[i, np.arange(n) != i] = pi
+    p = (p + p.T) / (2 * n)
+    p = np.maximum(p, 1e-12)
+    rng = np.random.default_rng(seed)
+    y = rng.normal(0, 1e-4, (n, 2))
+    vel, gains = np.zeros_like(y), np.ones_like(y)
+    for t in range(iters):
+        exag = 12.0 if t < 250 else 1.0
+        num = 1.0 / (1.0 + np.square(y[:, None] - y[None]).sum(-1))
+        np.fill_diagonal(num, 0.0)
+        q = np.maximum(num / num.sum(), 1e-12)
+        grad = 4 * (((exag * p - q) * num)[:, :, None] * (y[:, None] - y[None])).sum(1)
+        gains = np.where(np.sign(grad) != np.sign(vel), gains + 0.2, gains * 0.8).clip(0.01)
+        vel = (0.5 if t < 250 else 0.8) * vel - 200.0 * gains * grad
+        y = y + vel
+        y -= y.mean(0)
+    return y
+
+
+def tsne_figure(path: Path, codes: np.ndarray, colour_by: list[str], categories: list[str], title: str) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    y = tsne(codes)
+    groups = sorted(set(colour_by), key=lambda g: (g == "none", g))
+    cmap = plt.get_cmap("tab20")
+    markers = {c: m for c, m in zip(sorted(set(categories)), "os^vD<>pP*Xhd8")}
+    fig, ax = plt.subplots(figsize=(9, 7), dpi=110)
+    for k, g in enumerate(groups):
+        colour = (0.75, 0.75, 0.75) if g == "none" else cmap(k % 20)
+        for cat in sorted(set(categories)):
+            sel = [i for i, (b, c) in enumerate(zip(colour_by, categories)) if b == g and c == cat]
+            if sel:
+                ax.scatter(y[sel, 0], y[sel, 1], s=28, color=colour, marker=markers[cat], edgecolors="k",
+                           linewidths=0.3)
+    handles = [plt.Line2D([], [], ls="", marker="o", color=(0.75, 0.75, 0.75) if g == "none" else cmap(k % 20),
+                          label=g) for k, g in enumerate(groups)]
+    handles += [plt.Line2D([], [], ls="", marker=m, color="k", mfc="none", label=c) for c, m in markers.items()]
+    ax.legend(handles=handles, fontsize=6, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
+    ax.set_title(title, fontsize=9)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    return path
+
+
+def rollout_videos(out: Path, rows: list[dict], configs: list, n: int, image_size: int, source: str) -> list[dict]:
+    """Re-run the 3D selector's first n successes and n failures (same seeds, same cameras:
+    the same episodes) with a video camera; returns what was written."""
+    from vglb.behaviors.base import make_behavior
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.sim.camera import View
+    from vglb.tasks.tabletop import GraspEnv, PushEnv
+
+    by_id = {c.id: c for c in configs}
+    picks = [r for r in rows if r["methods"]["selector_3d"]["success"]][:n]
+    picks += [r for r in rows if not r["methods"]["selector_3d"]["success"]
+              and r["methods"]["selector_3d"]["behavior"] is not None][:n]
+    written = []
+    for r in picks:
+        cfg = by_id[r["config_id"]]
+        m = r["methods"]["selector_3d"]
+        env = (GraspEnv if cfg.task == "grasp" else PushEnv)(split=cfg.split, control="pose", render_views=False,
+                                                             image_size=image_size, render_mode="rgb_array")
+        frames: list = []
+        res = run_rollout(env, make_behavior(cfg.task, m["behavior"]), cfg, m["seed"], source=source,
+                          views=[View.from_dict(v) for v in r["views"]], frames=frames)
+        env.close()
+        from vglb.evaluation.media import write_video
+
+        name = f"videos/{'success' if res.success else 'failure'}_{cfg.category}_{cfg.id}.mp4"
+        write_video(out / name, frames)
+        written.append({"video": name, "config_id": cfg.id, "category": cfg.category, "behavior": m["behavior"],
+                        "success": res.success, "reason": res.reason,
+                        "same_as_evaluated": res.success == m["success"] and res.reason == m["reason"]})
+    return written
+
+
+def write_report(out: Path, results: dict, records: list[dict], configs: list, videos: int = 2,
+                 image_size: int = 128) -> None:
+    main = results["views"]["main_protocol"]
+    rows = [r for r in records if r["protocol"] == main and r["config_id"] in {c.id for c in configs}]
+    figure = None
+    if len(rows) >= 10 and all("selector_3d" in r["codes"] for r in rows):
+        codes = np.array([r["codes"]["selector_3d"] for r in rows])
+        if "oracle" in rows[0]["methods"]:  # colour: the best behavior in hindsight (none: nothing succeeds)
+            colour = [r["methods"]["oracle"]["behavior"] if r["methods"]["oracle"].get("offline", 0) > 0 else "none"
+                      for r in rows]
+            how = "best behavior per config (test labels; grey: none succeeds)"
+        else:
+            colour, how = [r["methods"]["selector_3d"]["behavior"] for r in rows], "behavior the selector chose"
+        figure = tsne_figure(out / "tsne_codes.png", codes, colour, [r["category"] for r in rows],
+                             f"t-SNE of the 3D selector's codes of {len(rows)} test configs, coloured by {how}; "
+                             "marker: category")
+    vids = rollout_videos(out, rows, configs, videos, image_size, results["state_source"]) if videos else []
+    results["videos"] = vids
+    if figure:
+        results["tsne_figure"] = figure.name
+    text = render_markdown(results)
+    with atomic_path(out / "report.md") as tmp:
+        Path(tmp).write_text(text)
+
+
+def _describe(protocol: dict) -> str:
+    if "views" in protocol:
+        return "one camera: " + ", ".join(f"azimuth {v['azimuth']:g}, elevation {v['elevation']:g} deg, "
+                                          f"distance {v['distance']:g} m" for v in protocol["views"])
+    r = protocol.get("ranges", {})
+    sides = " (either side)" if protocol.get("azimuth_sides") == "both" else ""
+    return (f"{protocol.get('n_views')} random cameras, azimuth {r['azimuth'][0]:g}..{r['azimuth'][1]:g} deg{sides}, "
+            f"elevation {r['elevation'][0]:g}..{r['elevation'][1]:g} deg, "
+            f"distance {r['distance'][0]:g}..{r['distance'][1]:g} m")
+
+
+def _fmt_ci(m: dict) -> str:
+    return f"{m['success_rate']:.3f} [{m['ci95'][0]:.2f}, {m['ci95'][1]:.2f}]"
+
+
+def render_markdown(results: dict) -> str:
+    L = [f"# Evaluation: {results['task']} / {results['split']}, {results['n_configs']} configs, executed in simulation",
+         "", f"State of the object for the behaviors: `{results['state_source']}` (from the same cameras the "
+         f"selector sees). Best fixed behavior (training labels): `{results['best_fixed_behavior']}`.", ""]
+    if results.get("command"):
+        L += ["Command:", "", f"    {results['command']}", ""]
+    for p, block in results["protocols"].items():
+        L += [f"## Views: `{p}`, {_describe(results['views']['protocols'].get(p, {}))} ({block['n_configs']} configs)", "",
+              "| method | executed success [95% CI] | offline (labelled) | of oracle | paper Table 1 |",
+              "|---|---|---|---|---|"]
+        names = [n for n in ROW_ORDER if n in block["methods"]] + [n for n in block["methods"] if n not in ROW_ORDER]
+        for n in names:
+            m = block["methods"][n]
+            paper = PAPER_TABLE1.get(n, "") if p == results["views"]["main_protocol"] else ""
+            L.append(f"| {n} | {_fmt_ci(m)} | {m.get('offline_success', '')} | {m.get('fraction_of_oracle', '')} "
+                     f"| {paper} |")
+        L.append("")
+    main = results["methods"]
+    cats = sorted({c for m in main.values() for c in m["per_category"]})
+    names = [n for n in ROW_ORDER if n in main] + [n for n in main if n not in ROW_ORDER]
+    L += [f"## Per category (views `{results['views']['main_protocol']}`), executed success", "",
+          "| method | " + " | ".join(f"{c} ({main[names[0]]['per_category'][c]['n_configs']})" for c in cats) + " |",
+          "|---|" + "---|" * len(cats)]
+    for n in names:
+        L.append(f"| {n} | " + " | ".join(f"{main[n]['per_category'][c]['success_rate']:.2f}" for c in cats) + " |")
+    L.append("")
+    L += ["## Outcomes (views `" + results["views"]["main_protocol"] + "`)", ""]
+    for n in names:
+        L.append(f"- {n}: " + ", ".join(f"{k} {v}" for k, v in main[n]["outcomes"].items()))
+    L.append("")
+    if results.get("table3"):
+        L += ["## Single view vs multi-view (supplement Table 3 protocol, for the selector)", "",
+              "| training views | testing views | method | success [95% CI] |", "|---|---|---|---|"]
+        for k, v in results["table3"].items():
+            _, tr, _, te = k.split("_")
+            L.append(f"| {tr} | {te} | {v['method']} | {v['success_rate']:.3f} [{v['ci95'][0]:.2f}, {v['ci95'][1]:.2f}] |")
+        L.append("")
+    if results.get("tsne_figure"):
+        L += ["## Object codes", "", f"![t-SNE of the object codes]({results['tsne_figure']})", ""]
+    if results.get("videos"):
+        L += ["## Rollout videos (3D selector)", ""]
+        for v in results["videos"]:
+            L.append(f"- [{v['video']}]({v['video']}): {v['category']}, `{v['behavior']}`, {v['reason']}"
+                     + ("" if v["same_as_evaluated"] else " (differs from the evaluated rollout!)"))
+        L.append("")
+    return "\n".join(L)
