@@ -97,3 +97,37 @@ def test_original_size_configuration_scores_from_a_scene_grid(tiny):
         assert model([views]).shape == (1, len(BEHAVIORS))
     with pytest.raises(VglbError, match="unknown selector configuration"):
         preset("huge", 3)
+
+
+def test_2d_baseline_and_occupancy_self_supervision_train_on_a_tiny_set(tiny, tmp_path):
+    from vglb.selector.model import Selector2D, preset
+    from vglb.selector.train import load_checkpoint, train
+
+    r2 = train(tiny, tmp_path / "s2d.pt", epochs=15, batch=6, lr=3e-3, seed=0, views=(5, 5), log=lambda _: None,
+               config=preset("default", len(BEHAVIORS), encoder="2d"))
+    assert r2["history"][-1]["train_loss"] < 0.6 * r2["history"][0]["train_loss"]
+    model, meta = load_checkpoint(tmp_path / "s2d.pt", task="grasp")
+    assert isinstance(model, Selector2D) and meta["config"]["encoder"] == "2d"
+    ra = train(tiny, tmp_path / "aux.pt", epochs=8, batch=6, lr=3e-3, seed=0, views=(2, 2), log=lambda _: None,
+               config=preset("default", len(BEHAVIORS), aux_occupancy=0.5))
+    occ = [h["train_occupancy_loss"] for h in ra["history"]]
+    assert occ[-1] < 0.8 * occ[0], occ  # it learns to complete the surface seen by all views from two
+    with pytest.raises(VglbError, match="3d encoder"):
+        preset("default", 3, encoder="2d", aux_occupancy=0.5)
+    with pytest.raises(VglbError, match="unknown encoder"):
+        preset("default", 3, encoder="4d")
+
+
+def test_a_selector_over_a_subset_of_behaviors_loads_against_the_full_library(tiny, tmp_path):
+    from vglb.behaviors.base import behavior_names
+    from vglb.selector.model import preset
+    from vglb.selector.train import load_checkpoint, train
+
+    sub = BEHAVIORS[:2]
+    result = train(tiny, tmp_path / "sub.pt", epochs=1, batch=6, seed=0, behaviors=sub, log=lambda _: None,
+                   config=preset("default", len(sub)))
+    assert result["behaviors"] == sub and result["best_fixed"] in sub
+    model, meta = load_checkpoint(tmp_path / "sub.pt", task="grasp", behaviors=behavior_names("grasp"))
+    assert meta["behaviors"] == sub and model.keys.shape[0] == 2
+    with pytest.raises(VglbError, match="no labels for behaviors"):
+        train(tiny, tmp_path / "bad.pt", epochs=1, behaviors=["g99_nothing"], log=lambda _: None)

@@ -54,6 +54,8 @@ def protocol_views(protocol: str, config_id: str, n_views: int) -> list:
     """The cameras of one config under one protocol: a pure function of its arguments."""
     from vglb.sim.camera import View, paper_views, sample_views
 
+    if protocol not in PROTOCOLS:
+        raise VglbError(f"unknown view protocol {protocol!r}; choose from: {', '.join(PROTOCOLS)}")
     if protocol == "front":
         return [paper_views()[2]]
     rng = np.random.default_rng([int(config_id, 16) % 2**32, PROTOCOLS.index(protocol)])
@@ -63,7 +65,6 @@ def protocol_views(protocol: str, config_id: str, n_views: int) -> list:
         views = sample_views(rng, n_views, **UNSEEN_RANGES)
         signs = rng.choice([-1.0, 1.0], n_views)
         return [View(s * v.azimuth, v.elevation, v.distance, v.lookat) for s, v in zip(signs, views)]
-    raise VglbError(f"unknown view protocol {protocol!r}; choose from: {', '.join(PROTOCOLS)}")
 
 
 # -- one config (runs in a worker) --------------------------------------------------------------
@@ -113,8 +114,8 @@ def evaluate_config(job: dict) -> dict:
             except VglbError:  # the cameras do not see the object: nothing to select from
                 choices[name] = None
             decide_ms[name] = (time.perf_counter() - t0) * 1e3
-        if rates is not None:
-            choices["oracle"] = max(library, key=lambda n: rates[n])  # first of the best on ties
+        if rates is not None:  # first of the best on ties
+            choices["oracle"] = max((n for n in library if n in rates), key=lambda n: rates[n])
         if job["best_fixed"]:
             choices["best_fixed"] = job["best_fixed"]
         rng = np.random.default_rng([int(cfg.id, 16) % 2**32, 7, p])
@@ -134,7 +135,7 @@ def evaluate_config(job: dict) -> dict:
                     done[behavior] = {"success": False, "reason": "object_not_seen", "seed": seed, "steps": 0}
             methods[method] = {"behavior": behavior, **done[behavior]}
             if rates is not None:
-                methods[method]["offline"] = rates[behavior]
+                methods[method]["offline"] = rates.get(behavior)  # None: not labelled
         records.append({"config_id": cfg.id, "category": cfg.category, "protocol": protocol,
                         "views": [v.to_dict() for v in views], "methods": methods, "codes": codes,
                         "decision_ms": decide_ms, "rollouts_run": len(done)})
@@ -171,7 +172,7 @@ def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", lab
     if indices is None:
         indices = range(len(configs) if limit is None else min(limit, len(configs)))
     configs = [configs[int(i)] for i in indices]
-    rates = _label_rates(labels, task, split, behavior_names(task)) if labels else None
+    rates = _label_rates(labels, task, split, behavior_names(task)) if labels else None  # {config: {behavior: rate}}
     if rates is not None:
         missing = [c.id for c in configs if c.id not in rates]
         if missing:
@@ -219,9 +220,10 @@ def _label_rates(labels, task: str, split: str, library: list[str]) -> dict:
     m = data.manifest
     if (m["task"], m["split"]) != (task, split):
         raise VglbError(f"{labels} labels {m['task']}/{m['split']}, not {task}/{split}")
-    if data.behaviors != library:
-        raise VglbError(f"{labels} labels another behavior library than the {task} library")
-    return {cid: {n: float(data.success_rate[i, j]) for j, n in enumerate(library)}
+    foreign = [n for n in data.behaviors if n not in library]
+    if foreign:  # labels of a subset are fine (the oracle is then the best of that subset)
+        raise VglbError(f"{labels} labels behaviors the {task} library does not have: {foreign[:3]}")
+    return {cid: {n: float(data.success_rate[i, j]) for j, n in enumerate(data.behaviors)}
             for i, cid in enumerate(data.config_ids)}
 
 
@@ -238,6 +240,9 @@ def _prepare(out: Path, settings: dict) -> set:
         with atomic_path(f) as tmp:
             Path(tmp).write_text(json.dumps(settings, indent=1))
     recs = _read_records(out)
+    if (out / RECORDS).exists():  # drop a line cut by a kill, so appending starts on a clean line
+        with atomic_path(out / RECORDS) as tmp:
+            Path(tmp).write_text("".join(json.dumps(r) + "\n" for r in recs))
     per = {}
     for r in recs:
         per.setdefault(r["config_id"], set()).add(r["protocol"])

@@ -39,6 +39,7 @@ def tsne(x: np.ndarray, perplexity: float = 20.0, iters: int = 1000, seed: int =
     rng = np.random.default_rng(seed)
     y = rng.normal(0, 1e-4, (n, 2))
     vel, gains = np.zeros_like(y), np.ones_like(y)
+    lr = max(n / 12.0 / 4.0, 50.0)  # the usual 'auto' step for this exaggeration
     for t in range(iters):
         exag = 12.0 if t < 250 else 1.0
         num = 1.0 / (1.0 + np.square(y[:, None] - y[None]).sum(-1))
@@ -46,7 +47,7 @@ def tsne(x: np.ndarray, perplexity: float = 20.0, iters: int = 1000, seed: int =
         q = np.maximum(num / num.sum(), 1e-12)
         grad = 4 * (((exag * p - q) * num)[:, :, None] * (y[:, None] - y[None])).sum(1)
         gains = np.where(np.sign(grad) != np.sign(vel), gains + 0.2, gains * 0.8).clip(0.01)
-        vel = (0.5 if t < 250 else 0.8) * vel - 200.0 * gains * grad
+        vel = (0.5 if t < 250 else 0.8) * vel - lr * gains * grad
         y = y + vel
         y -= y.mean(0)
     return y

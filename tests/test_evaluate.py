@@ -1,0 +1,106 @@
+import json
+
+import numpy as np
+import pytest
+
+from vglb.errors import VglbError
+
+BEHAVIORS = ["g06_top_centre_el90_yaw-90_d23", "g09_top_centre_el90_yaw0_d23", "g24_side_+y_el45_yaw0_d23"]
+
+
+def test_view_protocols_are_fixed_per_config_and_unseen_views_lie_outside_the_training_ranges():
+    from vglb.evaluation.evaluate import TRAINING_RANGES, protocol_views
+
+    a, b = protocol_views("random", "ae4120ea1b6d", 3), protocol_views("random", "ae4120ea1b6d", 3)
+    assert a == b and protocol_views("random", "a4f9526bc87f", 3) != a
+    for cid in ("ae4120ea1b6d", "a4f9526bc87f", "000000000001"):
+        for v in protocol_views("random", cid, 4):
+            for name, (lo, hi) in TRAINING_RANGES.items():
+                assert lo <= getattr(v, name) <= hi
+        for v in protocol_views("unseen", cid, 4):
+            assert all(not lo <= getattr(v, name) <= hi for name, (lo, hi) in TRAINING_RANGES.items())
+    front = protocol_views("front", "ae4120ea1b6d", 3)
+    assert len(front) == 1 and front[0].azimuth == 0.0
+    with pytest.raises(VglbError, match="unknown view protocol"):
+        protocol_views("behind", "ae4120ea1b6d", 3)
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    from vglb.labels.collect import collect
+    from vglb.selector.train import train
+
+    root = tmp_path_factory.mktemp("eval")
+    collect("grasp", "train", root / "train", repeats=1, limit=4, behaviors=BEHAVIORS, workers=1, progress=False)
+    collect("grasp", "test", root / "test", repeats=2, limit=2, behaviors=BEHAVIORS, workers=1, progress=False)
+    train(root / "train", root / "sel.pt", epochs=2, batch=4, seed=0, log=lambda _: None)
+    return root
+
+
+def test_evaluate_executes_every_method_and_resumes(setup, tmp_path):
+    from vglb.evaluation.evaluate import RECORDS, evaluate
+
+    root = setup
+    out = tmp_path / "ev"
+    kwargs = dict(labels=root / "test", protocols=("random", "front"), n_views=2, limit=2, workers=1, videos=1,
+                  progress=False)
+    res = evaluate(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"}, **kwargs)
+    assert set(res["methods"]) == {"selector_3d", "top_grasps_only", "oracle", "best_fixed", "random"}
+    for name, m in res["methods"].items():
+        assert m["n_configs"] == 2 and m["ci95"][0] <= m["success_rate"] <= m["ci95"][1]
+        assert sum(c["n_configs"] for c in m["per_category"].values()) == 2 and sum(m["outcomes"].values()) == 2
+        # offline: the labelled rate of the choice (random draws from all 30, only 3 are labelled here)
+        assert ("offline_success" in m) == (name != "random")
+    assert res["best_fixed_behavior"] in BEHAVIORS and set(res["protocols"]) == {"random", "front"}
+    assert res["table3"]["train_multi_test_single"]["protocol"] == "front"
+    on_disk = json.loads((out / "results.json").read_text())
+    assert on_disk["methods"] == res["methods"]
+    report = (out / "report.md").read_text()
+    assert "## Views: `random`" in report and "## Views: `front`" in report and "tsne" not in report  # < 10 configs
+    assert res["videos"] and all((out / v["video"]).stat().st_size > 1000 for v in res["videos"])
+    assert all(v["same_as_evaluated"] for v in res["videos"])  # the videos are the evaluated episodes
+    lines = (out / RECORDS).read_text().splitlines()
+    assert len(lines) == 4  # 2 configs x 2 protocols
+    again = evaluate(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"},
+                     **{**kwargs, "videos": 0})
+    assert len((out / RECORDS).read_text().splitlines()) == 4 and again["methods"] == res["methods"]
+    with pytest.raises(VglbError, match="another evaluation"):
+        evaluate(out, {"selector_3d": root / "sel.pt"}, **kwargs)
+    with pytest.raises(VglbError, match="3D selector"):
+        evaluate(tmp_path / "x", {"selector_2d": root / "sel.pt"}, **kwargs)
+
+
+def test_evaluate_resumes_after_an_interruption_with_the_same_records(setup, tmp_path):
+    from vglb.evaluation.evaluate import RECORDS, evaluate
+
+    root = setup
+    kwargs = dict(labels=root / "test", protocols=("random",), n_views=2, limit=2, workers=1, videos=0, progress=False)
+    whole = evaluate(tmp_path / "a", {"selector_3d": root / "sel.pt"}, **kwargs)
+    evaluate(tmp_path / "b", {"selector_3d": root / "sel.pt"}, **kwargs)
+    lines = (tmp_path / "b" / RECORDS).read_text().splitlines()
+    (tmp_path / "b" / RECORDS).write_text(lines[0] + "\n" + lines[1][:40])  # killed while writing config 2
+    resumed = evaluate(tmp_path / "b", {"selector_3d": root / "sel.pt"}, **kwargs)
+
+    def outcomes(res):  # all but the decision timings
+        return {n: {k: v for k, v in m.items() if k != "decision_ms_median"} for n, m in res["methods"].items()}
+
+    assert outcomes(resumed) == outcomes(whole)
+
+
+def test_wilson_interval():
+    from vglb.evaluation.evaluate import wilson
+
+    lo, hi = wilson(50, 100)
+    assert lo == pytest.approx(0.4038, abs=1e-3) and hi == pytest.approx(0.5962, abs=1e-3)
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == pytest.approx(1.0)
+
+
+def test_tsne_separates_clusters():
+    from vglb.evaluation.report import tsne
+
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.normal(0, 0.1, (20, 8)), rng.normal(3, 0.1, (20, 8))])
+    y = tsne(x, perplexity=8, iters=400)
+    a, b = y[:20], y[20:]
+    spread = max(np.linalg.norm(a - a.mean(0), axis=1).mean(), np.linalg.norm(b - b.mean(0), axis=1).mean())
+    assert np.linalg.norm(a.mean(0) - b.mean(0)) > 3 * spread
