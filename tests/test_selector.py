@@ -131,3 +131,29 @@ def test_a_selector_over_a_subset_of_behaviors_loads_against_the_full_library(ti
     assert meta["behaviors"] == sub and model.keys.shape[0] == 2
     with pytest.raises(VglbError, match="no labels for behaviors"):
         train(tiny, tmp_path / "bad.pt", epochs=1, behaviors=["g99_nothing"], log=lambda _: None)
+
+
+def test_the_shipped_selectors_code_is_view_invariant():
+    """For fixed objects, the learned code's distance between two camera rigs is small against
+    its distance between different objects (README reports the ratio on the test split)."""
+    from vglb.evaluation.evaluate import protocol_views
+    from vglb.objects.catalogue import catalogue
+    from vglb.selector.train import load_checkpoint, pretrained_selector
+    from vglb.tasks.tabletop import GraspEnv
+
+    model, _ = load_checkpoint(pretrained_selector("grasp"), task="grasp")
+    configs = catalogue("grasp", "test")[::37][:6]  # six objects of several categories
+    env = GraspEnv(split="test", render_views=False)
+    codes = {"random": [], "unseen": []}
+    for cfg in configs:
+        env.reset(seed=0, options={"config": cfg})
+        for rig in codes:
+            obs = env.observe_views(protocol_views(rig, cfg.id, 3))
+            sample = {k: np.stack([o[k] for o in obs]) for k in ("rgb", "depth", "mask", "K", "extrinsics")}
+            with torch.no_grad():
+                codes[rig].append(model.codes([sample])[0].numpy())
+    env.close()
+    a, b = np.array(codes["random"]), np.array(codes["unseen"])
+    d = np.linalg.norm(a[:, None] - b[None], axis=-1)
+    same, other = np.diag(d).mean(), d[~np.eye(len(d), dtype=bool)].mean()
+    assert same < 0.5 * other, (same, other)

@@ -93,11 +93,14 @@ def cmd_render(args) -> None:
 def cmd_demo(args) -> None:
     from vglb.evaluation.demo import run_demo
 
-    result = run_demo(Path(args.out), seed=args.seed)
-    for o in result["objects"]:
-        print(f"wrote {Path(args.out) / o['picture']}")
-    r = result["rollout"]
-    print(f"wrote {Path(args.out) / r['video']} ({r['steps']} control steps, behavior-free)")
+    result = run_demo(Path(args.out), seed=args.seed, n_objects=args.objects, selector=args.selector)
+    out = Path(args.out)
+    print(f"wrote {out / result['report']} ({len(result['configs'])} unseen test objects, 3 random cameras each)")
+    for v in result["videos"]:
+        print(f"wrote {out / v}")
+    for pic in result["pictures"]:
+        print(f"wrote {out / pic}")
+    print("executed success: " + "  ".join(f"{n} {r:.2f}" for n, r in result["success"].items()))
 
 
 def cmd_behaviors(args) -> None:
@@ -237,6 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help="the main job on embedded defaults")
     d.add_argument("--out", default="out/demo")
     d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--objects", type=int, default=6, help="unseen test objects to run")
+    d.add_argument("--selector", help="a selector checkpoint (default: the shipped one)")
     d.set_defaults(func=cmd_demo)
 
     be = sub.add_parser("behaviors", help="list a task's behavior library with its parameters")

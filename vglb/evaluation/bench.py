@@ -161,9 +161,9 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
 
 
 def _warm_worker() -> None:
-    from vglb.labels.collect import _env
+    from vglb.labels.collect import cached_env
 
-    _env("grasp", "train", 128)
+    cached_env("grasp", "train", 128)
 
 
 def _noop(_) -> None:

@@ -1,9 +1,10 @@
-"""The main job (`make demo`): unseen test objects on the table, seen from the paper's views
-and from random views, and one behavior-free rollout on video.
+"""The main job (`make demo`): unseen test objects, observed from random cameras, a behavior
+chosen for each by the shipped (pretrained) selector and executed in the simulator; the
+evaluation report with rollout videos, and pictures of what the cameras saw.
 
-Until the selector exists, no behavior of the library runs: the rollout's actions are a
-noisy proportional reach toward a point just above the object, then a descent, so the video
-shows the arm, its controller and the contact physics, nothing learned.
+No labels are read: the demo shows the selector (and, beside it, the best fixed behavior on
+the training labels and a random one) on objects it never saw. The full measured table is
+`vglb evaluate` on the whole test split (README).
 """
 from __future__ import annotations
 
@@ -12,45 +13,35 @@ from pathlib import Path
 
 import numpy as np
 
-from vglb.evaluation.media import views_sheet, write_image, write_video
+from vglb.evaluation.media import views_sheet, write_image
 from vglb.objects.catalogue import catalogue
-from vglb.sim.camera import paper_views, sample_views
-from vglb.tasks import MAX_EPISODE_STEPS
-from vglb.tasks.tabletop import GraspEnv
 
 
-def run_demo(out: Path, seed: int = 0, n_objects: int = 3, size: int = 128) -> dict:
+def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, workers: int | None = None) -> dict:
+    from vglb.evaluation.evaluate import evaluate, protocol_views
+    from vglb.selector.train import pretrained_selector
+    from vglb.tasks.tabletop import GraspEnv
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    rng = np.random.default_rng(seed)
     configs = catalogue("grasp", "test")
-    picks = [configs[int(i)] for i in rng.choice(len(configs), n_objects, replace=False)]
-    env = GraspEnv(split="test", image_size=size, render_views=False, render_mode="rgb_array")
-    written = {"objects": [], "seed": seed}
-    for k, cfg in enumerate(picks):
-        env.reset(seed=seed, options={"config": cfg})
-        sheet_paper = views_sheet(env.observe_views(paper_views()))
-        sheet_random = views_sheet(env.observe_views(sample_views(rng, 5)))
-        pic = write_image(out / f"object{k}_{cfg.category}_views.png",
-                          np.concatenate([sheet_paper, np.full((6, sheet_paper.shape[1], 3), 255, np.uint8),
-                                          sheet_random], 0))
-        written["objects"].append({"config_id": cfg.id, "category": cfg.category, "picture": pic.name,
-                                   "config": cfg.to_dict()})
-    cfg = picks[0]
-    obs, info = env.reset(seed=seed, options={"config": cfg})
-    frames = [env.render()]
-    for t in range(MAX_EPISODE_STEPS["grasp"] // 2):
-        s = obs["state"]
-        above = s[0:3] + np.array([0.0, 0.0, 0.12 if t < 35 else 0.0])
-        delta = (above - s[10:13]) / 0.05
-        action = np.append(np.clip(delta + rng.normal(0, 0.3, 3), -1, 1), 1.0 if t < 50 else -1.0)
-        obs, reward, terminated, truncated, info = env.step(action)
-        frames.append(env.render())
-        if terminated:
-            break
-    video = write_video(out / "rollout.mp4", frames, fps=env.metadata["render_fps"])
-    written["rollout"] = {"video": video.name, "config_id": cfg.id, "steps": len(frames) - 1,
-                          "failure": info["failure"], "is_success": info["is_success"]}
-    (out / "demo.json").write_text(json.dumps(written, indent=1))
+    indices = sorted(int(i) for i in np.random.default_rng(seed).choice(len(configs), n_objects, replace=False))
+    selector = Path(selector) if selector else pretrained_selector("grasp")
+    run_dir = out / f"evaluation_seed{seed}"
+    results = evaluate(run_dir, {"selector_3d": selector}, indices=indices, protocols=("random",), videos=2,
+                       workers=workers, progress=False, command=f"vglb demo --out {out} --seed {seed}")
+    env = GraspEnv(split="test", render_views=False)
+    pictures = []
+    for i in indices[:3]:  # what the selector's cameras saw
+        cfg = configs[i]
+        env.reset(seed=0, options={"config": cfg})
+        pic = write_image(out / f"views_{cfg.category}_{cfg.id}.png",
+                          views_sheet(env.observe_views(protocol_views("random", cfg.id, 3))))
+        pictures.append(pic.name)
     env.close()
-    return written
+    summary = {"seed": seed, "selector": str(selector), "configs": [configs[i].id for i in indices],
+               "report": str((run_dir / "report.md").relative_to(out)), "pictures": pictures,
+               "success": {n: m["success_rate"] for n, m in results["methods"].items()},
+               "videos": [str(Path(run_dir.name) / v["video"]) for v in results["videos"]]}
+    (out / "demo.json").write_text(json.dumps(summary, indent=1))
+    return summary

@@ -89,11 +89,11 @@ def evaluate_config(job: dict) -> dict:
 
     from vglb.behaviors.base import behavior_names, make_behavior
     from vglb.behaviors.rollout import rollout_seed, run_rollout
-    from vglb.labels.collect import _env
+    from vglb.labels.collect import cached_env
     from vglb.objects.catalogue import Config
 
     cfg = Config.from_dict(job["config"])
-    env = _env(cfg.task, cfg.split, job["image_size"])
+    env = cached_env(cfg.task, cfg.split, job["image_size"])
     selectors = _selectors(job["selectors"], cfg.task)
     library = behavior_names(cfg.task)
     rates = job["rates"]  # {behavior: labelled success rate} or None
@@ -303,6 +303,21 @@ def _method_summary(rows: list[dict], name: str, oracle_rate: float | None) -> d
     return s
 
 
+def code_invariance(rows_a: list[dict], rows_b: list[dict], name: str) -> dict | None:
+    """How view-invariant a selector's object code is: the mean distance between one config's
+    codes under two camera protocols, over the mean distance between different configs' codes."""
+    a = {r["config_id"]: r["codes"].get(name) for r in rows_a}
+    b = {r["config_id"]: r["codes"].get(name) for r in rows_b}
+    ids = [i for i in a if a[i] is not None and b.get(i) is not None]
+    if len(ids) < 2:
+        return None
+    x, y = np.array([a[i] for i in ids]), np.array([b[i] for i in ids])
+    d = np.linalg.norm(x[:, None] - y[None], axis=-1)
+    same, other = float(np.diag(d).mean()), float(d[~np.eye(len(ids), dtype=bool)].mean())
+    return {"same_object": round(same, 4), "different_objects": round(other, 4), "ratio": round(same / other, 4),
+            "n_configs": len(ids)}
+
+
 def summarise(records: list[dict], settings: dict, loaded: dict, command: str | None = None) -> dict:
     by_protocol: dict = {}
     for r in records:
@@ -326,6 +341,15 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
                "selectors": {k: {**settings["selectors"][k], "config": m[1]["config"],
                                  "train_args": m[1]["train_args"]} for k, m in loaded.items()},
                "labels": settings["labels"], "command": command}
+    inv = {}
+    for name in ("selector_3d", "selector_2d"):
+        for other in protocols:
+            if other != main and name in loaded:
+                ratio = code_invariance(by_protocol[main], by_protocol[other], name)
+                if ratio:
+                    inv[f"{name}:{main}_vs_{other}"] = ratio
+    if inv:
+        results["view_invariance"] = inv
     t3 = {}
     for trained, name in (("multi", "selector_3d"), ("single", "selector_3d_front")):
         for tested, p in (("multi", "random"), ("single", "front")):

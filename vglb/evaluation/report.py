@@ -195,6 +195,15 @@ def render_markdown(results: dict) -> str:
             _, tr, _, te = k.split("_")
             L.append(f"| {tr} | {te} | {v['method']} | {v['success_rate']:.3f} [{v['ci95'][0]:.2f}, {v['ci95'][1]:.2f}] |")
         L.append("")
+    if results.get("view_invariance"):
+        L += ["## View invariance of the object code", "",
+              "Mean distance between one config's codes under two camera protocols, over the mean distance "
+              "between different configs' codes (0: fully invariant; about 1: the cameras matter as much as "
+              "the object).", "", "| selector: protocols | same object | different objects | ratio |",
+              "|---|---|---|---|"]
+        for k, v in results["view_invariance"].items():
+            L.append(f"| {k} | {v['same_object']:.3f} | {v['different_objects']:.3f} | {v['ratio']:.3f} |")
+        L.append("")
     if results.get("tsne_figure"):
         L += ["## Object codes", "", f"![t-SNE of the object codes]({results['tsne_figure']})", ""]
     if results.get("videos"):

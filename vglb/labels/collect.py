@@ -32,7 +32,8 @@ EARLY_STOP_FAILURES = 2  # the paper's early stop: no more rollouts after the se
 _ENV_CACHE: dict = {}
 
 
-def _env(task: str, split: str, image_size: int):
+def cached_env(task: str, split: str, image_size: int):
+    """One pose-controlled env per (task, split, image size) and process: workers reuse it."""
     key = (task, split, image_size)
     if key not in _ENV_CACHE:
         from vglb.tasks.tabletop import GraspEnv, PushEnv
@@ -50,7 +51,7 @@ def label_config(job: dict) -> dict:
     from vglb.sim.camera import sample_views
 
     cfg = Config.from_dict(job["config"])
-    env = _env(cfg.task, cfg.split, job["image_size"])
+    env = cached_env(cfg.task, cfg.split, job["image_size"])
     pairs = []
     for name in job["behaviors"]:
         outcomes = []

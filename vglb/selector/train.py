@@ -24,6 +24,15 @@ from vglb.paths import atomic_path
 from vglb.selector.model import SelectorBase, SelectorConfig, build_selector
 
 CHECKPOINT_FORMAT, CHECKPOINT_VERSION = "vglb-selector", 1
+PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "models"  # shipped checkpoints (see its README)
+
+
+def pretrained_selector(task: str = "grasp") -> Path:
+    """The shipped selector checkpoint of a task."""
+    path = PRETRAINED_DIR / f"selector_{task}.pt"
+    if not path.is_file():
+        raise VglbError(f"no pretrained {task} selector is shipped ({path} is missing)")
+    return path
 ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")
 
 
@@ -155,14 +164,11 @@ def evaluate_offline(model: SelectorBase, data, idx, rng, views, cols=None, view
 
 
 def save_checkpoint(path, model: SelectorBase, behaviors: list[str], history: list, train_args: dict,
-                    state_dict: dict | None = None, half: bool = False) -> None:
-    """`state_dict` defaults to the model's; `half` stores float weights as float16 (a shipped
-    checkpoint at half the size; loading casts them back)."""
+                    state_dict: dict | None = None) -> None:
+    """`state_dict` defaults to the model's (training passes its best epoch's)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     state = state_dict if state_dict is not None else model.state_dict()
-    if half:
-        state = {k: v.half() if v.is_floating_point() else v for k, v in state.items()}
     payload = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "config": model.cfg.to_dict(),
                "behaviors": list(behaviors), "state_dict": state, "history": history,
                "train_args": train_args}
@@ -198,7 +204,7 @@ def load_checkpoint(path, task: str | None = None, behaviors: list[str] | None =
                         f"{len(behaviors)} ({', '.join(unknown[:3])}, ...): retrain it on labels of this library")
     model = build_selector(cfg)
     try:
-        model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in payload["state_dict"].items()})
+        model.load_state_dict(payload["state_dict"])
     except RuntimeError as err:
         raise VglbError(f"{path}: weights do not fit the model its config describes ({err})") from err
     model.eval()
