@@ -74,8 +74,13 @@ def test_evaluate_resumes_after_an_interruption_with_the_same_records(setup, tmp
     from vglb.evaluation.evaluate import RECORDS, evaluate
 
     root = setup
-    kwargs = dict(labels=root / "test", protocols=("random",), n_views=2, limit=2, workers=1, videos=0, progress=False)
+    from vglb.labels.dataset import LabelDataset
+
+    kwargs = dict(labels=root / "test", train_labels=root / "train", protocols=("random",), n_views=2, limit=2,
+                  workers=1, videos=0, progress=False)
     whole = evaluate(tmp_path / "a", {"selector_3d": root / "sel.pt"}, **kwargs)
+    train = LabelDataset(root / "train")
+    assert whole["best_fixed_behavior"] == train.behaviors[int(train.success_rate.mean(0).argmax())]
     evaluate(tmp_path / "b", {"selector_3d": root / "sel.pt"}, **kwargs)
     lines = (tmp_path / "b" / RECORDS).read_text().splitlines()
     (tmp_path / "b" / RECORDS).write_text(lines[0] + "\n" + lines[1][:40])  # killed while writing config 2

@@ -192,6 +192,7 @@ def cmd_evaluate(args) -> None:
             raise VglbError(f"--extra name {name!r} is taken")
         selectors[name] = path
     results = evaluate(args.out, selectors, task=args.task, split=args.split, labels=args.labels,
+                       train_labels=args.train_labels,
                        protocols=[p for p in args.protocols.split(",") if p], n_views=args.views, limit=args.limit,
                        source=args.source, workers=args.workers, videos=args.videos,
                        command="vglb " + " ".join(sys.argv[1:]))
@@ -294,6 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--selector-top", help="the top-grasps-only checkpoint (vglb train --behaviors top)")
     e.add_argument("--extra", action="append", metavar="NAME=CKPT", help="more selectors to run beside")
     e.add_argument("--labels", help="the split's label dataset: the oracle row and the offline metric")
+    e.add_argument("--train-labels", help="the train split's labels: the best fixed behavior is chosen on them "
+                                          "(default: as the --selector checkpoint recorded it)")
     e.add_argument("--out", required=True, help="output directory (run again to resume)")
     e.add_argument("--protocols", default="random,unseen,front", help="view protocols, comma-separated")
     e.add_argument("--views", type=int, default=3, help="cameras per config (random and unseen protocols)")

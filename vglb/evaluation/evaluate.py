@@ -144,14 +144,16 @@ def evaluate_config(job: dict) -> dict:
 
 # -- the evaluation -------------------------------------------------------------------------------
 
-def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", labels=None,
+def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", labels=None, train_labels=None,
              protocols=PROTOCOLS, n_views: int = 3, limit: int | None = None, indices=None,
              source: str = "multiview", workers: int | None = None, videos: int = 2, image_size: int = 128,
              progress: bool = True, command: str | None = None) -> dict:
     """Run (or finish) an evaluation into `out`; returns the results (also DIR/results.json).
     `selectors`: method name -> checkpoint path ("selector_3d" required); `labels`: the split's
-    label dataset (for the oracle and the offline metric); `indices`: configs of the split to
-    use (default all, or the first `limit`)."""
+    label dataset (for the oracle and the offline metric); `train_labels`: the training split's,
+    to choose the best fixed behavior on (default: the one the 3D selector's checkpoint
+    recorded from its training labels); `indices`: configs of the split to use (default all,
+    or the first `limit`)."""
     from vglb.behaviors.base import STATE_SOURCES, behavior_names
     from vglb.labels.collect import run_jobs
     from vglb.objects.catalogue import catalogue
@@ -167,7 +169,12 @@ def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", lab
     if not 1 <= n_views <= 30:
         raise VglbError(f"--views must be 1..30, got {n_views}")
     loaded = _selectors({k: str(Path(v).resolve()) for k, v in selectors.items()}, task)  # fails early, clearly
-    best_fixed = loaded["selector_3d"][1]["train_args"].get("best_fixed")
+    if train_labels:
+        train_rates = _label_rates(train_labels, task, "train", behavior_names(task))
+        names = list(next(iter(train_rates.values())))
+        best_fixed = max(names, key=lambda n: np.mean([r[n] for r in train_rates.values()]))
+    else:
+        best_fixed = loaded["selector_3d"][1]["train_args"].get("best_fixed")
     configs = catalogue(task, split)
     if indices is None:
         indices = range(len(configs) if limit is None else min(limit, len(configs)))
@@ -179,6 +186,7 @@ def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", lab
             raise VglbError(f"{labels} has no labels for {len(missing)} of the configs (e.g. {missing[0]})")
     settings = {"task": task, "split": split, "protocols": list(protocols), "n_views": n_views, "source": source,
                 "image_size": image_size, "config_ids": [c.id for c in configs], "labels": str(labels) if labels else None,
+                "train_labels": str(train_labels) if train_labels else None,
                 "selectors": {k: _checkpoint_id(v) for k, v in sorted(selectors.items())}, "best_fixed": best_fixed}
     done = _prepare(out, settings)
     jobs = [{"config": c.to_dict(), "selectors": {k: str(Path(v).resolve()) for k, v in selectors.items()},
