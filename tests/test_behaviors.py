@@ -115,3 +115,26 @@ def test_each_controller_succeeds_on_a_config_it_is_designed_for(env, index, con
 
 def test_designed_for_covers_all_30():
     assert sorted(i for i, _ in DESIGNED_FOR) == list(range(30))
+
+
+def test_centre_top_grasps_turn_with_the_object():
+    """The premise of the selector's turn augmentation: a knife turned by 90 degrees is
+    grasped by the centre top grasp whose wrist yaw is turned by 90 too."""
+    from vglb.behaviors.base import behavior_names, make_behavior
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.objects.catalogue import catalogue
+    from vglb.selector.train import yaw_relabelling
+    from vglb.tasks.tabletop import GraspEnv
+
+    env = GraspEnv(split="train", control="pose", render_views=False)
+    knives = [c for c in catalogue("grasp", "train") if c.category == "knife" and c.mesh_index == 1 and c.copy == 0]
+    at = {c.yaw: c for c in knives}
+    names = behavior_names("grasp")
+    params = [make_behavior("grasp", n).params() for n in names]
+    src, known = yaw_relabelling(params, 90.0)
+    family = [j for j in range(30) if known[j] and names[j].endswith("_d23")]
+    before = {j: run_rollout(env, make_behavior("grasp", names[j]), at[0.0], seed=1, noise=0).success for j in family}
+    after = {j: run_rollout(env, make_behavior("grasp", names[j]), at[90.0], seed=1, noise=0).success for j in family}
+    env.close()
+    assert any(before.values()) and not all(before.values())  # the yaw matters for a knife
+    assert sum(after[j] != before[src[j]] for j in family) <= 1, (before, after)

@@ -157,3 +157,33 @@ def test_the_shipped_selectors_code_is_view_invariant():
     d = np.linalg.norm(a[:, None] - b[None], axis=-1)
     same, other = np.diag(d).mean(), d[~np.eye(len(d), dtype=bool)].mean()
     assert same < 0.5 * other, (same, other)
+
+
+def test_turning_the_world_turns_the_lifted_points_and_the_centre_grasp_labels():
+    from vglb.behaviors.base import behavior_names, make_behavior
+    from vglb.selector.train import yaw_relabelling
+
+    names = behavior_names("grasp")
+    params = [make_behavior("grasp", n).params() for n in names]
+    src, known = yaw_relabelling(params, 90.0)
+    assert known.sum() == 12 and names[src[names.index("g06_top_centre_el90_yaw-90_d23")]].startswith("g09")
+    back, _ = yaw_relabelling(params, -90.0)
+    assert all(src[back[j]] == j for j in range(30) if known[j])
+    assert not known[names.index("g24_side_+y_el45_yaw0_d23")]
+
+
+def test_turned_views_see_the_object_turned(tiny):
+    from vglb.labels.dataset import LabelDataset
+    from vglb.perception.geometry import MASK_OBJECT, unproject
+    from vglb.selector.train import turn_views
+
+    item = LabelDataset(tiny)[0]
+    centre = np.array([0.5, 0.0, 0.4])
+    turned = turn_views(item, 30.0, centre)
+    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
+    R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    for v in range(len(item["rgb"])):
+        obj = item["mask"][v] == MASK_OBJECT
+        a = unproject(item["depth"][v], item["K"][v], item["extrinsics"][v], obj)
+        b = unproject(item["depth"][v], item["K"][v], turned["extrinsics"][v], obj)
+        assert np.allclose((a - centre) @ R.T + centre, b, atol=1e-6)

@@ -169,7 +169,8 @@ def cmd_train(args) -> None:
     view_pool, views = ([2], (1, 1)) if args.train_views == "front" else (None, (args.min_views, args.max_views))
     config = preset(args.config, len(names), args.task, encoder=args.encoder, aux_occupancy=args.aux_occupancy)
     result = train(args.data, args.out, epochs=args.epochs, batch=args.batch, lr=args.lr, seed=args.seed,
-                   soft_labels=args.soft_labels, config=config, behaviors=names, view_pool=view_pool, views=views)
+                   soft_labels=args.soft_labels, config=config, behaviors=names, view_pool=view_pool, views=views,
+                   turn_augment=args.turn_augment)
     print(f"wrote {args.out} ({result['train_configs']} training configs, {result['val_configs']} held out, "
           f"{len(names)} behaviors; best fixed on the training labels: {result['best_fixed']})")
     if args.test_data:
@@ -282,6 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="weight of the occupancy self-supervision loss (3d encoder; 0: off)")
     t.add_argument("--train-views", choices=("all", "front"), default="all",
                    help="all: random subsets of every observed view; front: the 0-degree view only")
+    t.add_argument("--turn-augment", type=float, default=0.0, metavar="P",
+                   help="fraction of samples seen with the world turned by k x 30 deg, centre-grasp labels turned too")
     t.add_argument("--min-views", type=int, default=2)
     t.add_argument("--max-views", type=int, default=5)
     t.add_argument("--test-data", help="another label dataset to report the offline metric on")

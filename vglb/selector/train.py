@@ -43,6 +43,39 @@ def _sample(item: dict, rng: np.random.Generator, views: tuple, pool=None) -> di
     return {key: item[key][pick] for key in ARRAYS}
 
 
+def _wrap180(deg: float) -> float:
+    return (deg + 90.0) % 180.0 - 90.0
+
+
+def yaw_relabelling(params: list[dict], theta: float) -> tuple:
+    """Labels for the world turned by `theta` degrees about the vertical: (src, known) with
+    behavior j's outcome on the turned object = behavior src[j]'s on the original, where
+    known[j]. Only grasps at the box centre (alpha x, y = 0) turn with the object, their wrist
+    yaw by theta (a parallel gripper repeats every 180 degrees); the others' outcomes are
+    unknown (masked out of the loss)."""
+    n = len(params)
+    src, known = np.arange(n), np.zeros(n, bool)
+    for j, p in enumerate(params):
+        if "eta" not in p or p["alpha"][0] or p["alpha"][1]:
+            continue
+        want = _wrap180(p["eta"] - theta)
+        for i, q in enumerate(params):
+            if (q["alpha"], q["beta"], q["gamma"]) == (p["alpha"], p["beta"], p["gamma"]) \
+                    and abs(_wrap180(q["eta"] - want)) < 1e-6:
+                src[j], known[j] = i, True
+    return src, known
+
+
+def turn_views(sample: dict, theta: float, centre) -> dict:
+    """The same images with the world turned by `theta` degrees about the vertical through
+    `centre`: what cameras turned with the object would have seen (lighting aside)."""
+    c, s_ = np.cos(np.deg2rad(theta)), np.sin(np.deg2rad(theta))
+    M = np.eye(4)
+    M[:2, :2] = [[c, -s_], [s_, c]]
+    M[:3, 3] = np.asarray(centre) - M[:3, :3] @ np.asarray(centre)
+    return {**sample, "extrinsics": np.einsum("ij,vjk->vik", M, np.asarray(sample["extrinsics"], float))}
+
+
 def split_by_mesh(configs: list[dict], fraction: float, rng: np.random.Generator) -> tuple:
     """(train indices, validation indices): a `fraction` of the meshes, all their configs held out."""
     meshes = sorted({(c["category"], c["shape_seed"]) for c in configs})
@@ -56,10 +89,16 @@ def split_by_mesh(configs: list[dict], fraction: float, rng: np.random.Generator
 def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, seed: int = 0,
           views: tuple = (2, 5), val_fraction: float = 0.1, soft_labels: bool = False,
           max_steps: int | None = None, log=print, config: SelectorConfig | None = None,
-          behaviors: list[str] | None = None, view_pool: list[int] | None = None) -> dict:
+          behaviors: list[str] | None = None, view_pool: list[int] | None = None,
+          turn_augment: float = 0.0) -> dict:
     """Train a selector on a label dataset; returns the history. `out` is the checkpoint path.
     `behaviors`: the subset of the dataset's behaviors to score (default all); `view_pool`:
-    which of each config's observed views training may draw from (default all)."""
+    which of each config's observed views training may draw from (default all);
+    `turn_augment`: the fraction of samples seen with the world turned by a multiple of 30
+    degrees about the vertical, their labels turned with it (see yaw_relabelling)."""
+    from vglb.behaviors.base import make_behavior
+    from vglb.perception.geometry import estimate_object_box
+
     from vglb.labels.dataset import LabelDataset
 
     data = LabelDataset(data_dir)
@@ -81,8 +120,13 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
     rates = torch.as_tensor(data.success_rate[:, cols])
     target = rates if soft_labels else torch.as_tensor(data.labels[:, cols])
     best_fixed = names[int(rates.mean(0).argmax())]  # on all the training labels (a baseline's choice)
+    params = [make_behavior(cfg.task, n).params() for n in names]
+    turns = [(30.0 * k, *yaw_relabelling(params, 30.0 * k)) for k in range(1, 12)]
+    if turn_augment and not any(known.any() for _, _, known in turns):
+        raise VglbError("--turn-augment: no behavior of this library turns with the object")
     args = {"data": str(data_dir), "epochs": epochs, "batch": batch, "lr": lr, "seed": seed, "views": list(views),
             "soft_labels": soft_labels, "view_pool": view_pool, "val_fraction": val_fraction,
+            "turn_augment": turn_augment,
             "best_fixed": best_fixed, "train_configs": len(train_idx), "val_configs": len(val_idx)}
     history, step, t0 = [], 0, time.perf_counter()
     best, best_state = None, None
@@ -94,6 +138,15 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
             idx = perm[b:b + batch]
             items = [data[int(i)] for i in idx]
             samples = [_sample(it, rng, views, view_pool) for it in items]
+            y, known = target[idx].clone(), torch.ones(len(idx), len(names))
+            for k in range(len(idx)):
+                if turn_augment and rng.random() < turn_augment:
+                    theta, src, mask = turns[int(rng.integers(len(turns)))]
+                    lo, hi = estimate_object_box([{key: samples[k][key][v] for key in ARRAYS}
+                                                  for v in range(len(samples[k]["rgb"]))])
+                    samples[k] = turn_views(samples[k], theta, (lo + hi) / 2)
+                    items[k] = turn_views(items[k], theta, (lo + hi) / 2)
+                    y[k], known[k] = y[k, src], torch.as_tensor(mask, dtype=torch.float32)
             if cfg.aux_occupancy:
                 code, feats = model.codes_and_features(samples)
                 logits = model.scores(code)
@@ -101,12 +154,15 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
                 aux_losses.append(float(aux.detach()))
             else:
                 logits, aux = model(samples), 0.0
-            loss = F.binary_cross_entropy_with_logits(logits, target[idx]) + cfg.aux_occupancy * aux
+            bce = F.binary_cross_entropy_with_logits(logits, y, reduction="none")
+            loss = (bce * known).sum() / known.sum() + cfg.aux_occupancy * aux
             opt.zero_grad()
             loss.backward()
             opt.step()
             losses.append(float(loss.detach()))
-            hits.append(rates[idx, logits.argmax(1)].mean().item())
+            plain = known.all(1)  # turned samples have no label for some behaviors: not counted here
+            if plain.any():
+                hits.extend(rates[idx[plain.numpy()], logits[plain].argmax(1)].tolist())
             step += 1
             if max_steps is not None and step >= max_steps:
                 break
