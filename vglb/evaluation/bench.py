@@ -171,7 +171,8 @@ def _noop(_) -> None:
 
 
 def bench_selector(n_objects: int = 8, batch: int = 8, steps: int = 5, decisions: int = 10, seed: int = 0) -> dict:
-    """Selector speed on this CPU, for our default configuration and the original's sizes:
+    """Selector speed on this CPU, for our default configuration, the original's sizes and the
+    2D baseline:
     training steps per second (batch of `batch` objects, 5 views each, random labels: the
     cost does not depend on them) and milliseconds per decision (5 views in, behavior out,
     the object box estimated from the views included)."""
@@ -180,7 +181,7 @@ def bench_selector(n_objects: int = 8, batch: int = 8, steps: int = 5, decisions
 
     from vglb.behaviors.base import behavior_names
     from vglb.objects.catalogue import catalogue
-    from vglb.selector.model import PRESETS, Selector, preset
+    from vglb.selector.model import PRESETS, build_selector, preset
     from vglb.tasks.tabletop import GraspEnv
 
     torch.manual_seed(seed)
@@ -195,8 +196,10 @@ def bench_selector(n_objects: int = 8, batch: int = 8, steps: int = 5, decisions
     env.close()
     n_behaviors = len(behavior_names("grasp"))
     out = {"batch": batch, "views": 5, "threads": torch.get_num_threads(), "machine": _machine()}
-    for name in PRESETS:
-        model = Selector(preset(name, n_behaviors))
+    variants = {name: preset(name, n_behaviors) for name in PRESETS}
+    variants["2d_baseline"] = preset("default", n_behaviors, encoder="2d")
+    for name, cfg in variants.items():
+        model = build_selector(cfg)
         opt = torch.optim.Adam(model.parameters(), lr=1e-3)
         target = torch.randint(0, 2, (batch, n_behaviors)).float()
 
