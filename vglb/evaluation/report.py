@@ -61,21 +61,25 @@ def tsne_figure(path: Path, codes: np.ndarray, colour_by: list[str], categories:
 
     y = tsne(codes)
     groups = sorted(set(colour_by), key=lambda g: (g == "none", g))
-    cmap = plt.get_cmap("tab20")
-    markers = {c: m for c, m in zip(sorted(set(categories)), "os^vD<>pP*Xhd8")}
+    grey = (0.75, 0.75, 0.75)
+    palette = [c for i, c in enumerate(plt.get_cmap("tab20").colors) if i not in (14, 15)]  # no greys: grey is "none"
+    palette += list(plt.get_cmap("tab20b").colors)
+    markers = {c: m for c, m in zip(sorted(set(categories)), "os^vD<>pP*Xhd")}
     fig, ax = plt.subplots(figsize=(9, 7), dpi=110)
     for k, g in enumerate(groups):
-        colour = (0.75, 0.75, 0.75) if g == "none" else cmap(k % 20)
+        colour = grey if g == "none" else palette[k % len(palette)]
         for cat in sorted(set(categories)):
             sel = [i for i, (b, c) in enumerate(zip(colour_by, categories)) if b == g and c == cat]
             if sel:
                 ax.scatter(y[sel, 0], y[sel, 1], s=28, color=colour, marker=markers[cat], edgecolors="k",
                            linewidths=0.3)
-    handles = [plt.Line2D([], [], ls="", marker="o", color=(0.75, 0.75, 0.75) if g == "none" else cmap(k % 20),
+    handles = [plt.Line2D([], [], ls="", marker="o", color=grey if g == "none" else palette[k % len(palette)],
                           label=g) for k, g in enumerate(groups)]
     handles += [plt.Line2D([], [], ls="", marker=m, color="k", mfc="none", label=c) for c, m in markers.items()]
     ax.legend(handles=handles, fontsize=6, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
-    ax.set_title(title, fontsize=9)
+    import textwrap
+
+    ax.set_title("\n".join(textwrap.wrap(title, 90)), fontsize=9)
     ax.set_xticks([])
     ax.set_yticks([])
     fig.tight_layout()
@@ -86,18 +90,28 @@ def tsne_figure(path: Path, codes: np.ndarray, colour_by: list[str], categories:
     return path
 
 
+def _spread(rows: list[dict], n: int) -> list[dict]:
+    """n rows, one per category first (in order of appearance), then the rest in order."""
+    first, seen = [], set()
+    for r in rows:
+        if r["category"] not in seen:
+            seen.add(r["category"])
+            first.append(r)
+    return (first + [r for r in rows if r not in first])[:n]
+
+
 def rollout_videos(out: Path, rows: list[dict], configs: list, n: int, image_size: int, source: str) -> list[dict]:
-    """Re-run the 3D selector's first n successes and n failures (same seeds, same cameras:
-    the same episodes) with a video camera; returns what was written."""
+    """Re-run n of the 3D selector's successes and n failures, of different categories where
+    there are (same seeds, same cameras: the same episodes), with a video camera."""
     from vglb.behaviors.base import make_behavior
     from vglb.behaviors.rollout import run_rollout
     from vglb.sim.camera import View
     from vglb.tasks.tabletop import GraspEnv, PushEnv
 
     by_id = {c.id: c for c in configs}
-    picks = [r for r in rows if r["methods"]["selector_3d"]["success"]][:n]
-    picks += [r for r in rows if not r["methods"]["selector_3d"]["success"]
-              and r["methods"]["selector_3d"]["behavior"] is not None][:n]
+    picks = _spread([r for r in rows if r["methods"]["selector_3d"]["success"]], n)
+    picks += _spread([r for r in rows if not r["methods"]["selector_3d"]["success"]
+                      and r["methods"]["selector_3d"]["behavior"] is not None], n)
     written = []
     for r in picks:
         cfg = by_id[r["config_id"]]
