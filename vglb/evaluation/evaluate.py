@@ -311,6 +311,18 @@ def _method_summary(rows: list[dict], name: str, oracle_rate: float | None) -> d
     return s
 
 
+def mcnemar(rows: list[dict], a: str, b: str) -> dict:
+    """Paired comparison of two methods on the same configs: configs only a solves, only b
+    solves, and the exact two-sided McNemar p-value."""
+    from math import comb
+
+    x = sum(r["methods"][a]["success"] and not r["methods"][b]["success"] for r in rows)
+    y = sum(r["methods"][b]["success"] and not r["methods"][a]["success"] for r in rows)
+    n, k = x + y, min(x, y)
+    p = min(1.0, 2 * sum(comb(n, i) for i in range(k + 1)) / 2**n) if n else 1.0
+    return {f"only_{a}": x, f"only_{b}": y, "p_value": round(p, 4)}
+
+
 def code_invariance(rows_a: list[dict], rows_b: list[dict], name: str) -> dict | None:
     """How view-invariant a selector's object code is: the mean distance between one config's
     codes under two camera protocols, over the mean distance between different configs' codes."""
@@ -335,7 +347,8 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
     for p, rows in by_protocol.items():
         names = list(rows[0]["methods"])
         oracle = float(np.mean([r["methods"]["oracle"]["success"] for r in rows])) if "oracle" in names else None
-        protocols[p] = {"n_configs": len(rows), "methods": {n: _method_summary(rows, n, oracle) for n in names}}
+        protocols[p] = {"n_configs": len(rows), "methods": {n: _method_summary(rows, n, oracle) for n in names},
+                        "paired_vs_selector_3d": {n: mcnemar(rows, "selector_3d", n) for n in names if n != "selector_3d"}}
     main = "random" if "random" in protocols else next(iter(protocols))
     views = {"n_views": settings["n_views"], "main_protocol": main,
              "protocols": {"random": {"ranges": TRAINING_RANGES, "n_views": settings["n_views"]},
@@ -356,6 +369,12 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
                 ratio = code_invariance(by_protocol[main], by_protocol[other], name)
                 if ratio:
                     inv[f"{name}:{main}_vs_{other}"] = ratio
+    for name in ("selector_3d", "selector_2d"):
+        for other in protocols:
+            if other != main and name in loaded:
+                choice = {r["config_id"]: r["methods"][name]["behavior"] for r in by_protocol[other]}
+                same = [choice.get(r["config_id"]) == r["methods"][name]["behavior"] for r in by_protocol[main]]
+                inv.setdefault(f"{name}:{main}_vs_{other}", {})["same_choice"] = round(float(np.mean(same)), 4)
     if inv:
         results["view_invariance"] = inv
     t3 = {}

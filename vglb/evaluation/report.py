@@ -188,6 +188,11 @@ def render_markdown(results: dict) -> str:
             paper = PAPER_TABLE1.get(n, "") if p == results["views"]["main_protocol"] else ""
             L.append(f"| {n} | {_fmt_ci(m)} | {m.get('offline_success', '')} | {m.get('fraction_of_oracle', '')} "
                      f"| {paper} |")
+        paired = block.get("paired_vs_selector_3d", {})
+        if paired:
+            L += ["", "Paired against selector_3d on the same configs (configs only selector_3d solves / only the "
+                  "other / exact McNemar p): " + "; ".join(
+                      f"{n} {v['only_selector_3d']}/{v[f'only_{n}']}/p={v['p_value']:.3g}" for n, v in paired.items())]
         L.append("")
     main = results["methods"]
     cats = sorted({c for m in main.values() for c in m["per_category"]})
@@ -213,10 +218,14 @@ def render_markdown(results: dict) -> str:
         L += ["## View invariance of the object code", "",
               "Mean distance between one config's codes under two camera protocols, over the mean distance "
               "between different configs' codes (0: fully invariant; about 1: the cameras matter as much as "
-              "the object).", "", "| selector: protocols | same object | different objects | ratio |",
-              "|---|---|---|---|"]
+              "the object); and how often the selector chooses the same behavior for a config under both.", "",
+              "| selector: protocols | same object | different objects | ratio | same choice |",
+              "|---|---|---|---|---|"]
         for k, v in results["view_invariance"].items():
-            L.append(f"| {k} | {v['same_object']:.3f} | {v['different_objects']:.3f} | {v['ratio']:.3f} |")
+            if "ratio" not in v:
+                continue
+            L.append(f"| {k} | {v['same_object']:.3f} | {v['different_objects']:.3f} | {v['ratio']:.3f} "
+                     f"| {v.get('same_choice', float('nan')):.2f} |")
         L.append("")
     if results.get("tsne_figure"):
         L += ["## Object codes", "", f"![t-SNE of the object codes]({results['tsne_figure']})", ""]
