@@ -22,12 +22,19 @@ def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, worker
     from vglb.selector.train import pretrained_selector
     from vglb.tasks.tabletop import GraspEnv
 
+    import shutil
+
+    from vglb.errors import VglbError
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     configs = catalogue("grasp", "test")
+    if not 1 <= n_objects <= len(configs):
+        raise VglbError(f"--objects must be 1..{len(configs)}, got {n_objects}")
     indices = sorted(int(i) for i in np.random.default_rng(seed).choice(len(configs), n_objects, replace=False))
     selector = Path(selector) if selector else pretrained_selector("grasp")
     run_dir = out / f"evaluation_seed{seed}"
+    shutil.rmtree(run_dir, ignore_errors=True)  # a demo starts afresh (the selector may have changed)
     results = evaluate(run_dir, {"selector_3d": selector}, indices=indices, protocols=("random",), videos=2,
                        workers=workers, progress=False, command=f"vglb demo --out {out} --seed {seed}")
     env = GraspEnv(split="test", render_views=False)

@@ -25,6 +25,7 @@ from vglb.selector.model import SelectorBase, SelectorConfig, build_selector
 
 CHECKPOINT_FORMAT, CHECKPOINT_VERSION = "vglb-selector", 1
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "models"  # shipped checkpoints (see its README)
+ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")
 
 
 def pretrained_selector(task: str = "grasp") -> Path:
@@ -33,7 +34,6 @@ def pretrained_selector(task: str = "grasp") -> Path:
     if not path.is_file():
         raise VglbError(f"no pretrained {task} selector is shipped ({path} is missing)")
     return path
-ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")
 
 
 def _sample(item: dict, rng: np.random.Generator, views: tuple, pool=None) -> dict:
@@ -97,9 +97,8 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
     `turn_augment`: the fraction of samples seen with the world turned by a multiple of 30
     degrees about the vertical, their labels turned with it (see yaw_relabelling)."""
     from vglb.behaviors.base import make_behavior
-    from vglb.perception.geometry import estimate_object_box
-
     from vglb.labels.dataset import LabelDataset
+    from vglb.perception.geometry import estimate_object_box
 
     data = LabelDataset(data_dir)
     names = list(data.behaviors) if behaviors is None else list(behaviors)
@@ -154,8 +153,12 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
                 aux_losses.append(float(aux.detach()))
             else:
                 logits, aux = model(samples), 0.0
-            bce = F.binary_cross_entropy_with_logits(logits, y, reduction="none")
-            loss = (bce * known).sum() / known.sum() + cfg.aux_occupancy * aux
+            if turn_augment:  # behaviors whose outcome on the turned object is unknown add nothing
+                bce = F.binary_cross_entropy_with_logits(logits, y, reduction="none")
+                loss = (bce * known).sum() / known.sum()
+            else:
+                loss = F.binary_cross_entropy_with_logits(logits, y)
+            loss = loss + cfg.aux_occupancy * aux
             opt.zero_grad()
             loss.backward()
             opt.step()
