@@ -98,7 +98,7 @@ def evaluate_config(job: dict) -> dict:
     library = behavior_names(cfg.task)
     rates = job["rates"]  # {behavior: labelled success rate} or None
     records = []
-    for p, protocol in enumerate(job["protocols"]):
+    for protocol in job["protocols"]:
         views = protocol_views(protocol, cfg.id, job["n_views"])
         env.reset(seed=0, options={"config": cfg})
         obs = env.observe_views(views)
@@ -118,7 +118,7 @@ def evaluate_config(job: dict) -> dict:
             choices["oracle"] = max((n for n in library if n in rates), key=lambda n: rates[n])
         if job["best_fixed"]:
             choices["best_fixed"] = job["best_fixed"]
-        rng = np.random.default_rng([int(cfg.id, 16) % 2**32, 7, p])
+        rng = np.random.default_rng([int(cfg.id, 16) % 2**32, 7, PROTOCOLS.index(protocol)])
         choices["random"] = library[int(rng.integers(len(library)))]
         done, methods = {}, {}
         for method, behavior in choices.items():
