@@ -115,6 +115,18 @@ def cmd_behaviors(args) -> None:
         print(f"  {r['name']:34s} {json.dumps(r['params'])}")
 
 
+def cmd_train_behavior(args) -> None:
+    from vglb.behaviors.push_train import behavior_name, cem, save_behavior
+
+    entry = cem(args.subset, iterations=args.iterations, population=args.population, configs=args.configs,
+                seed=args.seed, workers=args.workers)
+    path = save_behavior(entry, args.out)
+    s = entry["success"]
+    print(f"wrote {behavior_name(args.subset)} to {path}: success on {entry['measured_on']} of the subset's "
+          f"{entry['subset_configs']} configs {s['learned']:.3f} (untrained {s['untrained']:.3f}), "
+          f"{entry['cpu_seconds']:.0f} s")
+
+
 def cmd_collect(args) -> None:
     from vglb.labels.collect import collect
 
@@ -247,12 +259,24 @@ def build_parser() -> argparse.ArgumentParser:
     d.set_defaults(func=cmd_demo)
 
     be = sub.add_parser("behaviors", help="list a task's behavior library with its parameters")
-    be.add_argument("--task", choices=("grasp",), required=True)
+    be.add_argument("--task", choices=("grasp", "push"), required=True)
     be.add_argument("--json", action="store_true")
     be.set_defaults(func=cmd_behaviors)
 
+    tb = sub.add_parser("train-behavior", help="learn one push behavior on its training subset (CEM)")
+    tb.add_argument("--task", choices=("push",), required=True)
+    tb.add_argument("--subset", required=True, help="an E.2 subset: camera, keyboard_45, ..., general")
+    tb.add_argument("--iterations", type=int, default=8)
+    tb.add_argument("--population", type=int, default=12)
+    tb.add_argument("--configs", type=int, default=8, help="configs per CEM iteration")
+    tb.add_argument("--seed", type=int, default=0)
+    tb.add_argument("--workers", type=int, default=1, help="processes scoring candidates")
+    tb.add_argument("--out", default=str(Path(__file__).resolve().parent / "models" / "push_library.json"),
+                    help="library file to add the behavior to (default: the shipped one)")
+    tb.set_defaults(func=cmd_train_behavior)
+
     c = sub.add_parser("collect", help="run every behavior on every config of a split: the labels")
-    c.add_argument("--task", choices=("grasp",), required=True)
+    c.add_argument("--task", choices=("grasp", "push"), required=True)
     c.add_argument("--split", choices=("train", "test"), required=True)
     c.add_argument("--out", required=True, help="dataset directory (run again to resume)")
     c.add_argument("--repeats", type=int, default=5)

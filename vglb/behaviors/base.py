@@ -85,6 +85,8 @@ def _load(task: str) -> None:
     # Libraries register themselves on import; import the one asked for.
     if task == "grasp":
         import vglb.behaviors.grasp  # noqa: F401
+    elif task == "push":
+        import vglb.behaviors.push  # noqa: F401  (the shipped library: vglb/models/push_library.json)
 
 
 # -- state sources ----------------------------------------------------------------------------

@@ -12,6 +12,7 @@ from vglb.tasks import MAX_EPISODE_STEPS
 PERCEPTION_NOISE = 0.003  # m: per-rollout offset of the perceived object (see StateSource)
 LIFTED = 0.03  # m above its start: the object left the table
 FINGERS_EMPTY = 0.002  # m: both fingers closer than this to the centre hold nothing
+NOT_MOVED = 0.02  # m: a pushed object that moved less than this in the table plane was not pushed
 
 
 @dataclass
@@ -44,7 +45,8 @@ def run_rollout(env, behavior: Behavior, cfg: Config, seed: int, source: str = "
     src = StateSource(source, noise=noise, noise_rng=np.random.default_rng(seed), views=views)
     state = src.reset(env)
     behavior.reset(state)
-    start_z = env.object_pos()[2]
+    start = env.object_pos().copy()
+    start_z = start[2]
     max_lift, info = 0.0, {}
     steps = max_steps or MAX_EPISODE_STEPS[cfg.task]
     for t in range(steps):
@@ -57,16 +59,19 @@ def run_rollout(env, behavior: Behavior, cfg: Config, seed: int, source: str = "
         state = src.state(env)
     final_lift = float(env.object_pos()[2] - start_z)
     empty = bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY))
-    return Rollout(bool(info["is_success"]), _reason(info, behavior, max_lift, final_lift, empty), t + 1,
+    moved = float(np.linalg.norm(env.object_pos()[:2] - start[:2]))
+    return Rollout(bool(info["is_success"]), _reason(info, behavior, max_lift, final_lift, empty, moved), t + 1,
                    float(info["distance"]), max_lift, int(seed), int(round(env.data.time / env.model.opt.timestep)))
 
 
-def _reason(info: dict, behavior: Behavior, max_lift: float, final_lift: float, empty: bool) -> str:
+def _reason(info: dict, behavior: Behavior, max_lift: float, final_lift: float, empty: bool, moved: float) -> str:
     """Why an episode failed, first cause first."""
     if info["is_success"]:
         return "success"
     if info["failure"]:
         return info["failure"]  # physics divergence, object off the table
+    if behavior.task == "push":
+        return "not_moved" if moved < NOT_MOVED else "off_goal"  # never pushed / pushed, not to the goal
     if getattr(behavior, "notes", {}).get("unreached"):
         return "unreachable"    # the arm could not bring the hand to the pre-grasp or grasp point
     if max_lift < LIFTED:

@@ -1,0 +1,73 @@
+import numpy as np
+import pytest
+
+from vglb.errors import VglbError
+
+
+def test_push_subsets_are_supplement_e2s():
+    from vglb.behaviors.push_train import SUBSETS, behavior_name, subset_configs
+
+    assert len(SUBSETS) == len(set(SUBSETS)) == 25 and SUBSETS[-1] == "general"
+    assert sum(1 for s in SUBSETS if s.startswith("knife_")) == 4  # the list's repeated knives, read as a set
+    counts = {s: len(subset_configs(s)) for s in SUBSETS}
+    assert counts["general"] == 615 and sum(v for k, v in counts.items() if k != "general") == 615
+    assert all(c.category == "bus" and round(c.yaw) == 45 for c in subset_configs("bus_45"))
+    assert behavior_name("camera") == "p00_camera" and behavior_name("general") == "p24_general"
+    with pytest.raises(VglbError, match="unknown push subset"):
+        subset_configs("spoons")
+
+
+def test_a_push_behavior_trained_briefly_beats_its_untrained_start():
+    from vglb.behaviors.push_train import cem
+
+    entry = cem("bowl", iterations=3, population=6, configs=4, measure=10, seed=0, log=lambda _: None)
+    assert entry["success"]["learned"] > entry["success"]["untrained"], entry["success"]
+    assert entry["measured_on"] == 10 and set(entry["params"]) >= {"height", "speed", "yaw"}
+
+
+def test_every_shipped_push_behavior_loads_and_runs_on_its_subset():
+    from vglb.behaviors.base import behavior_names, make_behavior
+    from vglb.behaviors.push_train import SUBSETS, behavior_name, subset_configs
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.tasks.tabletop import PushEnv
+
+    names = behavior_names("push")
+    assert names == [behavior_name(s) for s in SUBSETS]  # the whole library ships
+    env = PushEnv(split="train", control="pose", render_views=False)
+    for name in names:
+        b = make_behavior("push", name)
+        cfg = subset_configs(b.subset)[0]
+        r = run_rollout(env, b, cfg, seed=0)
+        assert r.steps >= 1 and r.reason in ("success", "off_goal", "not_moved", "object_left_table")
+    env.close()
+
+
+def test_a_push_that_never_touches_the_object_is_not_moved():
+    from vglb.behaviors.base import Behavior
+    from vglb.behaviors.push_train import subset_configs
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.tasks.tabletop import PushEnv
+
+    class Still(Behavior):
+        task, name = "push", "still"
+
+        def act(self, state):
+            return np.concatenate([state.gripper_pos, [0.0, 1.0, 0.0, 0.0], [-1.0]])
+
+    env = PushEnv(split="train", control="pose", render_views=False)
+    r = run_rollout(env, Still(), subset_configs("can")[0], seed=0, max_steps=20)
+    env.close()
+    assert not r.success and r.reason == "not_moved"
+
+
+def test_push_labels_collect_with_the_shared_engine(tmp_path):
+    from vglb.behaviors.base import behavior_names
+    from vglb.labels.collect import collect
+    from vglb.labels.dataset import LabelDataset
+
+    names = behavior_names("push")[:2]
+    summary = collect("push", "train", tmp_path / "labels", repeats=2, limit=2, behaviors=names, workers=1,
+                      progress=False)
+    assert summary["finalised"] and summary["counts"]["pairs_done"] == 4
+    data = LabelDataset(tmp_path / "labels")
+    assert data.success_rate.shape == (2, 2) and data[0]["rgb"].shape[0] == 5
