@@ -191,7 +191,7 @@ def cmd_train(args) -> None:
 
 
 def cmd_evaluate(args) -> None:
-    from vglb.evaluation.evaluate import evaluate
+    from vglb.evaluation.evaluate import BASELINES, evaluate
 
     selectors = {"selector_3d": args.selector}
     for name, path in (("selector_2d", args.selector_2d), ("top_grasps_only", args.selector_top)):
@@ -201,7 +201,7 @@ def cmd_evaluate(args) -> None:
         name, sep, path = extra.partition("=")
         if not sep or not name or not path:
             raise VglbError(f"--extra wants NAME=CHECKPOINT, got {extra!r}")
-        if name in selectors or name in ("oracle", "best_fixed", "random"):
+        if name in selectors or name in BASELINES:
             raise VglbError(f"--extra name {name!r} is taken")
         selectors[name] = path
     results = evaluate(args.out, selectors, task=args.task, split=args.split, labels=args.labels,

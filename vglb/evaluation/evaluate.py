@@ -248,8 +248,9 @@ def _prepare(out: Path, settings: dict) -> set:
         with atomic_path(f) as tmp:
             Path(tmp).write_text(json.dumps(settings, indent=1))
     recs = _read_records(out)
-    if (out / RECORDS).exists():  # drop a line cut by a kill, so appending starts on a clean line
-        with atomic_path(out / RECORDS) as tmp:
+    f = out / RECORDS
+    if f.exists() and len(f.read_text().splitlines()) != len(recs):  # a cut or repeated line: write it clean
+        with atomic_path(f) as tmp:
             Path(tmp).write_text("".join(json.dumps(r) + "\n" for r in recs))
     per = {}
     for r in recs:
@@ -267,14 +268,12 @@ def _read_records(out: Path) -> list[dict]:
             recs.append(json.loads(line))
         except json.JSONDecodeError:  # a line cut by a kill: its config is run again
             continue
-    seen, unique = set(), []
+    last: dict = {}
     for r in recs:  # a config interrupted between protocols is rerun whole: keep its last records
         key = (r["config_id"], r["protocol"])
-        if key in seen:
-            unique = [u for u in unique if (u["config_id"], u["protocol"]) != key]
-        seen.add(key)
-        unique.append(r)
-    return unique
+        last.pop(key, None)
+        last[key] = r
+    return list(last.values())
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> list:

@@ -112,23 +112,26 @@ def rollout_videos(out: Path, rows: list[dict], configs: list, n: int, image_siz
     picks = _spread([r for r in rows if r["methods"]["selector_3d"]["success"]], n)
     picks += _spread([r for r in rows if not r["methods"]["selector_3d"]["success"]
                       and r["methods"]["selector_3d"]["behavior"] is not None], n)
-    written = []
+    from vglb.evaluation.media import write_video
+
+    written, envs = [], {}
     for r in picks:
         cfg = by_id[r["config_id"]]
         m = r["methods"]["selector_3d"]
-        env = (GraspEnv if cfg.task == "grasp" else PushEnv)(split=cfg.split, control="pose", render_views=False,
-                                                             image_size=image_size, render_mode="rgb_array")
+        if (cfg.task, cfg.split) not in envs:
+            envs[cfg.task, cfg.split] = (GraspEnv if cfg.task == "grasp" else PushEnv)(
+                split=cfg.split, control="pose", render_views=False, image_size=image_size, render_mode="rgb_array")
         frames: list = []
-        res = run_rollout(env, make_behavior(cfg.task, m["behavior"]), cfg, m["seed"], source=source,
-                          views=[View.from_dict(v) for v in r["views"]], frames=frames)
-        env.close()
-        from vglb.evaluation.media import write_video
+        res = run_rollout(envs[cfg.task, cfg.split], make_behavior(cfg.task, m["behavior"]), cfg, m["seed"],
+                          source=source, views=[View.from_dict(v) for v in r["views"]], frames=frames)
 
         name = f"videos/{'success' if res.success else 'failure'}_{cfg.category}_{cfg.id}.mp4"
         write_video(out / name, frames)
         written.append({"video": name, "config_id": cfg.id, "category": cfg.category, "behavior": m["behavior"],
                         "success": res.success, "reason": res.reason,
                         "same_as_evaluated": res.success == m["success"] and res.reason == m["reason"]})
+    for env in envs.values():
+        env.close()
     return written
 
 

@@ -73,7 +73,7 @@ def build_selector(cfg: SelectorConfig) -> "SelectorBase":
     return Selector2D(cfg) if cfg.encoder == "2d" else Selector(cfg)
 
 
-def _box(sample: dict):
+def sample_box(sample: dict):
     """The object's world box: given, or estimated from the sample's views (as at test time)."""
     if sample.get("box") is not None:
         return np.asarray(sample["box"][0], float), np.asarray(sample["box"][1], float)
@@ -114,7 +114,9 @@ class Encoder3D(nn.Module):
         self.head = nn.Linear(128 * (grid // 4) ** 3, code)
 
     def forward(self, x):
-        return self.head(self.net(x).flatten(1))
+        """(code before normalisation, the last feature grid [B, 128, G/4, G/4, G/4])."""
+        h = self.net(x)
+        return self.head(h.flatten(1)), h
 
 
 class SelectorBase(nn.Module):
@@ -152,7 +154,7 @@ class Selector(SelectorBase):
 
     def object_box_grid(self, sample: dict) -> tuple:
         """The object-centric Grid (a cube on the box's longest side, grown by the margin) and the box."""
-        lo, hi = _box(sample)
+        lo, hi = sample_box(sample)
         centre, half = (lo + hi) / 2, np.full(3, ((hi - lo) / 2).max() * (1 + 2 * self.cfg.margin))
         return Grid(tuple(centre - half), tuple(centre + half), self.cfg.grid), lo, hi
 
@@ -179,8 +181,8 @@ class Selector(SelectorBase):
 
     def codes_and_features(self, batch: list[dict]) -> tuple:
         grids = torch.stack([self.object_grid(b) for b in batch])
-        h = self.enc3d.net(grids)
-        return F.normalize(self.enc3d.head(h.flatten(1)), dim=1), h
+        code, h = self.enc3d(grids)
+        return F.normalize(code, dim=1), h
 
     def occupancy_loss(self, features: torch.Tensor, batch: list[dict], targets: list[dict]) -> torch.Tensor:
         """Self-supervision: predict, from the features of the views a sample has, the object
@@ -215,7 +217,7 @@ class Selector2D(SelectorBase):
     def view_crops(self, sample: dict) -> torch.Tensor:
         """[V, 5, S, S]: each view's square crop around the projected object box (rgb, depth
         relative to the box centre's depth, object mask), bilinear resample."""
-        lo, hi = _box(sample)
+        lo, hi = sample_box(sample)
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
         x, depth_t, _ = _image_stack(sample["rgb"], sample["depth"], sample["mask"])
         V, _, H, W = x.shape

@@ -21,7 +21,7 @@ import torch.nn.functional as F
 
 from vglb.errors import VglbError
 from vglb.paths import atomic_path
-from vglb.selector.model import SelectorBase, SelectorConfig, build_selector
+from vglb.selector.model import SelectorBase, SelectorConfig, build_selector, sample_box
 
 CHECKPOINT_FORMAT, CHECKPOINT_VERSION = "vglb-selector", 1
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "models"  # shipped checkpoints (see its README)
@@ -98,7 +98,6 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
     degrees about the vertical, their labels turned with it (see yaw_relabelling)."""
     from vglb.behaviors.base import make_behavior
     from vglb.labels.dataset import LabelDataset
-    from vglb.perception.geometry import estimate_object_box
 
     data = LabelDataset(data_dir)
     names = list(data.behaviors) if behaviors is None else list(behaviors)
@@ -141,8 +140,7 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
             for k in range(len(idx)):
                 if turn_augment and rng.random() < turn_augment:
                     theta, src, mask = turns[int(rng.integers(len(turns)))]
-                    lo, hi = estimate_object_box([{key: samples[k][key][v] for key in ARRAYS}
-                                                  for v in range(len(samples[k]["rgb"]))])
+                    lo, hi = sample_box(samples[k])
                     samples[k] = turn_views(samples[k], theta, (lo + hi) / 2)
                     items[k] = turn_views(items[k], theta, (lo + hi) / 2)
                     y[k], known[k] = y[k, src], torch.as_tensor(mask, dtype=torch.float32)
