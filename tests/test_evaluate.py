@@ -52,7 +52,7 @@ def test_evaluate_executes_every_method_and_resumes(setup, tmp_path):
         # offline: the labelled rate of the choice (random draws from all 30, only 3 are labelled here)
         assert ("offline_success" in m) == (name != "random")
     assert res["best_fixed_behavior"] in BEHAVIORS and set(res["protocols"]) == {"random", "front"}
-    assert res["table3"]["train_multi_test_single"]["protocol"] == "front"
+    assert res["table3"]["selector:train_multi_test_single"]["protocol"] == "front"
     on_disk = json.loads((out / "results.json").read_text())
     assert on_disk["methods"] == res["methods"]
     report = (out / "report.md").read_text()

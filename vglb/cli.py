@@ -118,6 +118,18 @@ def cmd_behaviors(args) -> None:
 def cmd_train_behavior(args) -> None:
     from vglb.behaviors.push_train import behavior_name, cem, save_behavior
 
+    if args.learner == "rl":
+        from vglb.baselines.rl import train_rl
+
+        if args.out is None:
+            raise VglbError("an RL behavior is not added to the library: give --out PATH (PATH.zip and PATH.json)")
+        s = train_rl(args.subset, args.out, algo=args.algo, minutes=args.minutes, seed=args.seed)
+        print(f"wrote {args.out}.zip: {s['algo']} on {args.subset}, success on {s['measured_on']} of the subset's "
+              f"{s['subset_configs']} configs {s['success']:.3f}, {s['env_steps']} env steps, "
+              f"{s['cpu_seconds']:.0f} CPU-s (stopped: {s['stopped']})")
+        return
+    if args.out is None:
+        args.out = str(Path(__file__).resolve().parent / "models" / "push_library.json")
     entry = cem(args.subset, iterations=args.iterations, population=args.population, configs=args.configs,
                 seed=args.seed, workers=args.workers)
     path = save_behavior(entry, args.out)
@@ -125,6 +137,35 @@ def cmd_train_behavior(args) -> None:
     print(f"wrote {behavior_name(args.subset)} to {path}: success on {entry['measured_on']} of the subset's "
           f"{entry['subset_configs']} configs {s['learned']:.3f} (untrained {s['untrained']:.3f}), "
           f"{entry['cpu_seconds']:.0f} s")
+
+
+def cmd_demos(args) -> None:
+    from vglb.baselines.imitation import collect_demos
+    from vglb.objects.catalogue import catalogue
+
+    configs = catalogue("push", args.split)[:args.limit]
+    s = collect_demos(args.out, configs, tries=args.tries, workers=args.workers)
+    print(f"{args.out}: {s['demos']} demonstrations, {s['no_demo']} configs without a successful one "
+          f"({s['seconds']:.0f} s)")
+
+
+def cmd_train_policy(args) -> None:
+    from vglb.baselines import imitation
+
+    if args.kind == "bc":
+        if not args.demos:
+            raise VglbError("--kind bc needs --demos DIR (vglb demos --task push --out DIR)")
+        r = imitation.train_bc(args.demos, args.out, view=args.view, epochs=args.epochs, seed=args.seed,
+                               max_demos=args.limit)
+    else:
+        from vglb.objects.catalogue import catalogue
+
+        if not args.selector:
+            raise VglbError("--kind dagger needs --selector CKPT (a push selector: vglb train --task push)")
+        configs = catalogue("push", "train")[:args.limit]
+        r = imitation.train_dagger(args.selector, args.out, configs, iterations=args.iterations,
+                                   episodes=args.episodes, seed=args.seed)
+    print(f"wrote {args.out} ({args.kind}, {r['cpu_seconds']:.0f} CPU-s)")
 
 
 def cmd_collect(args) -> None:
@@ -176,6 +217,8 @@ def cmd_train(args) -> None:
 
     names = behavior_names(args.task)
     if args.behaviors == "top":
+        if args.task != "grasp":
+            raise VglbError("--behaviors top is the grasp library's top grasps; pushing has no such subset")
         names = [n for n in names if make_behavior(args.task, n).params().get("top_grasp")]
     # "front": one camera, the paper's 0-degree view (index 2 of its 5): the single-view protocol
     view_pool, views = ([2], (1, 1)) if args.train_views == "front" else (None, (args.min_views, args.max_views))
@@ -191,7 +234,7 @@ def cmd_train(args) -> None:
 
 
 def cmd_evaluate(args) -> None:
-    from vglb.evaluation.evaluate import BASELINES, evaluate
+    from vglb.evaluation.evaluate import BASELINES, evaluate, spread_indices
 
     selectors = {"selector_3d": args.selector}
     for name, path in (("selector_2d", args.selector_2d), ("top_grasps_only", args.selector_top)):
@@ -204,9 +247,18 @@ def cmd_evaluate(args) -> None:
         if name in selectors or name in BASELINES:
             raise VglbError(f"--extra name {name!r} is taken")
         selectors[name] = path
+    policies = {}
+    for spec in args.policy or []:
+        name, sep, path = spec.partition("=")
+        if not sep or not name or not path:
+            raise VglbError(f"--policy wants NAME=CHECKPOINT, got {spec!r}")
+        if name in selectors or name in BASELINES or name in policies:
+            raise VglbError(f"--policy name {name!r} is taken")
+        policies[name] = path
     results = evaluate(args.out, selectors, task=args.task, split=args.split, labels=args.labels,
-                       train_labels=args.train_labels,
+                       train_labels=args.train_labels, policies=policies,
                        protocols=[p for p in args.protocols.split(",") if p], n_views=args.views, limit=args.limit,
+                       indices=None if args.spread is None else spread_indices(args.task, args.split, args.spread),
                        source=args.source, workers=args.workers, videos=args.videos,
                        command="vglb " + " ".join(sys.argv[1:]))
     print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
@@ -263,17 +315,46 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--json", action="store_true")
     be.set_defaults(func=cmd_behaviors)
 
-    tb = sub.add_parser("train-behavior", help="learn one push behavior on its training subset (CEM)")
+    tb = sub.add_parser("train-behavior", help="learn one push behavior on its training subset (CEM or RL)")
     tb.add_argument("--task", choices=("push",), required=True)
     tb.add_argument("--subset", required=True, help="an E.2 subset: camera, keyboard_45, ..., general")
+    tb.add_argument("--learner", choices=("cem", "rl"), default="cem",
+                    help="cem: the push controller's parameters (the shipped library); rl: TD3/SAC + HER")
+    tb.add_argument("--algo", choices=("td3", "sac"), default="td3", help="with --learner rl")
+    tb.add_argument("--minutes", type=float, default=10.0, help="with --learner rl: CPU budget")
     tb.add_argument("--iterations", type=int, default=8)
     tb.add_argument("--population", type=int, default=12)
     tb.add_argument("--configs", type=int, default=8, help="configs per CEM iteration")
     tb.add_argument("--seed", type=int, default=0)
     tb.add_argument("--workers", type=int, default=1, help="processes scoring candidates")
-    tb.add_argument("--out", default=str(Path(__file__).resolve().parent / "models" / "push_library.json"),
-                    help="library file to add the behavior to (default: the shipped one)")
+    tb.add_argument("--out", help="cem: library file to add the behavior to (default: the shipped one); "
+                                  "rl: PATH for PATH.zip and PATH.json (required)")
     tb.set_defaults(func=cmd_train_behavior)
+
+    dm = sub.add_parser("demos", help="successful push-library demonstrations with camera frames (for BC)")
+    dm.add_argument("--task", choices=("push",), required=True)
+    dm.add_argument("--split", choices=("train", "test"), default="train")
+    dm.add_argument("--out", required=True, help="directory, one file per config (run again to resume)")
+    dm.add_argument("--tries", type=int, default=3, help="rollouts of each expert before giving up on a config")
+    dm.add_argument("--limit", type=int, help="only the first N configs of the split")
+    dm.add_argument("--workers", type=int, help="processes (default all cores)")
+    dm.set_defaults(func=cmd_demos)
+
+    tp = sub.add_parser("train-policy", help="train a single-policy push baseline by imitation (BC or DAgger)")
+    tp.add_argument("--task", choices=("push",), required=True)
+    tp.add_argument("--kind", choices=("bc", "dagger"), required=True,
+                    help="bc: Abstract 3D + Image from --demos; dagger: Contextual 3D on --selector's 3D code")
+    tp.add_argument("--out", required=True, help="checkpoint file to write")
+    tp.add_argument("--demos", help="bc: demonstrations directory (vglb demos)")
+    tp.add_argument("--view", choices=("front", "random"), default="front",
+                    help="bc: train on the front camera (single view) or a random camera per demo (multi-view)")
+    tp.add_argument("--epochs", type=int, default=8, help="bc")
+    tp.add_argument("--selector", help="dagger: the push selector whose 3D encoder gives the context")
+    tp.add_argument("--iterations", type=int, default=20, help="dagger")
+    tp.add_argument("--episodes", type=int, default=15, help="dagger: rollouts per iteration")
+    tp.add_argument("--limit", type=int, help="only the first N demos (bc) or training configs (dagger)")
+    tp.add_argument("--seed", type=int, default=0)
+    tp.set_defaults(func=cmd_train_policy)
 
     c = sub.add_parser("collect", help="run every behavior on every config of a split: the labels")
     c.add_argument("--task", choices=("grasp", "push"), required=True)
@@ -290,7 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_collect)
 
     t = sub.add_parser("train", help="train the visual selector on a label dataset (CPU)")
-    t.add_argument("--task", choices=("grasp",), required=True)
+    t.add_argument("--task", choices=("grasp", "push"), required=True)
     t.add_argument("--data", required=True, help="label dataset directory (vglb collect)")
     t.add_argument("--out", required=True, help="checkpoint file to write")
     t.add_argument("--epochs", type=int, default=30)
@@ -302,7 +383,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="selector sizes: ours, or the original's 64^3 scene grid and 32^3 crop")
     t.add_argument("--encoder", choices=("3d", "2d"), default="3d",
                    help="3d: features lifted to a 3D grid (the paper's selector); 2d: per-view crops (its baseline)")
-    t.add_argument("--behaviors", choices=("all", "top"), default="all", help="top: the 18 top grasps only")
+    t.add_argument("--behaviors", choices=("all", "top"), default="all", help="top: the 18 top grasps only (grasp)")
     t.add_argument("--aux-occupancy", type=float, default=0.0,
                    help="weight of the occupancy self-supervision loss (3d encoder; 0: off)")
     t.add_argument("--train-views", choices=("all", "front"), default="all",
@@ -315,12 +396,14 @@ def build_parser() -> argparse.ArgumentParser:
     t.set_defaults(func=cmd_train)
 
     e = sub.add_parser("evaluate", help="select and execute behaviors on a split, beside the baselines")
-    e.add_argument("--task", choices=("grasp",), required=True)
+    e.add_argument("--task", choices=("grasp", "push"), required=True)
     e.add_argument("--split", choices=("train", "test"), default="test")
     e.add_argument("--selector", required=True, help="the 3D selector's checkpoint (vglb train)")
     e.add_argument("--selector-2d", help="the 2D baseline's checkpoint (vglb train --encoder 2d)")
     e.add_argument("--selector-top", help="the top-grasps-only checkpoint (vglb train --behaviors top)")
     e.add_argument("--extra", action="append", metavar="NAME=CKPT", help="more selectors to run beside")
+    e.add_argument("--policy", action="append", metavar="NAME=CKPT",
+                   help="push: a single-policy baseline (vglb train-policy), e.g. abstract_3d_image=bc.pt")
     e.add_argument("--labels", help="the split's label dataset: the oracle row and the offline metric")
     e.add_argument("--train-labels", help="the train split's labels: the best fixed behavior is chosen on them "
                                           "(default: as the --selector checkpoint recorded it)")
@@ -328,8 +411,11 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--protocols", default="random,unseen,front", help="view protocols, comma-separated")
     e.add_argument("--views", type=int, default=3, help="cameras per config (random and unseen protocols)")
     e.add_argument("--limit", type=int, help="only the first N configs of the split")
-    e.add_argument("--source", choices=("multiview", "ground_truth"), default="multiview",
-                   help="where the behaviors get the object state from")
+    e.add_argument("--spread", type=int, metavar="N",
+                   help="N configs evenly spaced through the split (every category; e.g. a train-split check)")
+    e.add_argument("--source", choices=("multiview", "ground_truth"),
+                   help="where the behaviors get the object state from (default: multiview for grasp, "
+                        "ground_truth for push: push behaviors are closed loop)")
     e.add_argument("--workers", type=int, help="processes (default all cores)")
     e.add_argument("--videos", type=int, default=2, help="videos of this many successes and failures")
     e.set_defaults(func=cmd_evaluate)

@@ -44,6 +44,13 @@ def clip_params(p: dict) -> dict:
     return {k: float(np.clip(p[k], PARAMS[k][1], PARAMS[k][2])) for k in PARAMS}
 
 
+def wrist_quat(yaw_deg: float) -> np.ndarray:
+    """The pushing hand's orientation: pointing down, wrist turned by `yaw_deg` about the vertical."""
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, yaw_deg).reshape(9))
+    return q
+
+
 class PushController(Behavior):
     task = "push"
 
@@ -83,10 +90,8 @@ class PushController(Behavior):
         return float(abs(h[0] * u[0]) + abs(h[1] * u[1]))
 
     def _quat(self, u: np.ndarray) -> np.ndarray:
-        heading = np.degrees(np.arctan2(u[1], u[0]))
-        q = np.zeros(4)
-        mujoco.mju_mat2Quat(q, hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, heading + self.p["yaw"]).reshape(9))
-        return q
+        self.wrist_yaw = np.degrees(np.arctan2(u[1], u[0])) + self.p["yaw"]  # read by imitation learners
+        return wrist_quat(self.wrist_yaw)
 
     def _goto(self, state: AbstractState, waypoint, speed) -> bool:
         delta = waypoint - self.cmd

@@ -68,6 +68,13 @@ def _score_job(job: dict) -> tuple:
     return job["k"], _score(job["params"], [Config.from_dict(c) for c in job["configs"]], job["seed"])
 
 
+def measured_configs(pool: list, measure: int, seed: int) -> list:
+    """The configs a trained push behavior is measured on: the whole subset, or `measure` of it."""
+    if len(pool) <= measure:
+        return pool
+    return [pool[int(i)] for i in np.random.default_rng([seed, 99]).choice(len(pool), measure, replace=False)]
+
+
 def cem(subset: str, iterations: int = 8, population: int = 12, configs: int = 8, seed: int = 0,
         measure: int = 40, workers: int = 1, log=print) -> dict:
     """Learn one push behavior's parameters on its subset; returns its library entry."""
@@ -104,8 +111,7 @@ def cem(subset: str, iterations: int = 8, population: int = 12, configs: int = 8
                         "seconds": time.perf_counter() - t0})
         log(json.dumps({"subset": subset, **history[-1]}))
     params = to_params(best)
-    measured = pool if len(pool) <= measure else [pool[int(i)] for i in
-                                                  np.random.default_rng([seed, 99]).choice(len(pool), measure, replace=False)]
+    measured = measured_configs(pool, measure, seed)
     learned = _score(params, measured, seed + 1)
     untrained = _score(default_params(), measured, seed + 1)
     return {"subset": subset, "params": params, "cpu_seconds": round(time.perf_counter() - t0, 1),

@@ -10,7 +10,13 @@ Every method is executed, on the same configs and the same cameras in one run:
     random           a uniformly random behavior per config (seeded)
 
 plus any further selector checkpoints named on the command line (e.g. the occupancy
-self-supervised or the single-view-trained one). Each method's choice is also scored offline
+self-supervised or the single-view-trained one). Pushing adds its single policies:
+
+    abstract_3d          the library's general behavior (state only: supplement E.3's baseline)
+    abstract_3d_image    behavior cloning on a camera frame + state (--policy, vglb train-policy
+                         --kind bc); it sees the first of the protocol's cameras, every 4 steps
+    contextual_3d        DAgger on the 3D selector code of all the protocol's cameras + state
+                         (--policy, vglb train-policy --kind dagger) Each method's choice is also scored offline
 (its labelled success rate in the test labels) beside the executed result.
 
 View protocols (3 cameras per config unless told otherwise, drawn per config and protocol
@@ -22,9 +28,12 @@ from a seed, so every method sees the same ones):
             elevation 65..80 deg, distance 1.05..1.25 m
     front   one camera, the paper's 0-degree view (supplement Table 3's single view)
 
-Behaviors get the object's state from the same cameras (mask + depth box estimate,
-`--source multiview`), as on a real robot; nothing about the object comes from the simulator
-unless `--source ground_truth` is asked for. The sim is deterministic given the rollout seed,
+Grasp behaviors get the object's state from the same cameras (mask + depth box estimate,
+`--source multiview`, observed once: a grasp is open loop on the object), as on a real robot.
+Push behaviors and policies are closed loop on the object (the paper's E.3 state, every
+step), which the cameras are not re-read for: pushing runs with `--source ground_truth` (the
+simulator's object state, with the labels' perception offset); selectors and the image and
+3D policies still see only the cameras. The sim is deterministic given the rollout seed,
 so when two methods choose the same behavior on a config, that rollout is run once and
 counted for both.
 
@@ -46,6 +55,7 @@ PROTOCOLS = ("random", "unseen", "front")
 TRAINING_RANGES = {"azimuth": (-90.0, 90.0), "elevation": (20.0, 60.0), "distance": (0.6, 1.0)}
 UNSEEN_RANGES = {"azimuth": (95.0, 125.0), "elevation": (65.0, 80.0), "distance": (1.05, 1.25)}
 BASELINES = ("oracle", "best_fixed", "random")
+FIXED = {"push": {"abstract_3d": "p24_general"}}  # library behaviors that are a baseline on their own
 EVAL_REPEAT = 1000  # rollout seeds of evaluations: repeat indices no label collection uses
 RECORDS, SETTINGS = "records.jsonl", "evaluation.json"
 
@@ -67,6 +77,16 @@ def protocol_views(protocol: str, config_id: str, n_views: int) -> list:
         return [View(s * v.azimuth, v.elevation, v.distance, v.lookat) for s, v in zip(signs, views)]
 
 
+def spread_indices(task: str, split: str, n: int) -> list[int]:
+    """n config indices evenly spaced through a split (the catalogue is ordered by category)."""
+    from vglb.objects.catalogue import catalogue
+
+    total = len(catalogue(task, split))
+    if not 1 <= n <= total:
+        raise VglbError(f"--spread must be 1..{total} for {task}/{split}, got {n}")
+    return sorted({int(i) for i in np.linspace(0, total - 1, n).round()})
+
+
 # -- one config (runs in a worker) --------------------------------------------------------------
 
 _CACHE: dict = {}
@@ -76,10 +96,18 @@ def _selectors(paths: dict, task: str) -> dict:
     from vglb.behaviors.base import behavior_names
     from vglb.selector.train import load_checkpoint
 
-    key = tuple(sorted(paths.items()))
+    key = ("selectors", task, tuple(sorted(paths.items())))
     if key not in _CACHE:
-        _CACHE.clear()
         _CACHE[key] = {name: load_checkpoint(p, task=task, behaviors=behavior_names(task)) for name, p in paths.items()}
+    return _CACHE[key]
+
+
+def _policies(paths: dict) -> dict:
+    from vglb.baselines.imitation import load_policy
+
+    key = ("policies", tuple(sorted(paths.items())))
+    if key not in _CACHE:
+        _CACHE[key] = {name: load_policy(p) for name, p in paths.items()}
     return _CACHE[key]
 
 
@@ -95,6 +123,7 @@ def evaluate_config(job: dict) -> dict:
     cfg = Config.from_dict(job["config"])
     env = cached_env(cfg.task, cfg.split, job["image_size"])
     selectors = _selectors(job["selectors"], cfg.task)
+    policies = _policies(job["policies"])
     library = behavior_names(cfg.task)
     rates = job["rates"]  # {behavior: labelled success rate} or None
     records = []
@@ -118,6 +147,7 @@ def evaluate_config(job: dict) -> dict:
             choices["oracle"] = max((n for n in library if n in rates), key=lambda n: rates[n])
         if job["best_fixed"]:
             choices["best_fixed"] = job["best_fixed"]
+        choices.update(job["fixed"])
         rng = np.random.default_rng([int(cfg.id, 16) % 2**32, 7, PROTOCOLS.index(protocol)])
         choices["random"] = library[int(rng.integers(len(library)))]
         done, methods = {}, {}
@@ -136,6 +166,13 @@ def evaluate_config(job: dict) -> dict:
             methods[method] = {"behavior": behavior, **done[behavior]}
             if rates is not None:
                 methods[method]["offline"] = rates.get(behavior)  # None: not labelled
+        for method, loaded in policies.items():
+            from vglb.baselines.imitation import PolicyBehavior
+
+            seed = rollout_seed(cfg.id, method, EVAL_REPEAT + PROTOCOLS.index(protocol))
+            r = run_rollout(env, PolicyBehavior(loaded, env, views, method), cfg, seed, source=job["source"])
+            methods[method] = {"behavior": method, "success": r.success, "reason": r.reason, "seed": seed,
+                               "steps": r.steps}
         records.append({"config_id": cfg.id, "category": cfg.category, "protocol": protocol,
                         "views": [v.to_dict() for v in views], "methods": methods, "codes": codes,
                         "decision_ms": decide_ms, "rollouts_run": len(done)})
@@ -146,14 +183,15 @@ def evaluate_config(job: dict) -> dict:
 
 def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", labels=None, train_labels=None,
              protocols=PROTOCOLS, n_views: int = 3, limit: int | None = None, indices=None,
-             source: str = "multiview", workers: int | None = None, videos: int = 2, image_size: int = 128,
+             source: str | None = None, policies: dict | None = None, workers: int | None = None, videos: int = 2, image_size: int = 128,
              progress: bool = True, command: str | None = None) -> dict:
     """Run (or finish) an evaluation into `out`; returns the results (also DIR/results.json).
     `selectors`: method name -> checkpoint path ("selector_3d" required); `labels`: the split's
     label dataset (for the oracle and the offline metric); `train_labels`: the training split's,
     to choose the best fixed behavior on (default: the one the 3D selector's checkpoint
     recorded from its training labels); `indices`: configs of the split to use (default all,
-    or the first `limit`)."""
+    or the first `limit`); `policies`: method name -> push policy checkpoint (vglb train-policy);
+    `source`: default multiview for grasping, ground_truth for pushing (see the module's notes)."""
     from vglb.behaviors.base import STATE_SOURCES, behavior_names
     from vglb.labels.collect import run_jobs
     from vglb.objects.catalogue import catalogue
@@ -161,8 +199,19 @@ def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", lab
     out = Path(out)
     if "selector_3d" not in selectors:
         raise VglbError("an evaluation needs the 3D selector's checkpoint (--selector)")
+    source = source or ("ground_truth" if task == "push" else "multiview")
     if source not in STATE_SOURCES:
         raise VglbError(f"unknown state source {source!r}; choose one of: {', '.join(STATE_SOURCES)}")
+    if task == "push" and source == "multiview":
+        raise VglbError("push behaviors are closed loop on the object, and the multiview source observes it once "
+                        "(grasping's open-loop setting): evaluate pushing with --source ground_truth")
+    policies = {k: str(Path(v).resolve()) for k, v in (policies or {}).items()}
+    if policies and task != "push":
+        raise VglbError("single-policy baselines (--policy) exist for pushing only")
+    clash = set(policies) & (set(selectors) | set(BASELINES) | set(FIXED.get(task, {})))
+    if clash:
+        raise VglbError(f"method name(s) {sorted(clash)} used twice")
+    _policies(policies)  # fails early, clearly
     bad = [p for p in protocols if p not in PROTOCOLS]
     if bad or not protocols:
         raise VglbError(f"unknown view protocol(s) {bad}; choose from: {', '.join(PROTOCOLS)}")
@@ -187,11 +236,13 @@ def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", lab
     settings = {"task": task, "split": split, "protocols": list(protocols), "n_views": n_views, "source": source,
                 "image_size": image_size, "config_ids": [c.id for c in configs], "labels": str(labels) if labels else None,
                 "train_labels": str(train_labels) if train_labels else None,
-                "selectors": {k: _checkpoint_id(v) for k, v in sorted(selectors.items())}, "best_fixed": best_fixed}
+                "selectors": {k: _checkpoint_id(v) for k, v in sorted(selectors.items())}, "best_fixed": best_fixed,
+                "policies": {k: _checkpoint_id(v) for k, v in sorted(policies.items())}, "fixed": FIXED.get(task, {})}
     done = _prepare(out, settings)
     jobs = [{"config": c.to_dict(), "selectors": {k: str(Path(v).resolve()) for k, v in selectors.items()},
              "protocols": list(protocols), "n_views": n_views, "source": source, "image_size": image_size,
-             "rates": rates[c.id] if rates else None, "best_fixed": best_fixed}
+             "rates": rates[c.id] if rates else None, "best_fixed": best_fixed, "policies": policies,
+             "fixed": FIXED.get(task, {})}
             for c in configs if c.id not in done]
     from tqdm import tqdm
 
@@ -360,7 +411,7 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
                "methods": protocols[main]["methods"], "views": views, "protocols": protocols,
                "selectors": {k: {**settings["selectors"][k], "config": m[1]["config"],
                                  "train_args": m[1]["train_args"]} for k, m in loaded.items()},
-               "labels": settings["labels"], "command": command}
+               "policies": settings.get("policies", {}), "labels": settings["labels"], "command": command}
     inv = {}
     for name in ("selector_3d", "selector_2d"):
         for other in protocols:
@@ -377,12 +428,14 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
     if inv:
         results["view_invariance"] = inv
     t3 = {}
-    for trained, name in (("multi", "selector_3d"), ("single", "selector_3d_front")):
-        for tested, p in (("multi", "random"), ("single", "front")):
-            m = protocols.get(p, {}).get("methods", {}).get(name)
-            if m:
-                t3[f"train_{trained}_test_{tested}"] = {"method": name, "protocol": p,
-                                                         "success_rate": m["success_rate"], "ci95": m["ci95"]}
+    for family, multi, single in (("selector", "selector_3d", "selector_3d_front"),
+                                  ("abstract_3d_image", "abstract_3d_image", "abstract_3d_image_front")):
+        for trained, name in (("multi", multi), ("single", single)):
+            for tested, p in (("multi", "random"), ("single", "front")):
+                m = protocols.get(p, {}).get("methods", {}).get(name)
+                if m:
+                    t3[f"{family}:train_{trained}_test_{tested}"] = {
+                        "method": name, "protocol": p, "success_rate": m["success_rate"], "ci95": m["ci95"]}
     if t3:
         results["table3"] = t3
     return results

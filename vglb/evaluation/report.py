@@ -8,8 +8,11 @@ import numpy as np
 
 from vglb.paths import atomic_path
 
-PAPER_TABLE1 = {"selector_3d": 0.78, "top_grasps_only": 0.67}
-ROW_ORDER = ("selector_3d", "selector_2d", "top_grasps_only", "oracle", "best_fixed", "random")
+# The paper's figures for the same rows (supplement; NOTES.md), per task.
+PAPER = {"grasp": {"selector_3d": 0.78, "top_grasps_only": 0.67},
+         "push": {"abstract_3d": 0.83, "abstract_3d_image": 0.70, "abstract_3d_image_front": 0.75}}
+ROW_ORDER = ("selector_3d", "selector_2d", "top_grasps_only", "oracle", "best_fixed", "random", "abstract_3d",
+             "abstract_3d_image", "abstract_3d_image_front", "contextual_3d")
 
 
 def tsne(x: np.ndarray, perplexity: float = 20.0, iters: int = 1000, seed: int = 0) -> np.ndarray:
@@ -177,18 +180,20 @@ def _fmt_ci(m: dict) -> str:
 
 def render_markdown(results: dict) -> str:
     L = [f"# Evaluation: {results['task']} / {results['split']}, {results['n_configs']} configs, executed in simulation",
-         "", f"State of the object for the behaviors: `{results['state_source']}` (from the same cameras the "
-         f"selector sees). Best fixed behavior (training labels): `{results['best_fixed_behavior']}`.", ""]
+         "", f"State of the object for the behaviors: `{results['state_source']}`"
+         + (" (from the same cameras the selector sees)" if results["state_source"] == "multiview" else
+            " (the simulator's, closed loop; selectors and image policies see only the cameras)")
+         + f". Best fixed behavior (training labels): `{results['best_fixed_behavior']}`.", ""]
     if results.get("command"):
         L += ["Command:", "", f"    {results['command']}", ""]
     for p, block in results["protocols"].items():
         L += [f"## Views: `{p}`, {_describe(results['views']['protocols'].get(p, {}))} ({block['n_configs']} configs)", "",
-              "| method | executed success [95% CI] | offline (labelled) | of oracle | paper Table 1 |",
+              "| method | executed success [95% CI] | offline (labelled) | of oracle | paper |",
               "|---|---|---|---|---|"]
         names = [n for n in ROW_ORDER if n in block["methods"]] + [n for n in block["methods"] if n not in ROW_ORDER]
         for n in names:
             m = block["methods"][n]
-            paper = PAPER_TABLE1.get(n, "") if p == results["views"]["main_protocol"] else ""
+            paper = PAPER.get(results["task"], {}).get(n, "") if p == results["views"]["main_protocol"] else ""
             L.append(f"| {n} | {_fmt_ci(m)} | {m.get('offline_success', '')} | {m.get('fraction_of_oracle', '')} "
                      f"| {paper} |")
         paired = block.get("paired_vs_selector_3d", {})
@@ -211,10 +216,10 @@ def render_markdown(results: dict) -> str:
         L.append(f"- {n}: " + ", ".join(f"{k} {v}" for k, v in main[n]["outcomes"].items()))
     L.append("")
     if results.get("table3"):
-        L += ["## Single view vs multi-view (supplement Table 3 protocol, for the selector)", "",
+        L += ["## Single view vs multi-view (supplement Table 3 protocol)", "",
               "| training views | testing views | method | success [95% CI] |", "|---|---|---|---|"]
         for k, v in results["table3"].items():
-            _, tr, _, te = k.split("_")
+            _, tr, _, te = k.split(":")[-1].split("_")
             L.append(f"| {tr} | {te} | {v['method']} | {v['success_rate']:.3f} [{v['ci95'][0]:.2f}, {v['ci95'][1]:.2f}] |")
         L.append("")
     if results.get("view_invariance"):

@@ -242,6 +242,11 @@ def load_checkpoint(path, task: str | None = None, behaviors: list[str] | None =
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as err:
         raise VglbError(f"{path} is not a readable checkpoint (corrupted or not a vglb selector): {err}") from err
+    return selector_from_payload(payload, path, task, behaviors)
+
+
+def selector_from_payload(payload, path, task: str | None = None, behaviors: list[str] | None = None) -> tuple:
+    """load_checkpoint's checks and model on an already-read checkpoint dict (`path` names it in errors)."""
     if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
         raise VglbError(f"{path} is not a vglb selector checkpoint")
     if payload.get("version") != CHECKPOINT_VERSION:

@@ -1,0 +1,156 @@
+"""Single-policy push baselines: RL behaviors, behavior cloning, DAgger, and their evaluation."""
+import json
+
+import numpy as np
+import pytest
+
+from vglb.errors import VglbError
+
+
+def _tiny_push_selector(path):
+    from vglb.selector.model import SelectorConfig, build_selector
+    from vglb.selector.train import save_checkpoint
+
+    import torch
+
+    torch.manual_seed(0)
+    names = ["p09_bowl", "p24_general"]
+    save_checkpoint(path, build_selector(SelectorConfig(n_behaviors=2, task="push")), names, [], {"best_fixed": names[1]})
+    return path
+
+
+def test_the_rl_state_vector_is_the_envs():
+    from vglb.baselines.rl import state_vector
+    from vglb.behaviors.base import StateSource
+    from vglb.objects.catalogue import catalogue
+    from vglb.tasks.tabletop import PushEnv
+
+    env = PushEnv(split="train", control="pose", render_views=False)
+    cfg = catalogue("push", "train")[5]
+    env.reset(seed=0, options={"config": cfg})
+    env.step(np.array([0.4, 0.1, 0.6, 0, 1, 0, 0, -1.0]))
+    state = StateSource("ground_truth").state(env)
+    np.testing.assert_allclose(state_vector(state), env.state(), atol=1e-9)
+
+
+def test_rl_training_runs_end_to_end_and_its_policy_is_a_behavior(tmp_path):
+    from vglb.baselines.rl import load_policy, train_rl
+
+    s = train_rl("can", tmp_path / "can", minutes=0.001, epoch_steps=200, epoch_tests=1, measure=2, log=lambda _: None)
+    assert s["stopped"] == "budget" and s["env_steps"] == 200 and s["measured_on"] == 2
+    assert 0.0 <= s["success"] <= 1.0 and len(s["history"]) == 1
+    model, meta = load_policy(tmp_path / "can.zip")
+    assert meta["algo"] == "td3" and model.num_timesteps == 200
+    with pytest.raises(VglbError, match="unknown RL algorithm"):
+        train_rl("can", tmp_path / "x", algo="ppo")
+
+
+def test_expert_labels_decode_to_the_experts_action():
+    from vglb.baselines.imitation import expert_label, to_pose
+    from vglb.behaviors.base import StateSource, make_behavior
+    from vglb.objects.catalogue import catalogue
+    from vglb.tasks.tabletop import PushEnv
+
+    env = PushEnv(split="train", control="pose", render_views=False)
+    cfg = catalogue("push", "train")[0]
+    env.reset(seed=0, options={"config": cfg})
+    state = StateSource("ground_truth").reset(env)
+    expert = make_behavior("push", "p24_general")
+    expert.reset(state)
+    for _ in range(30):  # into the push, where the expert's step is small
+        pose, label = expert_label(expert, state)
+        decoded = to_pose(label, state)
+        if np.all(np.abs(label[:3]) < 1):  # not clipped: the same target
+            np.testing.assert_allclose(decoded[:3], pose[:3], atol=1e-6)
+        # the same hand up to the gripper's half turn: q and -q, or the wrist turned by 180 deg
+        assert abs(abs(np.dot(decoded[3:7], pose[3:7])) - 1) < 1e-6 or abs(np.dot(decoded[3:7], pose[3:7])) < 1e-6
+        env.step(pose)
+        state = StateSource("ground_truth").state(env)
+
+
+@pytest.fixture(scope="module")
+def demos(tmp_path_factory):
+    from vglb.baselines.imitation import collect_demos
+    from vglb.objects.catalogue import catalogue
+
+    root = tmp_path_factory.mktemp("demos")
+    bowls = [c for c in catalogue("push", "train") if c.category == "bowl"][:3]
+    summary = collect_demos(root / "demos", bowls, tries=2, workers=1, progress=False)
+    return root, summary
+
+
+def test_demos_are_successful_expert_rollouts_with_both_cameras(demos):
+    from vglb.baselines.imitation import IMAGE_EVERY, IMAGE_SIZE, load_demos
+
+    root, summary = demos
+    assert summary["demos"] + summary["no_demo"] == 3 and summary["demos"] >= 2
+    for view in ("front", "random"):
+        d = load_demos(root / "demos", view)
+        n, T = d["inputs"].shape[:2]
+        assert n == summary["demos"] and d["rgb"].shape == (n, T // IMAGE_EVERY, IMAGE_SIZE, IMAGE_SIZE, 3)
+        assert d["labels"].shape == (n, T, 5) and np.abs(d["labels"]).max() <= 1
+    a, b = load_demos(root / "demos", "front")["rgb"], load_demos(root / "demos", "random")["rgb"]
+    assert not np.array_equal(a, b)  # two different cameras
+    with pytest.raises(VglbError, match="unknown demo view"):
+        load_demos(root / "demos", "left")
+
+
+def test_behavior_cloning_reduces_its_loss_and_its_policy_runs(demos, tmp_path):
+    from vglb.baselines.imitation import PolicyBehavior, load_policy, train_bc
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.labels.collect import cached_env
+    from vglb.objects.catalogue import catalogue
+    from vglb.sim.camera import paper_views
+
+    root, _ = demos
+    r = train_bc(root / "demos", tmp_path / "bc.pt", view="front", epochs=4, batch=8, seed=0, log=lambda _: None)
+    losses = [h["train_loss"] for h in r["history"]]
+    assert losses[-1] < 0.8 * losses[0], losses
+    env = cached_env("push", "test", 128)
+    cfg = catalogue("push", "test")[0]
+    res = run_rollout(env, PolicyBehavior(load_policy(tmp_path / "bc.pt"), env, [paper_views()[2]]), cfg, seed=0)
+    assert res.steps == 100 and res.reason in ("success", "not_moved", "off_goal", "object_left_table")
+
+
+def test_dagger_reduces_its_loss_and_its_policy_runs(tmp_path):
+    from vglb.baselines.imitation import PolicyBehavior, load_policy, train_dagger
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.labels.collect import cached_env
+    from vglb.objects.catalogue import catalogue
+    from vglb.sim.camera import paper_views
+
+    sel = _tiny_push_selector(tmp_path / "sel.pt")
+    bowls = [c for c in catalogue("push", "train") if c.category == "bowl"][:4]
+    r = train_dagger(sel, tmp_path / "dagger.pt", bowls, iterations=3, episodes=2, steps_per_iter=60, seed=0,
+                     log=lambda _: None)
+    h = r["history"]
+    assert [x["beta"] for x in h] == [1.0, 0.5, 0.25] and h[-1]["labels"] == 3 * 2 * 100
+    assert h[0]["loss_last"] < 0.8 * h[0]["loss_first"] and h[-1]["loss_last"] < h[0]["loss_first"], h
+    env = cached_env("push", "test", 128)
+    loaded = load_policy(tmp_path / "dagger.pt")
+    assert loaded[1] is not None  # the frozen encoder travels inside the checkpoint
+    res = run_rollout(env, PolicyBehavior(loaded, env, paper_views()[1:4]), catalogue("push", "test")[0], seed=0)
+    assert res.steps == 100
+
+
+def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp_path):
+    from vglb.baselines.imitation import train_bc
+    from vglb.evaluation.evaluate import evaluate
+
+    root, _ = demos
+    sel = _tiny_push_selector(tmp_path / "sel.pt")
+    bc = tmp_path / "bc.pt"
+    train_bc(root / "demos", bc, view="front", epochs=1, batch=8, log=lambda _: None)
+    res = evaluate(tmp_path / "ev", {"selector_3d": sel}, task="push", policies={"abstract_3d_image_front": bc},
+                   protocols=("random", "front"), limit=2, workers=1, videos=0, progress=False)
+    assert res["state_source"] == "ground_truth"
+    for p in ("random", "front"):
+        m = res["protocols"][p]["methods"]
+        assert {"selector_3d", "abstract_3d", "abstract_3d_image_front", "random"} <= set(m)
+        assert m["abstract_3d"]["n_configs"] == 2
+    recs = [json.loads(x) for x in (tmp_path / "ev" / "records.jsonl").read_text().splitlines()]
+    assert all(r["methods"]["abstract_3d"]["behavior"] == "p24_general" for r in recs)
+    assert "abstract_3d_image:train_single_test_single" in res["table3"]
+    assert "abstract_3d" in (tmp_path / "ev" / "report.md").read_text()
+    with pytest.raises(VglbError, match="closed loop"):
+        evaluate(tmp_path / "ev2", {"selector_3d": sel}, task="push", source="multiview", limit=1)
