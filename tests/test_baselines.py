@@ -45,27 +45,29 @@ def test_rl_training_runs_end_to_end_and_its_policy_is_a_behavior(tmp_path):
         train_rl("can", tmp_path / "x", algo="ppo")
 
 
-def test_expert_labels_decode_to_the_experts_action():
-    from vglb.baselines.imitation import expert_label, to_pose
-    from vglb.behaviors.base import StateSource, make_behavior
+def test_a_policy_that_outputs_the_expert_labels_is_the_expert():
+    """The action space keeps what the expert does: executing the decoded labels replays it."""
+    from vglb.baselines.imitation import expert_label, expert_name, run_episode, to_pose
+    from vglb.behaviors.base import make_behavior
+    from vglb.labels.collect import cached_env
     from vglb.objects.catalogue import catalogue
-    from vglb.tasks.tabletop import PushEnv
 
-    env = PushEnv(split="train", control="pose", render_views=False)
-    cfg = catalogue("push", "train")[0]
-    env.reset(seed=0, options={"config": cfg})
-    state = StateSource("ground_truth").reset(env)
-    expert = make_behavior("push", "p24_general")
-    expert.reset(state)
-    for _ in range(30):  # into the push, where the expert's step is small
-        pose, label = expert_label(expert, state)
-        decoded = to_pose(label, state)
-        if np.all(np.abs(label[:3]) < 1):  # not clipped: the same target
-            np.testing.assert_allclose(decoded[:3], pose[:3], atol=1e-6)
-        # the same hand up to the gripper's half turn: q and -q, or the wrist turned by 180 deg
-        assert abs(abs(np.dot(decoded[3:7], pose[3:7])) - 1) < 1e-6 or abs(np.dot(decoded[3:7], pose[3:7])) < 1e-6
-        env.step(pose)
-        state = StateSource("ground_truth").state(env)
+    env = cached_env("push", "train", 128)
+    for i in (0, 200, 400):
+        cfg = catalogue("push", "train")[i]
+        name = expert_name(cfg)
+        shadow = make_behavior("push", name)
+
+        def act(state, t):
+            if t == 0:
+                shadow.reset(state)
+            return to_pose(expert_label(shadow, state)[1], state)
+
+        a = run_episode(env, cfg, 5, make_behavior("push", name))
+        b = run_episode(env, cfg, 5, make_behavior("push", name), act=act, beta=0.0)
+        assert a["success"] == b["success"]
+        # where the object ended: close, not identical (the rare clipped lead, the wrist's half turn)
+        np.testing.assert_allclose(a["inputs"][-1, :3], b["inputs"][-1, :3], atol=0.03)
 
 
 @pytest.fixture(scope="module")

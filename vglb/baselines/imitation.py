@@ -35,7 +35,7 @@ import torch.nn.functional as F
 from vglb.errors import VglbError
 from vglb.paths import atomic_path
 
-ACTION_SCALE = 0.03   # m: the largest TCP step per axis a learned policy commands
+ACTION_SCALE = 0.2    # m: the largest TCP target offset per axis a learned policy commands (the expert's own lead reaches 17 cm in transit)
 ACTION_DIM = 5
 IMAGE_EVERY = 4       # control steps per camera frame
 IMAGE_SIZE = 128      # E.4
