@@ -175,7 +175,7 @@ def test_turning_the_world_turns_the_lifted_points_and_the_centre_grasp_labels()
 def test_turned_views_see_the_object_turned(tiny):
     from vglb.labels.dataset import LabelDataset
     from vglb.perception.geometry import MASK_OBJECT, unproject
-    from vglb.selector.train import turn_views
+    from vglb.selector.model import turn_views
 
     item = LabelDataset(tiny)[0]
     centre = np.array([0.5, 0.0, 0.4])
@@ -187,3 +187,31 @@ def test_turned_views_see_the_object_turned(tiny):
         a = unproject(item["depth"][v], item["K"][v], item["extrinsics"][v], obj)
         b = unproject(item["depth"][v], item["K"][v], turned["extrinsics"][v], obj)
         assert np.allclose((a - centre) @ R.T + centre, b, atol=1e-6)
+
+
+def test_the_goal_frame_undoes_a_turn_of_the_whole_scene(tiny):
+    """Object, goal and cameras turned together about the object: the goal-frame selector
+    lifts onto the same grid, so its code is the same; the world-frame one's is not."""
+    import torch
+
+    from vglb.labels.dataset import LabelDataset
+    from vglb.selector.model import SelectorConfig, build_selector, goal_frame_sample, turn_views
+
+    item = LabelDataset(tiny)[0]
+    sample = {k: item[k] for k in ("rgb", "depth", "mask", "K", "extrinsics")}
+    from vglb.perception.geometry import MASK_OBJECT, unproject
+
+    centre = np.concatenate([unproject(d, k, e, m == MASK_OBJECT) for d, m, k, e in
+                             zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])]).mean(0)
+    sample["goal"] = centre + np.array([0.1, 0.15, 0.0])
+    c, s = np.cos(np.deg2rad(50)), np.sin(np.deg2rad(50))
+    turned = turn_views(sample, 50.0, centre)
+    turned["goal"] = centre + np.array([c * 0.1 - s * 0.15, s * 0.1 + c * 0.15, 0.0])
+    a, b = goal_frame_sample(sample), goal_frame_sample(turned)
+    np.testing.assert_allclose(a["extrinsics"], b["extrinsics"], atol=1e-9)
+    torch.manual_seed(0)
+    model = build_selector(SelectorConfig(n_behaviors=3, goal_frame=True)).eval()
+    with torch.no_grad():
+        assert torch.allclose(model.codes([sample]), model.codes([turned]), atol=1e-5)
+    with pytest.raises(VglbError, match="needs the task's goal"):
+        goal_frame_sample({k: v for k, v in sample.items() if k != "goal"})

@@ -222,7 +222,8 @@ def cmd_train(args) -> None:
         names = [n for n in names if make_behavior(args.task, n).params().get("top_grasp")]
     # "front": one camera, the paper's 0-degree view (index 2 of its 5): the single-view protocol
     view_pool, views = ([2], (1, 1)) if args.train_views == "front" else (None, (args.min_views, args.max_views))
-    config = preset(args.config, len(names), args.task, encoder=args.encoder, aux_occupancy=args.aux_occupancy)
+    config = preset(args.config, len(names), args.task, encoder=args.encoder, aux_occupancy=args.aux_occupancy,
+                    goal_frame=args.goal_frame)
     result = train(args.data, args.out, epochs=args.epochs, batch=args.batch, lr=args.lr, seed=args.seed,
                    soft_labels=args.soft_labels, config=config, behaviors=names, view_pool=view_pool, views=views,
                    turn_augment=args.turn_augment)
@@ -390,6 +391,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="all: random subsets of every observed view; front: the 0-degree view only")
     t.add_argument("--turn-augment", type=float, default=0.0, metavar="P",
                    help="fraction of samples seen with the world turned by k x 30 deg, centre-grasp labels turned too")
+    t.add_argument("--goal-frame", action="store_true",
+                   help="lift into the goal's frame (x from the object to the goal), e.g. for pushing (3d encoder)")
     t.add_argument("--min-views", type=int, default=2)
     t.add_argument("--max-views", type=int, default=5)
     t.add_argument("--test-data", help="another label dataset to report the offline metric on")

@@ -19,7 +19,10 @@ grid and encoded by the push selector's 3D encoder (frozen: its code is the cont
 code concatenated with the state through an MLP 64/32. Each iteration rolls the current
 policy out on `episodes` training configs (the expert's action executed with probability
 beta = 0.5^iteration), the expert labels every visited state, and the policy is refit on all
-labels so far.
+labels so far. The labeller is the expert with its phase read off the state
+(PushController.memoryless_act): the remembered phase of the running controller falls out of
+step with the learner's states, and labels that are not a function of the state cannot be
+imitated (with it, DAgger's rollouts never succeeded).
 """
 from __future__ import annotations
 
@@ -65,9 +68,10 @@ def expert_name(cfg) -> str:
     return behavior_name("general")
 
 
-def expert_label(expert, state) -> tuple[np.ndarray, np.ndarray]:
-    """(the expert's pose action, its label in the policies' action space) at `state`."""
-    pose = expert.act(state)
+def expert_label(expert, state, memoryless: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(the expert's pose action, its label in the policies' action space) at `state`;
+    `memoryless`: the expert's phase read off the state (PushController.memoryless_act)."""
+    pose = expert.memoryless_act(state) if memoryless else expert.act(state)
     step = np.clip((pose[:3] - state.gripper_pos) / ACTION_SCALE, -1, 1)
     y = np.deg2rad(2 * expert.wrist_yaw)
     return pose, np.concatenate([step, [np.cos(y), np.sin(y)]]).astype(np.float32)
@@ -89,7 +93,7 @@ def image_tensor(rgb, depth) -> torch.Tensor:
     return torch.cat([rgb, d], -1).movedim(-1, -3)
 
 
-def run_episode(env, cfg, seed: int, expert, act=None, beta: float = 1.0, frame=None) -> dict:
+def run_episode(env, cfg, seed: int, expert, act=None, beta: float = 1.0, frame=None, memoryless: bool = False) -> dict:
     """One push episode. The expert labels every state; `act(state, t)` (a pose action) is
     executed instead of the expert's with probability 1 - beta; `frame(t)` is called at the
     camera steps. Returns inputs, labels, frames and success."""
@@ -107,7 +111,7 @@ def run_episode(env, cfg, seed: int, expert, act=None, beta: float = 1.0, frame=
         if frame is not None and t % IMAGE_EVERY == 0:
             frames.append(frame(t))
             objects.append(state.object_pos.astype(np.float32))
-        pose, label = expert_label(expert, state)
+        pose, label = expert_label(expert, state, memoryless)
         inputs.append(policy_input(state))
         labels.append(label)
         if act is not None and rng.random() >= beta:
@@ -328,6 +332,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
 def _context(env, selector, views) -> torch.Tensor:
     obs = env.observe_views(views)
     sample = {k: np.stack([o[k] for o in obs]) for k in ("rgb", "depth", "mask", "K", "extrinsics")}
+    sample["goal"] = env.goal.copy()
     with torch.no_grad():
         return selector.codes([sample])[0]
 
@@ -368,7 +373,7 @@ def train_dagger(selector_path, out, configs: list, iterations: int = 20, episod
                 return to_pose(a, state)
 
             ep = run_episode(env, cfg, rollout_seed(cfg.id, "dagger", it * 1000 + e), make_behavior("push", expert_name(cfg)),
-                             act=act, beta=beta)
+                             act=act, beta=beta, memoryless=True)
             X.append(ep["inputs"])
             Y.append(ep["labels"])
             C.append(np.repeat(code.numpy()[None], len(ep["inputs"]), 0))

@@ -34,6 +34,7 @@ LEAD = 0.03            # m the command may run ahead of the hand while pushing (
 SAFE_ABOVE = 0.05      # m above the object's top while moving over it
 MIN_HEIGHT = 0.012     # m above the table: the closed fingertips must clear it
 REAPPROACH = 0.05      # m off the push line (beyond the object's side) that starts a new approach
+MEMORYLESS_LEAD = 0.06  # m: transit targets of memoryless_act lead the hand by at most this
 
 
 def default_params() -> dict:
@@ -113,21 +114,56 @@ class PushController(Behavior):
             to_goal = np.linalg.norm(state.goal[:2] - state.object_pos[:2])
             if to_goal <= self.p["stop"]:
                 self.phase = "hold"
+            elif not self._on_line(state, u):
+                self._plan(state)  # the object got away from the hand, or the hand passed it: go round
+                self.phase, self.phase_steps = "above", 0
             else:
-                rel = state.gripper_pos[:2] - state.box_centre[:2]
-                off_line = rel - (rel @ u) * u  # the hand's offset from the line through the object to the goal
-                side = self._reach(state, np.array([-u[1], u[0]]))
-                if np.linalg.norm(off_line) > side + REAPPROACH or rel @ u > 0:
-                    self._plan(state)  # the object got away from the hand, or the hand passed it: go round
-                    self.phase, self.phase_steps = "above", 0
-                else:  # forward along the line, steering back onto it
-                    step = u - self.p["lateral_gain"] * off_line
-                    xy = self.cmd[:2] + self.p["speed"] * step / np.linalg.norm(step)
-                    lead = xy - state.gripper_pos[:2]
-                    if np.linalg.norm(lead) > LEAD:
-                        xy = state.gripper_pos[:2] + lead * (LEAD / np.linalg.norm(lead))
-                    self.cmd = np.array([xy[0], xy[1], self.z_push])
+                self._push_step(state, u)
         # "hold": stay where the push ended
+        return np.concatenate([self.cmd, self._quat(u), [-1.0]])
+
+    def _off_line(self, state: AbstractState, u: np.ndarray) -> tuple:
+        """(the hand's offset from the line through the object to the goal, its position along it)."""
+        rel = state.gripper_pos[:2] - state.box_centre[:2]
+        return rel - (rel @ u) * u, float(rel @ u)
+
+    def _on_line(self, state: AbstractState, u: np.ndarray) -> bool:
+        off, along = self._off_line(state, u)
+        return np.linalg.norm(off) <= self._reach(state, np.array([-u[1], u[0]])) + REAPPROACH and along <= 0
+
+    def _push_step(self, state: AbstractState, u: np.ndarray) -> None:
+        """Forward along the line, steering back onto it."""
+        off_line, _ = self._off_line(state, u)
+        step = u - self.p["lateral_gain"] * off_line
+        xy = self.cmd[:2] + self.p["speed"] * step / np.linalg.norm(step)
+        lead = xy - state.gripper_pos[:2]
+        if np.linalg.norm(lead) > LEAD:
+            xy = state.gripper_pos[:2] + lead * (LEAD / np.linalg.norm(lead))
+        self.cmd = np.array([xy[0], xy[1], self.z_push])
+
+    def memoryless_act(self, state: AbstractState) -> np.ndarray:
+        """What the controller does from `state` with its phase read off the state instead of
+        remembered (DAgger's labeller: a learner can only imitate labels that are a function of
+        what it sees). Pushes when the hand is at contact height behind the object on the line
+        to the goal, descends when it is over the start point, else goes over the start point;
+        transit targets lead the hand by at most MEMORYLESS_LEAD."""
+        u, g = self._direction(state), state.gripper_pos
+        self._plan(state)
+        _, along = self._off_line(state, u)
+        near = along >= -(self._reach(state, u) + self.p["standoff"] + 0.08)
+        self.cmd = g.copy()
+        if np.linalg.norm(state.goal[:2] - state.object_pos[:2]) <= self.p["stop"]:
+            pass  # hold
+        elif abs(g[2] - self.z_push) < 0.03 and near and self._on_line(state, u):
+            # the remembered command runs ahead of a lagging hand up to LEAD: start it ahead
+            self.cmd[:2] = g[:2] + min(LEAD, 3 * self.p["speed"]) * u
+            self._push_step(state, u)
+        else:
+            over = np.array([self.start[0], self.start[1], self.z_safe])
+            goal = self.start if np.linalg.norm(g[:2] - self.start[:2]) < 0.02 else over
+            d = goal - g
+            n = np.linalg.norm(d)
+            self.cmd = g + (d if n <= MEMORYLESS_LEAD else d * (MEMORYLESS_LEAD / n))
         return np.concatenate([self.cmd, self._quat(u), [-1.0]])
 
 

@@ -132,6 +132,7 @@ def evaluate_config(job: dict) -> dict:
         env.reset(seed=0, options={"config": cfg})
         obs = env.observe_views(views)
         sample = {k: np.stack([o[k] for o in obs]) for k in ("rgb", "depth", "mask", "K", "extrinsics")}
+        sample["goal"] = env.goal.copy()  # the task's, known to the robot (goal-frame selectors use it)
         choices, codes, decide_ms = {}, {}, {}
         for name, (model, meta) in selectors.items():
             t0 = time.perf_counter()

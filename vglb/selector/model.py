@@ -41,6 +41,9 @@ class SelectorConfig:
     encoder: str = "3d"       # "3d": lifted grid (the paper's selector); "2d": per-view crops (its baseline)
     crop2d: int = 64          # 2D crops' side, pixels
     aux_occupancy: float = 0.0  # weight of the occupancy self-supervision loss (3d only; 0 = off)
+    # Lift into the goal's frame (x from the object to the goal) instead of the world's: what a
+    # push will do depends on the object's shape along the push (3d only; a goal per sample).
+    goal_frame: bool = False
 
     def __post_init__(self):
         from vglb.errors import VglbError
@@ -49,6 +52,8 @@ class SelectorConfig:
             raise VglbError(f"unknown encoder {self.encoder!r}; choose one of: {', '.join(ENCODERS)}")
         if self.encoder == "2d" and self.aux_occupancy:
             raise VglbError("occupancy self-supervision needs the 3d encoder")
+        if self.goal_frame and (self.encoder == "2d" or self.aux_occupancy):
+            raise VglbError("the goal frame is for the 3d encoder without occupancy self-supervision")
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -80,6 +85,39 @@ def sample_box(sample: dict):
     views = [{"depth": d, "mask": m, "K": k, "extrinsics": e}
              for d, m, k, e in zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])]
     return estimate_object_box(views)
+
+
+def turn_views(sample: dict, theta: float, centre) -> dict:
+    """The same images with the world turned by `theta` degrees about the vertical through
+    `centre`: what cameras turned with the object would have seen (lighting aside)."""
+    c, s_ = np.cos(np.deg2rad(theta)), np.sin(np.deg2rad(theta))
+    M = np.eye(4)
+    M[:2, :2] = [[c, -s_], [s_, c]]
+    M[:3, 3] = np.asarray(centre) - M[:3, :3] @ np.asarray(centre)
+    return {**sample, "extrinsics": np.einsum("ij,vjk->vik", M, np.asarray(sample["extrinsics"], float))}
+
+
+def goal_frame_sample(sample: dict) -> dict:
+    """The sample with the world turned about the vertical through the object so that the
+    direction from the object to the task's goal is +x: a push seen as it will be pushed."""
+    from vglb.errors import VglbError
+
+    if sample.get("goal") is None:
+        raise VglbError("a goal-frame selector needs the task's goal with each sample")
+    from vglb.perception.geometry import unproject
+
+    # The turn is about the centroid of the object's seen points: it turns with the scene
+    # (a world-aligned box's centre does not), so the frame does not depend on the world's yaw.
+    points = [unproject(d, k, e, m == MASK_OBJECT)
+              for d, m, k, e in zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])]
+    points = np.concatenate([p for p in points if len(p)] or [np.zeros((0, 3))])
+    if not len(points):
+        raise VglbError("the views do not see the object: no goal frame")
+    centre = points.mean(0)
+    d = np.asarray(sample["goal"], float)[:2] - centre[:2]
+    turned = turn_views(sample, -np.degrees(np.arctan2(d[1], d[0])), centre)
+    turned.pop("box", None)  # the given box was the unturned world's: estimate it again
+    return turned
 
 
 def _image_stack(rgb, depth, mask) -> tuple:
@@ -161,6 +199,8 @@ class Selector(SelectorBase):
     def object_grid(self, sample: dict) -> torch.Tensor:
         """[C + 1, G, G, G]: lifted features and occupancy on the object's box."""
         c = self.cfg
+        if c.goal_frame:
+            sample = goal_frame_sample(sample)
         grid, lo, hi = self.object_box_grid(sample)
         if c.scene_grid:
             grid = Grid(SCENE_LO, SCENE_HI, c.scene_grid)

@@ -21,7 +21,7 @@ import torch.nn.functional as F
 
 from vglb.errors import VglbError
 from vglb.paths import atomic_path
-from vglb.selector.model import SelectorBase, SelectorConfig, build_selector, sample_box
+from vglb.selector.model import SelectorBase, SelectorConfig, build_selector, sample_box, turn_views
 
 CHECKPOINT_FORMAT, CHECKPOINT_VERSION = "vglb-selector", 1
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "models"  # shipped checkpoints (see its README)
@@ -40,7 +40,7 @@ def _sample(item: dict, rng: np.random.Generator, views: tuple, pool=None) -> di
     pool = np.arange(item["rgb"].shape[0]) if pool is None else np.asarray(pool)
     k = int(rng.integers(views[0], min(views[1], len(pool)) + 1))
     pick = np.sort(rng.choice(pool, k, replace=False))
-    return {key: item[key][pick] for key in ARRAYS}
+    return {**{key: item[key][pick] for key in ARRAYS}, "goal": item.get("goal")}
 
 
 def _wrap180(deg: float) -> float:
@@ -64,16 +64,6 @@ def yaw_relabelling(params: list[dict], theta: float) -> tuple:
                     and abs(_wrap180(q["eta"] - want)) < 1e-6:
                 src[j], known[j] = i, True
     return src, known
-
-
-def turn_views(sample: dict, theta: float, centre) -> dict:
-    """The same images with the world turned by `theta` degrees about the vertical through
-    `centre`: what cameras turned with the object would have seen (lighting aside)."""
-    c, s_ = np.cos(np.deg2rad(theta)), np.sin(np.deg2rad(theta))
-    M = np.eye(4)
-    M[:2, :2] = [[c, -s_], [s_, c]]
-    M[:3, 3] = np.asarray(centre) - M[:3, :3] @ np.asarray(centre)
-    return {**sample, "extrinsics": np.einsum("ij,vjk->vik", M, np.asarray(sample["extrinsics"], float))}
 
 
 def split_by_mesh(configs: list[dict], fraction: float, rng: np.random.Generator) -> tuple:
@@ -120,6 +110,8 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
     best_fixed = names[int(rates.mean(0).argmax())]  # on all the training labels (a baseline's choice)
     params = [make_behavior(cfg.task, n).params() for n in names]
     turns = [(30.0 * k, *yaw_relabelling(params, 30.0 * k)) for k in range(1, 12)]
+    if turn_augment and cfg.goal_frame:
+        raise VglbError("--turn-augment turns the world, the goal frame undoes any turn: use one of them")
     if turn_augment and not any(known.any() for _, _, known in turns):
         raise VglbError("--turn-augment: no behavior of this library turns with the object")
     args = {"data": str(data_dir), "epochs": epochs, "batch": batch, "lr": lr, "seed": seed, "views": list(views),
