@@ -71,3 +71,28 @@ def test_push_labels_collect_with_the_shared_engine(tmp_path):
     assert summary["finalised"] and summary["counts"]["pairs_done"] == 4
     data = LabelDataset(tmp_path / "labels")
     assert data.success_rate.shape == (2, 2) and data[0]["rgb"].shape[0] == 5
+
+
+def test_the_memoryless_push_action_depends_on_the_state_only():
+    """DAgger's labeller: the same state gets the same action whatever the controller did before."""
+    from vglb.behaviors.base import StateSource, make_behavior
+    from vglb.objects.catalogue import catalogue
+    from vglb.tasks.tabletop import PushEnv
+
+    env = PushEnv(split="train", control="pose", render_views=False)
+    cfg = catalogue("push", "train")[300]
+    env.reset(seed=0, options={"config": cfg})
+    src = StateSource("ground_truth")
+    state = src.reset(env)
+    used, fresh = make_behavior("push", "p24_general"), make_behavior("push", "p24_general")
+    used.reset(state)
+    actions = []
+    for t in range(60):
+        a = used.act(state)
+        if t % 20 == 19:
+            fresh.reset(state)
+            np.testing.assert_allclose(used.memoryless_act(state), fresh.memoryless_act(state), atol=1e-12)
+            actions.append(fresh.memoryless_act(state)[:3])
+        env.step(a)
+        state = src.state(env)
+    assert len({tuple(np.round(x, 4)) for x in actions}) == 3  # and it does change with the state

@@ -146,7 +146,8 @@ class PushController(Behavior):
         remembered (DAgger's labeller: a learner can only imitate labels that are a function of
         what it sees). Pushes when the hand is at contact height behind the object on the line
         to the goal, descends when it is over the start point, else goes over the start point;
-        transit targets lead the hand by at most MEMORYLESS_LEAD."""
+        transit targets lead the hand by at most MEMORYLESS_LEAD. Overwrites the running
+        controller's command and plan: use one controller for one kind of acting."""
         u, g = self._direction(state), state.gripper_pos
         self._plan(state)
         _, along = self._off_line(state, u)

@@ -16,8 +16,10 @@ self-supervised or the single-view-trained one). Pushing adds its single policie
     abstract_3d_image    behavior cloning on a camera frame + state (--policy, vglb train-policy
                          --kind bc); it sees the first of the protocol's cameras, every 4 steps
     contextual_3d        DAgger on the 3D selector code of all the protocol's cameras + state
-                         (--policy, vglb train-policy --kind dagger) Each method's choice is also scored offline
-(its labelled success rate in the test labels) beside the executed result.
+                         (--policy, vglb train-policy --kind dagger)
+
+Each method's choice is also scored offline (its labelled success rate in the test labels)
+beside the executed result.
 
 View protocols (3 cameras per config unless told otherwise, drawn per config and protocol
 from a seed, so every method sees the same ones):
@@ -184,8 +186,8 @@ def evaluate_config(job: dict) -> dict:
 
 def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", labels=None, train_labels=None,
              protocols=PROTOCOLS, n_views: int = 3, limit: int | None = None, indices=None,
-             source: str | None = None, policies: dict | None = None, workers: int | None = None, videos: int = 2, image_size: int = 128,
-             progress: bool = True, command: str | None = None) -> dict:
+             source: str | None = None, policies: dict | None = None, workers: int | None = None, videos: int = 2,
+             image_size: int = 128, progress: bool = True, command: str | None = None) -> dict:
     """Run (or finish) an evaluation into `out`; returns the results (also DIR/results.json).
     `selectors`: method name -> checkpoint path ("selector_3d" required); `labels`: the split's
     label dataset (for the oracle and the offline metric); `train_labels`: the training split's,
@@ -237,8 +239,9 @@ def evaluate(out, selectors: dict, task: str = "grasp", split: str = "test", lab
     settings = {"task": task, "split": split, "protocols": list(protocols), "n_views": n_views, "source": source,
                 "image_size": image_size, "config_ids": [c.id for c in configs], "labels": str(labels) if labels else None,
                 "train_labels": str(train_labels) if train_labels else None,
-                "selectors": {k: _checkpoint_id(v) for k, v in sorted(selectors.items())}, "best_fixed": best_fixed,
-                "policies": {k: _checkpoint_id(v) for k, v in sorted(policies.items())}, "fixed": FIXED.get(task, {})}
+                "selectors": {k: _checkpoint_id(v) for k, v in sorted(selectors.items())}, "best_fixed": best_fixed}
+    if task in FIXED or policies:  # only then: earlier grasp evaluations keep resuming
+        settings.update(policies={k: _checkpoint_id(v) for k, v in sorted(policies.items())}, fixed=FIXED.get(task, {}))
     done = _prepare(out, settings)
     jobs = [{"config": c.to_dict(), "selectors": {k: str(Path(v).resolve()) for k, v in selectors.items()},
              "protocols": list(protocols), "n_views": n_views, "source": source, "image_size": image_size,
