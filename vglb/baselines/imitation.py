@@ -22,7 +22,7 @@ beta = 0.5^iteration), the expert labels every visited state, and the policy is 
 labels so far. The labeller is the expert with its phase read off the state
 (PushController.memoryless_act): the remembered phase of the running controller falls out of
 step with the learner's states, and labels that are not a function of the state cannot be
-imitated (with it, DAgger's rollouts never succeeded).
+imitated exactly (measured, neither labeller gave DAgger a policy that pushes: README).
 """
 from __future__ import annotations
 
