@@ -249,13 +249,14 @@ def collect_demos(out, configs: list, tries: int = 3, workers: int | None = None
 
 
 def load_demos(directory, view: str):
-    """Stacked demonstrations: inputs [N, T, 21], labels [N, T, 5], objects [N, F, 3], images [N, F, 4, H, W]
-    (uint8 rgb and uint16 depth kept as they are until a batch needs them) of one camera."""
+    """Stacked demonstrations of one camera: inputs [N, T, 21], labels [N, T, 5], objects [N, F, 3]
+    (the object's position at each frame), rgb [N, F, H, W, 3] uint8 and depth_mm [N, F, H, W]
+    uint16 (kept so until a batch needs them), config_ids."""
     if view not in VIEW_KINDS:
         raise VglbError(f"unknown demo view {view!r}; choose one of: {', '.join(VIEW_KINDS)}")
     files = sorted(Path(directory).glob("*.npz"))
     if not files:
-        raise VglbError(f"no demonstrations in {directory}; run 'vglb train-policy --kind bc --demos DIR' to collect them")
+        raise VglbError(f"no demonstrations in {directory}; collect them with 'vglb demos --task push --out {directory}'")
     v = VIEW_KINDS.index(view)
     keys = {"inputs": [], "labels": [], "objects": [], "rgb": [], "depth_mm": [], "config_ids": []}
     for f in files:
@@ -286,8 +287,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     model.norm.fit(d["inputs"][train].reshape(-1, STATE_IN))
     obj_norm = Normaliser(3).fit(d["objects"][train].reshape(-1, 3))
     opt = torch.optim.Adam(model.parameters(), lr=lr)
-    F_ = d["rgb"].shape[1]
-    frames = [(i, k) for i in train for k in range(F_)]
+    n_frames = d["rgb"].shape[1]
+    frames = [(i, k) for i in train for k in range(n_frames)]
 
     def batch_loss(items):
         i, k = np.array([x[0] for x in items]), np.array([x[1] for x in items])
@@ -313,7 +314,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
             losses.append(loss.item())
         model.eval()
         with torch.no_grad():
-            vf = [(i, k) for i in val for k in range(F_)]
+            vf = [(i, k) for i in val for k in range(n_frames)]
             vl = [float(batch_loss(vf[b:b + 64])[1]) for b in range(0, len(vf), 64)] if vf else [np.mean(losses)]
         history.append({"epoch": epoch, "train_loss": round(float(np.mean(losses)), 5),
                         "val_action_loss": round(float(np.mean(vl)), 5), "cpu_seconds": round(time.process_time() - t0, 1)})

@@ -21,7 +21,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from vglb.perception.geometry import MASK_OBJECT, estimate_object_box
+from vglb.perception.geometry import MASK_OBJECT, estimate_object_box, unproject
 from vglb.perception.lift import SCENE_HI, SCENE_LO, Grid, crop, lift
 
 
@@ -104,13 +104,10 @@ def goal_frame_sample(sample: dict) -> dict:
 
     if sample.get("goal") is None:
         raise VglbError("a goal-frame selector needs the task's goal with each sample")
-    from vglb.perception.geometry import unproject
-
     # The turn is about the centroid of the object's seen points: it turns with the scene
     # (a world-aligned box's centre does not), so the frame does not depend on the world's yaw.
-    points = [unproject(d, k, e, m == MASK_OBJECT)
-              for d, m, k, e in zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])]
-    points = np.concatenate([p for p in points if len(p)] or [np.zeros((0, 3))])
+    points = np.concatenate([unproject(d, k, e, m == MASK_OBJECT).reshape(-1, 3) for d, m, k, e in
+                             zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])])
     if not len(points):
         raise VglbError("the views do not see the object: no goal frame")
     centre = points.mean(0)
