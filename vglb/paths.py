@@ -15,6 +15,21 @@ def cache_dir(*parts: str) -> Path:
     return path
 
 
+def read_checkpoint(path, what: str):
+    """A torch checkpoint's payload, or one clear error naming `what` it should have been."""
+    import torch
+
+    from vglb.errors import VglbError
+
+    path = Path(path)
+    if not path.is_file():
+        raise VglbError(f"{what} checkpoint not found: {path}")
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:
+        raise VglbError(f"{path} is not a readable checkpoint (corrupted or not a {what}): {err}") from err
+
+
 @contextmanager
 def atomic_path(path):
     """Yield a temporary path beside `path`; on success it is renamed onto `path` (readable by

@@ -36,7 +36,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 from vglb.errors import VglbError
-from vglb.paths import atomic_path
+from vglb.paths import atomic_path, read_checkpoint
 
 ACTION_SCALE = 0.2    # m: the largest TCP target offset per axis a learned policy commands (the expert's own lead reaches 17 cm in transit)
 ACTION_DIM = 5
@@ -331,9 +331,9 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
 # -- DAgger ----------------------------------------------------------------------------------------
 
 def _context(env, selector, views) -> torch.Tensor:
-    obs = env.observe_views(views)
-    sample = {k: np.stack([o[k] for o in obs]) for k in ("rgb", "depth", "mask", "K", "extrinsics")}
-    sample["goal"] = env.goal.copy()
+    from vglb.selector.model import views_sample
+
+    sample = views_sample(env.observe_views(views), goal=env.goal)
     with torch.no_grad():
         return selector.codes([sample])[0]
 
@@ -419,12 +419,7 @@ def load_policy(path) -> tuple:
     from vglb.selector.train import selector_from_payload
 
     path = Path(path)
-    if not path.is_file():
-        raise VglbError(f"policy checkpoint not found: {path}")
-    try:
-        payload = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as err:
-        raise VglbError(f"{path} is not a readable policy checkpoint: {err}") from err
+    payload = read_checkpoint(path, "vglb push policy")
     if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
         raise VglbError(f"{path} is not a vglb push policy checkpoint")
     selector = None

@@ -103,12 +103,9 @@ def load_policy(path):
 
 
 def _success(model, configs: list, seed: int) -> float:
-    from vglb.behaviors.rollout import rollout_seed, run_rollout
-    from vglb.labels.collect import cached_env
+    from vglb.behaviors.push_train import score
 
-    env = cached_env("push", configs[0].split, 128)
-    return float(np.mean([run_rollout(env, RLPushBehavior(model), c, rollout_seed(c.id, "cem", seed)).success
-                          for c in configs]))
+    return score(lambda: RLPushBehavior(model), configs, seed)[0]
 
 
 def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: int = 0, epoch_steps: int = 2000,

@@ -47,19 +47,21 @@ def subset_configs(subset: str, split: str = "train") -> list:
     return [c for c in configs if c.category == category and (not yaw or round(c.yaw) == int(yaw))]
 
 
-def _score(params: dict, configs: list, seed: int) -> tuple:
-    """(success rate, mean final distance) of the controller with `params` on `configs`."""
-    from vglb.behaviors.push import PushController
+def score(make, configs: list, seed: int) -> tuple:
+    """(success rate, mean final distance) on `configs` of the behavior `make()` builds, one
+    rollout each with seeds of (config, seed): every push learner is measured this way."""
     from vglb.behaviors.rollout import rollout_seed, run_rollout
     from vglb.labels.collect import cached_env
 
     env = cached_env("push", configs[0].split, 128)
-    hits, dist = [], []
-    for c in configs:
-        r = run_rollout(env, PushController(params=params), c, rollout_seed(c.id, "cem", seed))
-        hits.append(r.success)
-        dist.append(r.final_distance)
-    return float(np.mean(hits)), float(np.mean(dist))
+    runs = [run_rollout(env, make(), c, rollout_seed(c.id, "cem", seed)) for c in configs]
+    return float(np.mean([r.success for r in runs])), float(np.mean([r.final_distance for r in runs]))
+
+
+def _score(params: dict, configs: list, seed: int) -> tuple:
+    from vglb.behaviors.push import PushController
+
+    return score(lambda: PushController(params=params), configs, seed)
 
 
 def _score_job(job: dict) -> tuple:

@@ -181,7 +181,7 @@ def bench_selector(n_objects: int = 8, batch: int = 8, steps: int = 5, decisions
 
     from vglb.behaviors.base import behavior_names
     from vglb.objects.catalogue import catalogue
-    from vglb.selector.model import PRESETS, build_selector, preset
+    from vglb.selector.model import PRESETS, build_selector, preset, views_sample
     from vglb.tasks.tabletop import GraspEnv
 
     torch.manual_seed(seed)
@@ -192,7 +192,7 @@ def bench_selector(n_objects: int = 8, batch: int = 8, steps: int = 5, decisions
     for i in rng.choice(len(configs), n_objects, replace=False):
         env.reset(options={"config": configs[int(i)]})
         obs = env.observe_views(paper_views())
-        samples.append({k: np.stack([o[k] for o in obs]) for k in ("rgb", "depth", "mask", "K", "extrinsics")})
+        samples.append(views_sample(obs))
     env.close()
     n_behaviors = len(behavior_names("grasp"))
     out = {"batch": batch, "views": 5, "threads": torch.get_num_threads(), "machine": _machine()}

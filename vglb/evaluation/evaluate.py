@@ -117,10 +117,12 @@ def evaluate_config(job: dict) -> dict:
     """Every method on one config under every protocol. Pure function of the job."""
     import torch
 
+    from vglb.baselines.imitation import PolicyBehavior
     from vglb.behaviors.base import behavior_names, make_behavior
     from vglb.behaviors.rollout import rollout_seed, run_rollout
     from vglb.labels.collect import cached_env
     from vglb.objects.catalogue import Config
+    from vglb.selector.model import views_sample
 
     cfg = Config.from_dict(job["config"])
     env = cached_env(cfg.task, cfg.split, job["image_size"])
@@ -132,9 +134,7 @@ def evaluate_config(job: dict) -> dict:
     for protocol in job["protocols"]:
         views = protocol_views(protocol, cfg.id, job["n_views"])
         env.reset(seed=0, options={"config": cfg})
-        obs = env.observe_views(views)
-        sample = {k: np.stack([o[k] for o in obs]) for k in ("rgb", "depth", "mask", "K", "extrinsics")}
-        sample["goal"] = env.goal.copy()  # the task's, known to the robot (goal-frame selectors use it)
+        sample = views_sample(env.observe_views(views), goal=env.goal)  # the goal is the task's, known to the robot
         choices, codes, decide_ms = {}, {}, {}
         for name, (model, meta) in selectors.items():
             t0 = time.perf_counter()
@@ -170,8 +170,6 @@ def evaluate_config(job: dict) -> dict:
             if rates is not None:
                 methods[method]["offline"] = rates.get(behavior)  # None: not labelled
         for method, loaded in policies.items():
-            from vglb.baselines.imitation import PolicyBehavior
-
             seed = rollout_seed(cfg.id, method, EVAL_REPEAT + PROTOCOLS.index(protocol))
             r = run_rollout(env, PolicyBehavior(loaded, env, views, method), cfg, seed, source=job["source"])
             methods[method] = {"behavior": method, "success": r.success, "reason": r.reason, "seed": seed,

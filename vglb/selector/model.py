@@ -78,6 +78,17 @@ def build_selector(cfg: SelectorConfig) -> "SelectorBase":
     return Selector2D(cfg) if cfg.encoder == "2d" else Selector(cfg)
 
 
+VIEW_ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")
+
+
+def views_sample(obs: list[dict], goal=None) -> dict:
+    """A selector sample from observed views (per-view dicts of VIEW_ARRAYS), with the task's
+    goal where the selector may need it (goal-frame selectors do)."""
+    sample = {k: np.stack([o[k] for o in obs]) for k in VIEW_ARRAYS}
+    sample["goal"] = None if goal is None else np.array(goal, float)
+    return sample
+
+
 def sample_box(sample: dict):
     """The object's world box: given, or estimated from the sample's views (as at test time)."""
     if sample.get("box") is not None:

@@ -20,12 +20,11 @@ import torch
 import torch.nn.functional as F
 
 from vglb.errors import VglbError
-from vglb.paths import atomic_path
-from vglb.selector.model import SelectorBase, SelectorConfig, build_selector, sample_box, turn_views
+from vglb.paths import atomic_path, read_checkpoint
+from vglb.selector.model import VIEW_ARRAYS, SelectorBase, SelectorConfig, build_selector, sample_box, turn_views
 
 CHECKPOINT_FORMAT, CHECKPOINT_VERSION = "vglb-selector", 1
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "models"  # shipped checkpoints (see its README)
-ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")
 
 
 def pretrained_selector(task: str = "grasp") -> Path:
@@ -40,7 +39,7 @@ def _sample(item: dict, rng: np.random.Generator, views: tuple, pool=None) -> di
     pool = np.arange(item["rgb"].shape[0]) if pool is None else np.asarray(pool)
     k = int(rng.integers(views[0], min(views[1], len(pool)) + 1))
     pick = np.sort(rng.choice(pool, k, replace=False))
-    return {**{key: item[key][pick] for key in ARRAYS}, "goal": item.get("goal")}
+    return {**{key: item[key][pick] for key in VIEW_ARRAYS}, "goal": item.get("goal")}
 
 
 def _wrap180(deg: float) -> float:
@@ -228,13 +227,7 @@ def save_checkpoint(path, model: SelectorBase, behaviors: list[str], history: li
 def load_checkpoint(path, task: str | None = None, behaviors: list[str] | None = None) -> tuple[SelectorBase, dict]:
     """A selector from a checkpoint, checked against the task and behavior library it must serve."""
     path = Path(path)
-    if not path.is_file():
-        raise VglbError(f"checkpoint not found: {path}")
-    try:
-        payload = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as err:
-        raise VglbError(f"{path} is not a readable checkpoint (corrupted or not a vglb selector): {err}") from err
-    return selector_from_payload(payload, path, task, behaviors)
+    return selector_from_payload(read_checkpoint(path, "vglb selector"), path, task, behaviors)
 
 
 def selector_from_payload(payload, path, task: str | None = None, behaviors: list[str] | None = None) -> tuple:
