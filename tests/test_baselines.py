@@ -9,7 +9,7 @@ from vglb.errors import VglbError
 
 def _tiny_push_selector(path):
     from vglb.selector.model import SelectorConfig, build_selector
-    from vglb.selector.train import save_checkpoint
+    from vglb.selector.checkpoint import save_checkpoint
 
     import torch
 
@@ -47,10 +47,10 @@ def test_rl_training_runs_end_to_end_and_its_policy_is_a_behavior(tmp_path):
 
 def test_a_policy_that_outputs_the_expert_labels_is_the_expert():
     """The action space keeps what the expert does: executing the decoded labels replays it."""
-    from vglb.baselines.imitation import expert_label, expert_name, run_episode, to_pose
+    from vglb.baselines.experts import expert_label, expert_name, run_episode, to_pose
     from vglb.behaviors.base import make_behavior
-    from vglb.labels.collect import cached_env
     from vglb.objects.catalogue import catalogue
+    from vglb.tasks import cached_env
 
     env = cached_env("push", "train", 128)
     for i in (0, 200, 400):
@@ -70,19 +70,45 @@ def test_a_policy_that_outputs_the_expert_labels_is_the_expert():
         np.testing.assert_allclose(a["inputs"][-1, :3], b["inputs"][-1, :3], atol=0.03)
 
 
+def _run_policy(policy):
+    """One push test episode of a visual policy from the paper's 3 middle cameras: (rollout, the
+    (size, count) of every camera call it made)."""
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.objects.catalogue import catalogue
+    from vglb.perception.views import paper_views
+    from vglb.tasks import cached_env
+
+    calls = []
+
+    class Counting(type(policy)):
+        def reset(self, state, cameras):
+            super().reset(state, lambda size=None, count=None: calls.append((size, count)) or cameras(size, count))
+
+        def act(self, state, cameras):
+            return super().act(state, lambda size=None, count=None: calls.append((size, count)) or cameras(size, count))
+
+    policy.__class__ = Counting
+    res = run_rollout(cached_env("push", "test", 128), policy, catalogue("push", "test")[0], seed=0,
+                      views=paper_views()[1:4])
+    return res, calls
+
+
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory):
-    from vglb.baselines.imitation import collect_demos
+    from vglb.baselines.bc import DemosJob, collect_demos
+    from vglb.jobs import Runner
     from vglb.objects.catalogue import catalogue
 
     root = tmp_path_factory.mktemp("demos")
     bowls = [c for c in catalogue("push", "train") if c.category == "bowl"][:3]
-    summary = collect_demos(root / "demos", bowls, tries=2, workers=1, progress=False)
+    summary = collect_demos(DemosJob(str(root / "demos"), tries=2, runner=Runner(workers=1)), bowls, progress=False)
     return root, summary
 
 
 def test_demos_are_successful_expert_rollouts_with_both_cameras(demos):
-    from vglb.baselines.imitation import IMAGE_EVERY, IMAGE_SIZE, load_demos
+    from vglb.baselines.bc import load_demos
+    from vglb.baselines.experts import IMAGE_EVERY
+    from vglb.baselines.policies import IMAGE_SIZE
 
     root, summary = demos
     assert summary["demos"] + summary["no_demo"] == 3 and summary["demos"] >= 2
@@ -98,28 +124,25 @@ def test_demos_are_successful_expert_rollouts_with_both_cameras(demos):
 
 
 def test_behavior_cloning_reduces_its_loss_and_its_policy_runs(demos, tmp_path):
-    from vglb.baselines.imitation import PolicyBehavior, load_policy, train_bc
-    from vglb.behaviors.rollout import run_rollout
-    from vglb.labels.collect import cached_env
-    from vglb.objects.catalogue import catalogue
-    from vglb.sim.camera import paper_views
+    from vglb.baselines.bc import train_bc
+    from vglb.baselines.experts import IMAGE_EVERY
+    from vglb.baselines.policies import ImitationPolicy, load_policy
 
     root, _ = demos
     r = train_bc(root / "demos", tmp_path / "bc.pt", view="front", epochs=4, batch=8, seed=0, log=lambda _: None)
     losses = [h["train_loss"] for h in r["history"]]
     assert losses[-1] < 0.8 * losses[0], losses
-    env = cached_env("push", "test", 128)
-    cfg = catalogue("push", "test")[0]
-    res = run_rollout(env, PolicyBehavior(load_policy(tmp_path / "bc.pt"), env, [paper_views()[2]]), cfg, seed=0)
-    assert res.steps == 100 and res.reason in ("success", "not_moved", "off_goal", "object_left_table")
+    first, calls = _run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))
+    # it saw one frame of the first camera every IMAGE_EVERY steps
+    assert first.steps == 100 and calls == [(128, 1)] * (100 // IMAGE_EVERY)
+    again, _ = _run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))
+    assert again == first  # a pure function of the seed
 
 
 def test_dagger_reduces_its_loss_and_its_policy_runs(tmp_path):
-    from vglb.baselines.imitation import PolicyBehavior, load_policy, train_dagger
-    from vglb.behaviors.rollout import run_rollout
-    from vglb.labels.collect import cached_env
+    from vglb.baselines.dagger import train_dagger
+    from vglb.baselines.policies import ImitationPolicy, load_policy
     from vglb.objects.catalogue import catalogue
-    from vglb.sim.camera import paper_views
 
     sel = _tiny_push_selector(tmp_path / "sel.pt")
     bowls = [c for c in catalogue("push", "train") if c.category == "bowl"][:4]
@@ -128,23 +151,25 @@ def test_dagger_reduces_its_loss_and_its_policy_runs(tmp_path):
     h = r["history"]
     assert [x["beta"] for x in h] == [1.0, 0.5, 0.25] and h[-1]["labels"] == 3 * 2 * 100
     assert h[0]["loss_last"] < 0.8 * h[0]["loss_first"] and h[-1]["loss_last"] < h[0]["loss_first"], h
-    env = cached_env("push", "test", 128)
     loaded = load_policy(tmp_path / "dagger.pt")
     assert loaded[1] is not None  # the frozen encoder travels inside the checkpoint
-    res = run_rollout(env, PolicyBehavior(loaded, env, paper_views()[1:4]), catalogue("push", "test")[0], seed=0)
-    assert res.steps == 100
+    first, calls = _run_policy(ImitationPolicy(loaded))
+    assert first.steps == 100 and calls == [(None, None)]  # every camera, once, at the start
+    assert _run_policy(ImitationPolicy(load_policy(tmp_path / "dagger.pt")))[0] == first
 
 
 def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp_path):
-    from vglb.baselines.imitation import train_bc
-    from vglb.evaluation.evaluate import evaluate
+    from vglb.baselines.bc import train_bc
+    from vglb.evaluation.evaluate import EvaluateJob, evaluate
+    from vglb.jobs import Runner
 
     root, _ = demos
     sel = _tiny_push_selector(tmp_path / "sel.pt")
     bc = tmp_path / "bc.pt"
     train_bc(root / "demos", bc, view="front", epochs=1, batch=8, log=lambda _: None)
-    res = evaluate(tmp_path / "ev", {"selector_3d": sel}, task="push", policies={"abstract_3d_image_front": bc},
-                   protocols=("random", "front"), limit=2, workers=1, videos=0, progress=False)
+    res = evaluate(EvaluateJob(str(tmp_path / "ev"), {"selector_3d": sel}, task="push",
+                               policies={"abstract_3d_image_front": bc}, protocols=("random", "front"), limit=2,
+                               videos=0, runner=Runner(workers=1)), progress=False)
     assert res["state_source"] == "ground_truth"
     for p in ("random", "front"):
         m = res["protocols"][p]["methods"]
@@ -155,4 +180,4 @@ def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp
     assert "abstract_3d_image:train_single_test_single" in res["table3"]
     assert "abstract_3d" in (tmp_path / "ev" / "report.md").read_text()
     with pytest.raises(VglbError, match="closed loop"):
-        evaluate(tmp_path / "ev2", {"selector_3d": sel}, task="push", source="multiview", limit=1)
+        EvaluateJob(str(tmp_path / "ev2"), {"selector_3d": sel}, task="push", source="multiview", limit=1)

@@ -2,10 +2,11 @@ import numpy as np
 import pytest
 
 from vglb.behaviors.base import StateSource, behavior_names, make_behavior
-from vglb.behaviors.grasp import TABLE2, TOP_GRASPS, hand_rotation
+from vglb.behaviors.grasp import TABLE2, TOP_GRASPS
 from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import VglbError
 from vglb.objects.catalogue import catalogue, get_config
+from vglb.sim.robot import hand_rotation
 from vglb.tasks.tabletop import GraspEnv
 
 
@@ -130,8 +131,8 @@ def test_centre_top_grasps_turn_with_the_object():
     knives = [c for c in catalogue("grasp", "train") if c.category == "knife" and c.mesh_index == 1 and c.copy == 0]
     at = {c.yaw: c for c in knives}
     names = behavior_names("grasp")
-    params = [make_behavior("grasp", n).params() for n in names]
-    src, known = yaw_relabelling(params, 90.0)
+    library = [make_behavior("grasp", n) for n in names]
+    src, known = yaw_relabelling(library, 90.0)
     family = [j for j in range(30) if known[j] and names[j].endswith("_d23")]
     before = {j: run_rollout(env, make_behavior("grasp", names[j]), at[0.0], seed=1, noise=0).success for j in family}
     after = {j: run_rollout(env, make_behavior("grasp", names[j]), at[90.0], seed=1, noise=0).success for j in family}

@@ -4,7 +4,7 @@ import pytest
 from vglb.errors import VglbError
 from vglb.objects.catalogue import get_config
 from vglb.perception.geometry import MASK_OBJECT, MASK_ROBOT, unproject
-from vglb.sim.camera import View, original_views, paper_views, sample_views
+from vglb.perception.views import View, original_views, paper_views, sample_views
 
 
 def _object_pixels_in_box(env, views, tol=0.003):

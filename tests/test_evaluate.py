@@ -9,7 +9,8 @@ BEHAVIORS = ["g06_top_centre_el90_yaw-90_d23", "g09_top_centre_el90_yaw0_d23", "
 
 
 def test_view_protocols_are_fixed_per_config_and_unseen_views_lie_outside_the_training_ranges():
-    from vglb.evaluation.evaluate import TRAINING_RANGES, protocol_views
+    from vglb.evaluation.protocols import protocol_views
+    from vglb.perception.views import TRAINING_RANGES
 
     a, b = protocol_views("random", "ae4120ea1b6d", 3), protocol_views("random", "ae4120ea1b6d", 3)
     assert a == b and protocol_views("random", "a4f9526bc87f", 3) != a
@@ -27,24 +28,34 @@ def test_view_protocols_are_fixed_per_config_and_unseen_views_lie_outside_the_tr
 
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
-    from vglb.labels.collect import collect
-    from vglb.selector.train import train
+    from vglb.jobs import Runner
+    from vglb.labels.collect import CollectJob, collect
+    from vglb.selector.train import TrainJob, train
 
     root = tmp_path_factory.mktemp("eval")
-    collect("grasp", "train", root / "train", repeats=1, limit=4, behaviors=BEHAVIORS, workers=1, progress=False)
-    collect("grasp", "test", root / "test", repeats=2, limit=2, behaviors=BEHAVIORS, workers=1, progress=False)
-    train(root / "train", root / "sel.pt", epochs=2, batch=4, seed=0, log=lambda _: None)
+    one = Runner(workers=1)
+    collect(CollectJob("grasp", "train", str(root / "train"), repeats=1, limit=4, behaviors=BEHAVIORS, runner=one),
+            progress=False)
+    collect(CollectJob("grasp", "test", str(root / "test"), repeats=2, limit=2, behaviors=BEHAVIORS, runner=one),
+            progress=False)
+    train(TrainJob(root / "train", root / "sel.pt", epochs=2, batch=4, seed=0), log=lambda _: None)
     return root
 
 
+def run(out, selectors, **kwargs):
+    from vglb.evaluation.evaluate import EvaluateJob, evaluate
+    from vglb.jobs import Runner
+
+    return evaluate(EvaluateJob(str(out), selectors, runner=Runner(workers=1), **kwargs), progress=False)
+
+
 def test_evaluate_executes_every_method_and_resumes(setup, tmp_path):
-    from vglb.evaluation.evaluate import RECORDS, evaluate
+    from vglb.evaluation.evaluate import RECORDS
 
     root = setup
     out = tmp_path / "ev"
-    kwargs = dict(labels=root / "test", protocols=("random", "front"), n_views=2, limit=2, workers=1, videos=1,
-                  progress=False)
-    res = evaluate(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"}, **kwargs)
+    kwargs = dict(labels=root / "test", protocols=("random", "front"), n_views=2, limit=2, videos=1)
+    res = run(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"}, **kwargs)
     assert set(res["methods"]) == {"selector_3d", "top_grasps_only", "oracle", "best_fixed", "random"}
     for name, m in res["methods"].items():
         assert m["n_configs"] == 2 and m["ci95"][0] <= m["success_rate"] <= m["ci95"][1]
@@ -61,30 +72,29 @@ def test_evaluate_executes_every_method_and_resumes(setup, tmp_path):
     assert all(v["same_as_evaluated"] for v in res["videos"])  # the videos are the evaluated episodes
     lines = (out / RECORDS).read_text().splitlines()
     assert len(lines) == 4  # 2 configs x 2 protocols
-    again = evaluate(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"},
+    again = run(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"},
                      **{**kwargs, "videos": 0})
     assert len((out / RECORDS).read_text().splitlines()) == 4 and again["methods"] == res["methods"]
     with pytest.raises(VglbError, match="another evaluation"):
-        evaluate(out, {"selector_3d": root / "sel.pt"}, **kwargs)
+        run(out, {"selector_3d": root / "sel.pt"}, **kwargs)
     with pytest.raises(VglbError, match="3D selector"):
-        evaluate(tmp_path / "x", {"selector_2d": root / "sel.pt"}, **kwargs)
+        run(tmp_path / "x", {"selector_2d": root / "sel.pt"}, **kwargs)
 
 
 def test_evaluate_resumes_after_an_interruption_with_the_same_records(setup, tmp_path):
-    from vglb.evaluation.evaluate import RECORDS, evaluate
-
-    root = setup
+    from vglb.evaluation.evaluate import RECORDS
     from vglb.labels.dataset import LabelDataset
 
+    root = setup
     kwargs = dict(labels=root / "test", train_labels=root / "train", protocols=("random",), n_views=2, limit=2,
-                  workers=1, videos=0, progress=False)
-    whole = evaluate(tmp_path / "a", {"selector_3d": root / "sel.pt"}, **kwargs)
+                  videos=0)
+    whole = run(tmp_path / "a", {"selector_3d": root / "sel.pt"}, **kwargs)
     train = LabelDataset(root / "train")
     assert whole["best_fixed_behavior"] == train.behaviors[int(train.success_rate.mean(0).argmax())]
-    evaluate(tmp_path / "b", {"selector_3d": root / "sel.pt"}, **kwargs)
+    run(tmp_path / "b", {"selector_3d": root / "sel.pt"}, **kwargs)
     lines = (tmp_path / "b" / RECORDS).read_text().splitlines()
     (tmp_path / "b" / RECORDS).write_text(lines[0] + "\n" + lines[1][:40])  # killed while writing config 2
-    resumed = evaluate(tmp_path / "b", {"selector_3d": root / "sel.pt"}, **kwargs)
+    resumed = run(tmp_path / "b", {"selector_3d": root / "sel.pt"}, **kwargs)
 
     def outcomes(res):  # all but the decision timings
         return {n: {k: v for k, v in m.items() if k != "decision_ms_median"} for n, m in res["methods"].items()}
@@ -93,7 +103,7 @@ def test_evaluate_resumes_after_an_interruption_with_the_same_records(setup, tmp
 
 
 def test_wilson_interval():
-    from vglb.evaluation.evaluate import wilson
+    from vglb.evaluation.statistics import wilson
 
     lo, hi = wilson(50, 100)
     assert lo == pytest.approx(0.4038, abs=1e-3) and hi == pytest.approx(0.5962, abs=1e-3)

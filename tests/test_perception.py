@@ -58,7 +58,7 @@ def test_occupancy_from_two_camera_rigs_agrees():
     (quantisation), measured over test configs of every kind. What one rig sees and the other
     cannot (a basket's inside, the back of a bowl) is the rest."""
     from vglb.objects.catalogue import get_config
-    from vglb.sim.camera import paper_views, sample_views
+    from vglb.perception.views import paper_views, sample_views
     from vglb.tasks.tabletop import GraspEnv
 
     env = GraspEnv(split="test", render_views=False)

@@ -51,6 +51,9 @@ def test_a_push_that_never_touches_the_object_is_not_moved():
     class Still(Behavior):
         task, name = "push", "still"
 
+        def params(self):
+            return {}
+
         def act(self, state):
             return np.concatenate([state.gripper_pos, [0.0, 1.0, 0.0, 0.0], [-1.0]])
 
@@ -62,12 +65,13 @@ def test_a_push_that_never_touches_the_object_is_not_moved():
 
 def test_push_labels_collect_with_the_shared_engine(tmp_path):
     from vglb.behaviors.base import behavior_names
-    from vglb.labels.collect import collect
+    from vglb.jobs import Runner
+    from vglb.labels.collect import CollectJob, collect
     from vglb.labels.dataset import LabelDataset
 
     names = behavior_names("push")[:2]
-    summary = collect("push", "train", tmp_path / "labels", repeats=2, limit=2, behaviors=names, workers=1,
-                      progress=False)
+    summary = collect(CollectJob("push", "train", str(tmp_path / "labels"), repeats=2, limit=2, behaviors=names,
+                                 runner=Runner(workers=1)), progress=False)
     assert summary["finalised"] and summary["counts"]["pairs_done"] == 4
     data = LabelDataset(tmp_path / "labels")
     assert data.success_rate.shape == (2, 2) and data[0]["rgb"].shape[0] == 5

@@ -13,19 +13,21 @@ BEHAVIORS = ["g00_top_centre_el90_yaw-90_d10", "g09_top_centre_el90_yaw0_d23", "
 
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
-    from vglb.labels.collect import collect
+    from vglb.jobs import Runner
+    from vglb.labels.collect import CollectJob, collect
 
     out = tmp_path_factory.mktemp("tiny") / "labels"
-    collect("grasp", "train", out, repeats=1, limit=6, behaviors=BEHAVIORS, workers=1, progress=False)
+    collect(CollectJob("grasp", "train", str(out), repeats=1, limit=6, behaviors=BEHAVIORS, runner=Runner(workers=1)),
+            progress=False)
     return out
 
 
 @pytest.fixture(scope="module")
 def trained(tiny, tmp_path_factory):
-    from vglb.selector.train import train
+    from vglb.selector.train import TrainJob, train
 
     ckpt = tmp_path_factory.mktemp("ckpt") / "selector.pt"
-    result = train(tiny, ckpt, epochs=40, batch=6, lr=3e-3, seed=0, views=(5, 5), log=lambda _: None)
+    result = train(TrainJob(tiny, ckpt, epochs=40, batch=6, lr=3e-3, seed=0, views=(5, 5)), log=lambda _: None)
     return ckpt, result
 
 
@@ -49,7 +51,7 @@ def test_selector_runs_on_saved_arrays_without_the_simulator(tiny, trained):
     script = f"""
 import sys
 from vglb.labels.dataset import LabelDataset
-from vglb.selector.train import load_checkpoint
+from vglb.selector.checkpoint import load_checkpoint
 model, meta = load_checkpoint({str(ckpt)!r}, task="grasp", behaviors={BEHAVIORS!r})
 item = LabelDataset({str(tiny)!r})[0]
 scores = model([{{k: item[k][:3] for k in ("rgb", "depth", "mask", "K", "extrinsics")}}])
@@ -63,7 +65,7 @@ print("ok")
 
 
 def test_bad_checkpoints_get_clear_errors(trained, tmp_path):
-    from vglb.selector.train import load_checkpoint
+    from vglb.selector.checkpoint import load_checkpoint
 
     ckpt, _ = trained
     with pytest.raises(VglbError, match="behaviors"):
@@ -101,15 +103,16 @@ def test_original_size_configuration_scores_from_a_scene_grid(tiny):
 
 def test_2d_baseline_and_occupancy_self_supervision_train_on_a_tiny_set(tiny, tmp_path):
     from vglb.selector.model import Selector2D, preset
-    from vglb.selector.train import load_checkpoint, train
+    from vglb.selector.checkpoint import load_checkpoint
+    from vglb.selector.train import TrainJob, train
 
-    r2 = train(tiny, tmp_path / "s2d.pt", epochs=15, batch=6, lr=3e-3, seed=0, views=(5, 5), log=lambda _: None,
-               config=preset("default", len(BEHAVIORS), encoder="2d"))
+    r2 = train(TrainJob(tiny, tmp_path / "s2d.pt", epochs=15, batch=6, lr=3e-3, seed=0, views=(5, 5), encoder="2d"),
+               log=lambda _: None)
     assert r2["history"][-1]["train_loss"] < 0.6 * r2["history"][0]["train_loss"]
     model, meta = load_checkpoint(tmp_path / "s2d.pt", task="grasp")
     assert isinstance(model, Selector2D) and meta["config"]["encoder"] == "2d"
-    ra = train(tiny, tmp_path / "aux.pt", epochs=8, batch=6, lr=3e-3, seed=0, views=(2, 2), log=lambda _: None,
-               config=preset("default", len(BEHAVIORS), aux_occupancy=0.5))
+    ra = train(TrainJob(tiny, tmp_path / "aux.pt", epochs=8, batch=6, lr=3e-3, seed=0, views=(2, 2),
+                        aux_occupancy=0.5), log=lambda _: None)
     occ = [h["train_occupancy_loss"] for h in ra["history"]]
     assert occ[-1] < 0.8 * occ[0], occ  # it learns to complete the surface seen by all views from two
     with pytest.raises(VglbError, match="3d encoder"):
@@ -120,25 +123,24 @@ def test_2d_baseline_and_occupancy_self_supervision_train_on_a_tiny_set(tiny, tm
 
 def test_a_selector_over_a_subset_of_behaviors_loads_against_the_full_library(tiny, tmp_path):
     from vglb.behaviors.base import behavior_names
-    from vglb.selector.model import preset
-    from vglb.selector.train import load_checkpoint, train
+    from vglb.selector.checkpoint import load_checkpoint
+    from vglb.selector.train import TrainJob, train
 
     sub = BEHAVIORS[:2]
-    result = train(tiny, tmp_path / "sub.pt", epochs=1, batch=6, seed=0, behaviors=sub, log=lambda _: None,
-                   config=preset("default", len(sub)))
+    result = train(TrainJob(tiny, tmp_path / "sub.pt", epochs=1, batch=6, seed=0, behaviors=sub), log=lambda _: None)
     assert result["behaviors"] == sub and result["best_fixed"] in sub
     model, meta = load_checkpoint(tmp_path / "sub.pt", task="grasp", behaviors=behavior_names("grasp"))
     assert meta["behaviors"] == sub and model.keys.shape[0] == 2
     with pytest.raises(VglbError, match="no labels for behaviors"):
-        train(tiny, tmp_path / "bad.pt", epochs=1, behaviors=["g99_nothing"], log=lambda _: None)
+        train(TrainJob(tiny, tmp_path / "bad.pt", epochs=1, behaviors=["g99_nothing"]), log=lambda _: None)
 
 
 def test_the_shipped_selectors_code_is_view_invariant():
     """For fixed objects, the learned code's distance between two camera rigs is small against
     its distance between different objects (README reports the ratio on the test split)."""
-    from vglb.evaluation.evaluate import protocol_views
+    from vglb.evaluation.protocols import protocol_views
     from vglb.objects.catalogue import catalogue
-    from vglb.selector.train import load_checkpoint, pretrained_selector
+    from vglb.selector.checkpoint import load_checkpoint, pretrained_selector
     from vglb.tasks.tabletop import GraspEnv
 
     model, _ = load_checkpoint(pretrained_selector("grasp"), task="grasp")
@@ -164,10 +166,10 @@ def test_turning_the_world_turns_the_lifted_points_and_the_centre_grasp_labels()
     from vglb.selector.train import yaw_relabelling
 
     names = behavior_names("grasp")
-    params = [make_behavior("grasp", n).params() for n in names]
-    src, known = yaw_relabelling(params, 90.0)
+    library = [make_behavior("grasp", n) for n in names]
+    src, known = yaw_relabelling(library, 90.0)
     assert known.sum() == 12 and names[src[names.index("g06_top_centre_el90_yaw-90_d23")]].startswith("g09")
-    back, _ = yaw_relabelling(params, -90.0)
+    back, _ = yaw_relabelling(library, -90.0)
     assert all(src[back[j]] == j for j in range(30) if known[j])
     assert not known[names.index("g24_side_+y_el45_yaw0_d23")]
 

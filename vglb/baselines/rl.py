@@ -21,10 +21,14 @@ import time
 from pathlib import Path
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 
 from vglb.behaviors.base import AbstractState, Behavior
-from vglb.errors import VglbError
+from vglb.behaviors.push_train import measured_configs, score, subset_configs
+from vglb.errors import VglbError, check_float, check_int
+from vglb.tasks import make_env, task_spec
+from vglb.tasks.tabletop import DELTA_SCALE, TOP_DOWN
 
 ALGOS = ("td3", "sac")
 
@@ -41,14 +45,11 @@ class SubsetPushEnv(gym.Env):
     truncated after the task's episode length; `compute_reward` is the env's, for HER."""
 
     def __init__(self, configs: list, seed: int = 0):
-        from vglb.tasks import MAX_EPISODE_STEPS
-        from vglb.tasks.tabletop import PushEnv
-
         if not configs:
             raise VglbError("an RL push env needs at least one config")
-        self.env = PushEnv(split=configs[0].split, control="delta", render_views=False)
+        self.env = make_env("push", split=configs[0].split, control="delta", render_views=False)
         self.configs, self.rng = configs, np.random.default_rng(seed)
-        self.max_steps = MAX_EPISODE_STEPS["push"]
+        self.max_steps = task_spec("push").max_episode_steps
         self.observation_space, self.action_space = self.env.observation_space, self.env.action_space
 
     def reset(self, *, seed=None, options=None):
@@ -71,9 +72,6 @@ class RLPushBehavior(Behavior):
     task = "push"
 
     def __init__(self, model, name: str = "push_rl"):
-        from vglb.tasks.tabletop import DELTA_SCALE, TOP_DOWN
-        import mujoco
-
         self.model, self.name, self.scale = model, name, DELTA_SCALE
         self.quat = np.zeros(4)
         mujoco.mju_mat2Quat(self.quat, TOP_DOWN.reshape(9))
@@ -92,8 +90,6 @@ def load_policy(path):
     """(SB3 model, its training summary) from train_rl's PATH.zip (PATH.json beside it)."""
     from stable_baselines3 import SAC, TD3
 
-    from vglb.behaviors.push_train import subset_configs
-
     path = Path(path)
     if not path.is_file() or not path.with_suffix(".json").is_file():
         raise VglbError(f"no RL push policy at {path} (train_rl writes PATH.zip and PATH.json)")
@@ -103,8 +99,6 @@ def load_policy(path):
 
 
 def _success(model, configs: list, seed: int) -> float:
-    from vglb.behaviors.push_train import score
-
     return score(lambda: RLPushBehavior(model), configs, seed)[0]
 
 
@@ -115,12 +109,11 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
     from stable_baselines3 import SAC, TD3, HerReplayBuffer
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from vglb.behaviors.push_train import measured_configs, subset_configs
-
     if algo not in ALGOS:
         raise VglbError(f"unknown RL algorithm {algo!r}; choose one of: {', '.join(ALGOS)}")
-    if minutes <= 0 or epoch_steps < 100:
-        raise VglbError("--minutes > 0 and --epoch-steps >= 100, please")
+    check_float("--minutes", minutes, 0.0, 7 * 24 * 60, lo_open=True)
+    check_int("epoch steps", epoch_steps, 100)
+    check_int("--seed", seed, 0, 2**32 - 1)
     torch.set_num_threads(1)  # CPU time is the budget: one core, measured with process_time
     pool = subset_configs(subset)
     out = Path(out).with_suffix("")

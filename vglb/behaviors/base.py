@@ -1,5 +1,5 @@
-"""The Behavior protocol, the per-task registry, the abstract state behaviors act on, and the
-state sources that produce it.
+"""The Behavior contract (and VisualPolicy's, for policies that read pixels), the per-task
+registry, the abstract state behaviors act on, and the state sources that produce it.
 
 A behavior never sees pixels: it gets an AbstractState (object position, orientation,
 world-aligned 3D box, gripper state, goal) and returns an env action in `control="pose"`
@@ -9,6 +9,7 @@ masks and depth (as the paper's real robot does with 5 views).
 """
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Callable
 
@@ -16,6 +17,8 @@ import numpy as np
 
 from vglb.errors import VglbError
 from vglb.perception.geometry import estimate_object_box
+from vglb.tasks import task_spec
+from vglb.world import TABLE_TOP
 
 STATE_SOURCES = ("ground_truth", "multiview")
 
@@ -40,20 +43,64 @@ class AbstractState:
         return (self.box_hi - self.box_lo) / 2
 
 
-class Behavior:
-    """A named, parameterised closed-loop policy over the abstract state."""
+class Behavior(ABC):
+    """A named, parameterised closed-loop policy over the abstract state (it never sees pixels).
+
+    The contract: `reset(state)` once at the start of an episode, then `act(state)` every
+    control step with the state of that step, returning a pose action [x, y, z, qw, qx, qy,
+    qz, grip]. A behavior keeps no reference to the env. `notes["unreached"]`, when a behavior
+    keeps it, lists the targets the arm could not bring the hand to (read when an episode fails).
+    """
+
+    name: str = ""
+    task: str = ""
+
+    @abstractmethod
+    def params(self) -> dict:
+        """The parameters that make this behavior what it is (JSON-able; stored with the labels)."""
+
+    def reset(self, state: AbstractState) -> None:
+        """Called once at the start of an episode, with the first state."""
+
+    @abstractmethod
+    def act(self, state: AbstractState) -> np.ndarray:
+        """The pose action for this step."""
+
+    def turned(self, degrees: float) -> str | None:
+        """The library behavior that does to the object as it is what this one does to the object
+        turned by `degrees` about the vertical through its box centre; None when no behavior of
+        the library is known to (the selector's turn augmentation masks those labels)."""
+        return None
+
+
+class VisualPolicy(ABC):
+    """A policy that reads pixels as well as the state (the single-policy baselines): each call
+    gets `cameras`, a callable that renders the episode's cameras now: `cameras(size, count)`
+    -> the first `count` (default all) views at `size` px, as env.observe_views gives them.
+    Same pose actions as a Behavior."""
 
     name: str = ""
     task: str = ""
 
     def params(self) -> dict:
-        raise NotImplementedError
+        return {}
 
-    def reset(self, state: AbstractState) -> None:
-        """Called once at the start of an episode, with the first state."""
+    @abstractmethod
+    def reset(self, state: AbstractState, cameras) -> None:
+        """Called once at the start of an episode."""
 
-    def act(self, state: AbstractState) -> np.ndarray:
-        raise NotImplementedError
+    @abstractmethod
+    def act(self, state: AbstractState, cameras) -> np.ndarray:
+        """The pose action for this step."""
+
+
+def goto(cmd: np.ndarray, hand: np.ndarray, waypoint, speed: float, tolerance: float) -> tuple:
+    """One step of a commanded point toward `waypoint` at `speed` (m per step): (the new
+    command, whether both it and the hand have arrived, the hand within `tolerance`)."""
+    delta = waypoint - cmd
+    dist = np.linalg.norm(delta)
+    new = waypoint.copy() if dist <= speed else cmd + delta * (speed / dist)
+    return new, bool(dist <= speed and np.linalg.norm(hand - waypoint) < tolerance)
 
 
 _REGISTRY: dict[str, dict[str, Callable[[], Behavior]]] = {}
@@ -68,7 +115,7 @@ def register(task: str, name: str, factory: Callable[[], Behavior]) -> None:
 
 
 def behavior_names(task: str) -> list[str]:
-    _load(task)
+    task_spec(task)  # a clear error for an unknown task
     if task not in _REGISTRY:
         raise VglbError(f"no behaviors for task {task!r}; tasks with behaviors: {', '.join(sorted(_REGISTRY))}")
     return list(_REGISTRY[task])
@@ -79,14 +126,6 @@ def make_behavior(task: str, name: str) -> Behavior:
     if name not in names:
         raise VglbError(f"unknown {task} behavior {name!r}; see 'vglb behaviors --task {task}'")
     return _REGISTRY[task][name]()
-
-
-def _load(task: str) -> None:
-    # Libraries register themselves on import; import the one asked for.
-    if task == "grasp":
-        import vglb.behaviors.grasp  # noqa: F401
-    elif task == "push":
-        import vglb.behaviors.push  # noqa: F401  (the shipped library: vglb/models/push_library.json)
 
 
 # -- state sources ----------------------------------------------------------------------------
@@ -107,8 +146,6 @@ class StateSource:
         self._offset = self.rng.normal(0.0, self.noise, 3) if (self.rng is not None and self.noise > 0) else np.zeros(3)
         self._estimate = None
         if self.kind == "multiview":
-            from vglb.sim.scene import TABLE_TOP
-
             self._estimate = estimate_object_box(env.observe_views(self.views), table_z=TABLE_TOP)
         return self.state(env)
 

@@ -23,9 +23,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from vglb.behaviors.base import AbstractState, Behavior, register
-from vglb.sim.robot import FINGER_OPEN
-from vglb.sim.scene import TABLE_TOP
+from vglb.behaviors.base import AbstractState, Behavior, goto, register
+from vglb.sim.robot import FINGER_OPEN, hand_rotation
+from vglb.world import TABLE_TOP
 
 # (alpha, beta, gamma, eta) in Table 2's order.
 TABLE2 = [
@@ -56,6 +56,7 @@ PREGRASP_BACKOFF = 0.08
 LIFT_HEIGHT = 0.08
 FINGERTIP_CLEARANCE = 0.008  # m between a fingertip's centre and the table, when opening
 SPEED = {"approach": 0.02, "descend": 0.01, "lift": 0.015, "carry": 0.015}  # m per control step
+ARRIVED = 0.01  # m: the hand is at a waypoint
 TIMEOUT = {"approach": 45, "descend": 20, "close": 22, "lift": 15, "carry": 40}  # control steps
 
 
@@ -68,20 +69,8 @@ def grasp_name(index: int) -> str:
     return f"g{index:02d}_{kind}_{where}_el{gamma}_yaw{eta}_{depth}{extra}"
 
 
-def hand_rotation(d: np.ndarray, gamma_deg: float, eta_deg: float) -> np.ndarray:
-    """TCP orientation (columns: hand x, finger-closing y, approach z) for approach azimuth d
-    (unit, horizontal), elevation gamma and wrist yaw eta."""
-    eta = np.deg2rad(eta_deg)
-    y = np.array([-np.sin(eta), np.cos(eta), 0.0])
-    z = np.array([0.0, 0.0, -1.0])
-    top = np.column_stack([np.cross(y, z), y, z])
-    tilt = np.deg2rad(90.0 - gamma_deg)
-    axis = np.cross([0.0, 0.0, 1.0], d)
-    quat = np.zeros(4)
-    mujoco.mju_axisAngle2Quat(quat, axis / np.linalg.norm(axis), tilt)
-    rot = np.zeros(9)
-    mujoco.mju_quat2Mat(rot, quat)
-    return rot.reshape(3, 3) @ top
+def _wrap180(deg: float) -> float:
+    return (deg + 90.0) % 180.0 - 90.0
 
 
 class GraspController(Behavior):
@@ -97,6 +86,17 @@ class GraspController(Behavior):
     def params(self) -> dict:
         return {"alpha": self.alpha.tolist(), "beta": self.beta.tolist(), "gamma": self.gamma,
                 "eta": self.eta, "top_grasp": self.index < TOP_GRASPS}
+
+    def turned(self, degrees: float) -> str | None:
+        """Only grasps at the box centre (alpha x, y = 0) turn with the object: the same grasp
+        with the wrist yaw turned by `degrees` (a parallel gripper repeats every 180 degrees)."""
+        if self.alpha[0] or self.alpha[1]:
+            return None
+        want = _wrap180(self.eta - degrees)
+        for i, (alpha, beta, gamma, eta) in enumerate(TABLE2):
+            if (alpha, beta, gamma) == TABLE2[self.index][:3] and abs(_wrap180(eta - want)) < 1e-6:
+                return grasp_name(i)
+        return None
 
     def plan(self, state: AbstractState):
         """Grasp point, approach direction (unit, toward the object) and hand rotation."""
@@ -123,11 +123,8 @@ class GraspController(Behavior):
         self.carry_target = None
 
     def _goto(self, state: AbstractState, waypoint, speed) -> bool:
-        """Move the commanded point toward waypoint; True once both it and the TCP are there."""
-        delta = waypoint - self.cmd
-        dist = np.linalg.norm(delta)
-        self.cmd = waypoint.copy() if dist <= speed else self.cmd + delta * (speed / dist)
-        return dist <= speed and np.linalg.norm(state.gripper_pos - waypoint) < 0.01
+        self.cmd, arrived = goto(self.cmd, state.gripper_pos, waypoint, speed, ARRIVED)
+        return arrived
 
     def _next(self, phase: str, reached: bool) -> None:
         if not reached and phase in ("approach", "descend"):

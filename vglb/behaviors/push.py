@@ -15,9 +15,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from vglb.behaviors.base import AbstractState, Behavior
-from vglb.behaviors.grasp import hand_rotation
-from vglb.sim.scene import TABLE_TOP
+from vglb.behaviors.base import AbstractState, Behavior, goto, register
+from vglb.sim.robot import hand_rotation
+from vglb.world import TABLE_TOP
 
 # name: (default, low, high). The learned range of each parameter.
 PARAMS = {
@@ -30,6 +30,8 @@ PARAMS = {
 }
 TRANSIT_SPEED = 0.02   # m per control step above the table
 DESCEND_SPEED = 0.02
+ARRIVED = 0.015         # m: the hand is at a waypoint
+PHASE_STEPS = {"above": 40, "down": 20}  # control steps a phase may take before the next one starts
 LEAD = 0.03            # m the command may run ahead of the hand while pushing (limits the force)
 SAFE_ABOVE = 0.05      # m above the object's top while moving over it
 MIN_HEIGHT = 0.012     # m above the table: the closed fingertips must clear it
@@ -95,20 +97,18 @@ class PushController(Behavior):
         return wrist_quat(self.wrist_yaw)
 
     def _goto(self, state: AbstractState, waypoint, speed) -> bool:
-        delta = waypoint - self.cmd
-        dist = np.linalg.norm(delta)
-        self.cmd = waypoint.copy() if dist <= speed else self.cmd + delta * (speed / dist)
-        return dist <= speed and np.linalg.norm(state.gripper_pos - waypoint) < 0.015
+        self.cmd, arrived = goto(self.cmd, state.gripper_pos, waypoint, speed, ARRIVED)
+        return arrived
 
     def act(self, state: AbstractState) -> np.ndarray:
         self.phase_steps += 1
         u = self._direction(state)
         if self.phase == "above":  # over the start point, clear of the object
             over = np.array([self.start[0], self.start[1], self.z_safe])
-            if self._goto(state, over, TRANSIT_SPEED) or self.phase_steps > 40:
+            if self._goto(state, over, TRANSIT_SPEED) or self.phase_steps > PHASE_STEPS["above"]:
                 self.phase, self.phase_steps = "down", 0
         elif self.phase == "down":
-            if self._goto(state, self.start, DESCEND_SPEED) or self.phase_steps > 20:
+            if self._goto(state, self.start, DESCEND_SPEED) or self.phase_steps > PHASE_STEPS["down"]:
                 self.phase, self.phase_steps = "push", 0
         elif self.phase == "push":
             to_goal = np.linalg.norm(state.goal[:2] - state.object_pos[:2])
@@ -181,8 +181,6 @@ def load_library(path: Path = LIBRARY_FILE) -> dict:
 
 
 def _register_library() -> None:
-    from vglb.behaviors.base import register
-
     for name, entry in load_library().items():
         register("push", name, lambda n=name, e=entry: PushController(n, e["params"], e["subset"]))
 

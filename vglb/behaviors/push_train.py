@@ -22,8 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
-from vglb.errors import VglbError
+from vglb.behaviors.push import PARAMS, PushController, clip_params, default_params
+from vglb.behaviors.rollout import rollout_seed, run_rollout
+from vglb.errors import VglbError, check_int
+from vglb.jobs import Runner
+from vglb.objects.catalogue import Config, catalogue
 from vglb.paths import atomic_path
+from vglb.tasks import cached_env
 
 ROTATED = (0, 45, 90, 135)
 SUBSETS = (["camera", "cap", "basket"] + [f"keyboard_{a}" for a in ROTATED]
@@ -36,8 +41,6 @@ def behavior_name(subset: str) -> str:
 
 
 def subset_configs(subset: str, split: str = "train") -> list:
-    from vglb.objects.catalogue import catalogue
-
     if subset not in SUBSETS:
         raise VglbError(f"unknown push subset {subset!r}; choose one of: {', '.join(SUBSETS)}")
     configs = catalogue("push", split)
@@ -50,23 +53,16 @@ def subset_configs(subset: str, split: str = "train") -> list:
 def score(make, configs: list, seed: int) -> tuple:
     """(success rate, mean final distance) on `configs` of the behavior `make()` builds, one
     rollout each with seeds of (config, seed): every push learner is measured this way."""
-    from vglb.behaviors.rollout import rollout_seed, run_rollout
-    from vglb.labels.collect import cached_env
-
     env = cached_env("push", configs[0].split, 128)
     runs = [run_rollout(env, make(), c, rollout_seed(c.id, "cem", seed)) for c in configs]
     return float(np.mean([r.success for r in runs])), float(np.mean([r.final_distance for r in runs]))
 
 
 def _score(params: dict, configs: list, seed: int) -> tuple:
-    from vglb.behaviors.push import PushController
-
     return score(lambda: PushController(params=params), configs, seed)
 
 
 def _score_job(job: dict) -> tuple:
-    from vglb.objects.catalogue import Config
-
     return job["k"], _score(job["params"], [Config.from_dict(c) for c in job["configs"]], job["seed"])
 
 
@@ -78,16 +74,14 @@ def measured_configs(pool: list, measure: int, seed: int) -> list:
 
 
 def cem(subset: str, iterations: int = 8, population: int = 12, configs: int = 8, seed: int = 0,
-        measure: int = 40, workers: int = 1, log=print) -> dict:
+        measure: int = 40, runner: Runner = Runner(workers=1), log=print) -> dict:
     """Learn one push behavior's parameters on its subset; returns its library entry."""
-    from vglb.behaviors.push import PARAMS, clip_params, default_params
-    from vglb.labels.collect import run_jobs
-
     pool = subset_configs(subset)
     if not pool:
         raise VglbError(f"push subset {subset!r} has no training configs")
-    if iterations < 1 or population < 2 or configs < 1:
-        raise VglbError("--iterations >= 1, --population >= 2 and --configs >= 1, please")
+    check_int("--iterations", iterations, 1)
+    check_int("--population", population, 2)
+    check_int("--configs", configs, 1)
     names = list(PARAMS)
     lo, hi = np.array([PARAMS[n][1] for n in names]), np.array([PARAMS[n][2] for n in names])
     to_params = lambda x: clip_params(dict(zip(names, lo + np.clip(x, 0, 1) * (hi - lo))))  # noqa: E731
@@ -102,7 +96,7 @@ def cem(subset: str, iterations: int = 8, population: int = 12, configs: int = 8
             xs[0] = x0  # the untrained controller competes too
         jobs = [{"k": k, "params": to_params(x), "configs": [c.to_dict() for c in batch], "seed": seed}
                 for k, x in enumerate(xs)]
-        scores = dict(run_jobs(_score_job, jobs, "local", workers))
+        scores = dict(runner.map(_score_job, jobs))
         keys = [(scores[k][0], -scores[k][1]) for k in range(population)]
         order = sorted(range(population), key=lambda k: keys[k], reverse=True)
         elite = xs[order[:max(2, population // 4)]]

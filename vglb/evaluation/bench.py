@@ -7,17 +7,21 @@ import time
 import mujoco
 import numpy as np
 
-from vglb.objects.catalogue import get_config
+from vglb.behaviors.base import behavior_names, make_behavior
+from vglb.behaviors.rollout import rollout_seed, run_rollout
+from vglb.labels.collect import label_config
+from vglb.objects.catalogue import catalogue, get_config
+from vglb.perception.views import paper_views
+from vglb.selector.model import PRESETS, build_selector, preset, views_sample
 from vglb.sim import scene
-from vglb.sim.camera import paper_views
+from vglb.tasks import cached_env, make_env
+from vglb.tasks.tabletop import GraspEnv
 
 
 def bench_sim(control_steps: int = 2000, render_repeats: int = 30, seed: int = 0) -> dict:
     """Bare physics vs env control steps on the same grasp scene, and 5-view render time."""
-    from vglb.tasks.tabletop import GraspEnv
-
     cfg = get_config("grasp", "train", 0)
-    env = GraspEnv(split="train", render_views=False)
+    env = make_env("grasp", split="train", render_views=False)
     rng = np.random.default_rng(seed)
     episode = 150
     env_s = bare_s = 0.0
@@ -89,12 +93,6 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
     of 2 spawned workers, each warmed up (env built) before the clock starts."""
     import multiprocessing as mp
 
-    from vglb.behaviors.base import behavior_names, make_behavior
-    from vglb.behaviors.rollout import rollout_seed, run_rollout
-    from vglb.labels.collect import label_config
-    from vglb.objects.catalogue import catalogue
-    from vglb.tasks.tabletop import GraspEnv
-
     rng = np.random.default_rng(seed)
     configs = catalogue("grasp", "train")
     picks = [configs[int(i)] for i in rng.choice(len(configs), n_configs, replace=False)]
@@ -161,8 +159,6 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
 
 
 def _warm_worker() -> None:
-    from vglb.labels.collect import cached_env
-
     cached_env("grasp", "train", 128)
 
 
@@ -179,15 +175,10 @@ def bench_selector(n_objects: int = 8, batch: int = 8, steps: int = 5, decisions
     import torch
     import torch.nn.functional as F
 
-    from vglb.behaviors.base import behavior_names
-    from vglb.objects.catalogue import catalogue
-    from vglb.selector.model import PRESETS, build_selector, preset, views_sample
-    from vglb.tasks.tabletop import GraspEnv
-
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     configs = catalogue("grasp", "test")
-    env = GraspEnv(split="test", render_views=False)
+    env = make_env("grasp", split="test", render_views=False)
     samples = []
     for i in rng.choice(len(configs), n_objects, replace=False):
         env.reset(options={"config": configs[int(i)]})

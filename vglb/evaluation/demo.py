@@ -9,23 +9,22 @@ the training labels and a random one) on objects it never saw. The full measured
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
 
+from vglb.errors import VglbError
+from vglb.evaluation.evaluate import EvaluateJob, evaluate
 from vglb.evaluation.media import views_sheet, write_image
+from vglb.evaluation.protocols import protocol_views
+from vglb.jobs import Runner
 from vglb.objects.catalogue import catalogue
+from vglb.selector.checkpoint import pretrained_selector
+from vglb.tasks import make_env
 
 
 def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, workers: int | None = None) -> dict:
-    from vglb.evaluation.evaluate import evaluate, protocol_views
-    from vglb.selector.train import pretrained_selector
-    from vglb.tasks.tabletop import GraspEnv
-
-    import shutil
-
-    from vglb.errors import VglbError
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     configs = catalogue("grasp", "test")
@@ -35,9 +34,10 @@ def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, worker
     selector = Path(selector) if selector else pretrained_selector("grasp")
     run_dir = out / f"evaluation_seed{seed}"
     shutil.rmtree(run_dir, ignore_errors=True)  # a demo starts afresh (the selector may have changed)
-    results = evaluate(run_dir, {"selector_3d": selector}, indices=indices, protocols=("random",), videos=2,
-                       workers=workers, progress=False, command=f"vglb demo --out {out} --seed {seed}")
-    env = GraspEnv(split="test", render_views=False)
+    results = evaluate(EvaluateJob(out=str(run_dir), selectors={"selector_3d": str(selector)}, indices=indices,
+                                   protocols=("random",), videos=2, runner=Runner(workers=workers),
+                                   command=f"vglb demo --out {out} --seed {seed}"), progress=False)
+    env = make_env("grasp", split="test", render_views=False)
     pictures = []
     for i in indices[:3]:  # what the selector's cameras saw
         cfg = configs[i]

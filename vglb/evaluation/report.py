@@ -6,7 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
+from vglb.behaviors.base import make_behavior
+from vglb.behaviors.rollout import run_rollout
+from vglb.evaluation.media import write_video
 from vglb.paths import atomic_path
+from vglb.perception.views import View
+from vglb.tasks import make_env
 
 # The paper's figures for the same rows (supplement; NOTES.md), per task.
 PAPER = {"grasp": {"selector_3d": 0.78, "top_grasps_only": 0.67},
@@ -106,24 +111,17 @@ def _spread(rows: list[dict], n: int) -> list[dict]:
 def rollout_videos(out: Path, rows: list[dict], configs: list, n: int, image_size: int, source: str) -> list[dict]:
     """Re-run n of the 3D selector's successes and n failures, of different categories where
     there are (same seeds, same cameras: the same episodes), with a video camera."""
-    from vglb.behaviors.base import make_behavior
-    from vglb.behaviors.rollout import run_rollout
-    from vglb.sim.camera import View
-    from vglb.tasks.tabletop import GraspEnv, PushEnv
-
     by_id = {c.id: c for c in configs}
     picks = _spread([r for r in rows if r["methods"]["selector_3d"]["success"]], n)
     picks += _spread([r for r in rows if not r["methods"]["selector_3d"]["success"]
                       and r["methods"]["selector_3d"]["behavior"] is not None], n)
-    from vglb.evaluation.media import write_video
-
     written, envs = [], {}
     for r in picks:
         cfg = by_id[r["config_id"]]
         m = r["methods"]["selector_3d"]
         if (cfg.task, cfg.split) not in envs:
-            envs[cfg.task, cfg.split] = (GraspEnv if cfg.task == "grasp" else PushEnv)(
-                split=cfg.split, control="pose", render_views=False, image_size=image_size, render_mode="rgb_array")
+            envs[cfg.task, cfg.split] = make_env(
+                cfg.task, split=cfg.split, control="pose", render_views=False, image_size=image_size, render_mode="rgb_array")
         frames: list = []
         res = run_rollout(envs[cfg.task, cfg.split], make_behavior(cfg.task, m["behavior"]), cfg, m["seed"],
                           source=source, views=[View.from_dict(v) for v in r["views"]], frames=frames)

@@ -7,21 +7,31 @@ included) loses at most the configs in flight, and the same command finishes the
 (config, behavior) pair lost, repeated or half-written. Seeds depend only on (config,
 behavior, repeat), so the labels do not depend on the backend, the worker count or the order.
 When every config is done, the journal and observation shards are written out as the
-dataset files (see vglb/labels/dataset.py for the format).
+dataset files (see vglb/labels/dataset.py for the format). One collection at a time holds a
+directory (a lock file); the same command also redoes what a damaged shard or dataset file
+lost (observing those configs again) and removes the temporary files of a killed write.
 """
 from __future__ import annotations
 
 import json
 import os
 import sqlite3
+import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from vglb.errors import VglbError
+from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
+from vglb.behaviors.rollout import rollout_seed, run_rollout
+from vglb.errors import VglbError, check_int
+from vglb.jobs import Runner
 from vglb.labels import dataset as ds
+from vglb.objects.catalogue import SPLITS, Config, catalogue
 from vglb.paths import atomic_path
+from vglb.perception.views import sample_views
+from vglb.tasks import cached_env, task_spec
 
 DEFAULT_REPEATS = 5
 EARLY_STOP_FAILURES = 2  # the paper's early stop: no more rollouts after the second failure
@@ -29,27 +39,8 @@ EARLY_STOP_FAILURES = 2  # the paper's early stop: no more rollouts after the se
 
 # -- the work of one config (runs in a worker) -----------------------------------------------
 
-_ENV_CACHE: dict = {}
-
-
-def cached_env(task: str, split: str, image_size: int):
-    """One pose-controlled env per (task, split, image size) and process: workers reuse it."""
-    key = (task, split, image_size)
-    if key not in _ENV_CACHE:
-        from vglb.tasks.tabletop import GraspEnv, PushEnv
-
-        cls = GraspEnv if task == "grasp" else PushEnv
-        _ENV_CACHE[key] = cls(split=split, control="pose", render_views=False, image_size=image_size)
-    return _ENV_CACHE[key]
-
-
 def label_config(job: dict) -> dict:
     """Run the job's behaviors on one config and observe it at reset. Pure function of job."""
-    from vglb.behaviors.base import make_behavior
-    from vglb.behaviors.rollout import rollout_seed, run_rollout
-    from vglb.objects.catalogue import Config
-    from vglb.sim.camera import sample_views
-
     cfg = Config.from_dict(job["config"])
     env = cached_env(cfg.task, cfg.split, job["image_size"])
     pairs = []
@@ -90,12 +81,20 @@ class Journal:
     """SQLite record of finished configs; one transaction per config."""
 
     def __init__(self, path: Path):
-        self.db = sqlite3.connect(path, isolation_level=None)
-        self.db.execute("PRAGMA journal_mode=WAL")
-        self.db.execute("PRAGMA synchronous=FULL")
-        self.db.execute("""CREATE TABLE IF NOT EXISTS pairs (config_id TEXT, behavior TEXT, successes INT,
-                           rollouts INT, reasons TEXT, seeds TEXT, steps INT, PRIMARY KEY (config_id, behavior))""")
-        self.db.execute("CREATE TABLE IF NOT EXISTS observed (config_id TEXT PRIMARY KEY)")
+        self.db = None
+        try:
+            self.db = sqlite3.connect(path, isolation_level=None)
+            self.db.execute("PRAGMA journal_mode=WAL")
+            self.db.execute("PRAGMA synchronous=FULL")
+            self.db.execute("""CREATE TABLE IF NOT EXISTS pairs (config_id TEXT, behavior TEXT, successes INT,
+                               rollouts INT, reasons TEXT, seeds TEXT, steps INT, PRIMARY KEY (config_id, behavior))""")
+            self.db.execute("CREATE TABLE IF NOT EXISTS observed (config_id TEXT PRIMARY KEY)")
+            self.db.execute("SELECT config_id, behavior, successes, rollouts, reasons, seeds, steps FROM pairs LIMIT 1")
+            self.db.execute("SELECT config_id FROM observed LIMIT 1")
+        except sqlite3.Error as err:
+            if self.db is not None:
+                self.db.close()
+            raise ds.journal_damaged(Path(path), err) from err
 
     def done_pairs(self) -> set:
         return set(self.db.execute("SELECT config_id, behavior FROM pairs"))
@@ -115,113 +114,106 @@ class Journal:
             if result["obs"] is not None:
                 self.db.execute("INSERT INTO observed VALUES (?)", (result["config_id"],))
 
+    def forget_observed(self, config_ids: list[str], obs_dir: Path) -> None:
+        """Drop the observations of config_ids (damaged shards): the next pass observes them again."""
+        with self.db:
+            self.db.execute("BEGIN")
+            self.db.executemany("DELETE FROM observed WHERE config_id = ?", [(i,) for i in config_ids])
+        for i in config_ids:
+            (obs_dir / f"{i}.npz").unlink(missing_ok=True)
+
     def close(self) -> None:
         self.db.close()
 
 
 def _write_shard(path: Path, obs: dict) -> None:
     with atomic_path(path) as tmp:
-        np.savez(tmp, box=obs["box"], pose=obs["pose"], goal=obs["goal"],
-                 views=np.array(json.dumps(obs["views"])), **obs["arrays"])
+        with open(tmp, "wb") as f:
+            np.savez(f, box=obs["box"], pose=obs["pose"], goal=obs["goal"],
+                     views=np.array(json.dumps(obs["views"])), **obs["arrays"])
+            f.flush()
+            os.fsync(f.fileno())  # on disk before the journal row that says it is
 
 
 # -- the collection ------------------------------------------------------------------------------
 
-def collect(task: str, split: str, out, repeats: int = DEFAULT_REPEATS, backend: str = "local",
-            workers: int | None = None, limit: int | None = None, address: str | None = None,
-            source: str = "ground_truth", extra_views: int = 0, image_size: int = 128,
-            behaviors: list[str] | None = None, progress: bool = True) -> dict:
-    """Collect (or finish collecting) the labels of task/split into `out`; returns a summary."""
-    from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
-    from vglb.objects.catalogue import catalogue
+@dataclass(frozen=True)
+class CollectJob:
+    """What `vglb collect` does: every behavior (or `behaviors`) on the split's configs (or the
+    first `limit`), `repeats` rollouts each, the object state from `source`, the paper's 5
+    views plus `extra_views` random ones observed per config at `image_size` px."""
 
-    if backend not in ("local", "ray"):
-        raise VglbError(f"unknown backend {backend!r}; choose 'local' or 'ray'")
-    if not 1 <= repeats <= 20:
-        raise VglbError(f"--repeats must be 1..20, got {repeats}")
-    if source not in STATE_SOURCES:
-        raise VglbError(f"unknown state source {source!r}; choose one of: {', '.join(STATE_SOURCES)}")
-    if workers is not None and workers < 1:
-        raise VglbError(f"--workers must be at least 1, got {workers}")
-    names = behavior_names(task) if behaviors is None else list(behaviors)
-    for n in names:
-        make_behavior(task, n)  # validates names
-    configs = catalogue(task, split)
-    if limit is not None:
-        if limit < 1:
-            raise VglbError(f"--limit must be at least 1, got {limit}")
-        configs = configs[:limit]
-    manifest = ds.new_manifest(task, split, repeats, names, [c.id for c in configs], source, extra_views,
-                               image_size, EARLY_STOP_FAILURES)
-    out = Path(out)
+    task: str
+    split: str
+    out: str
+    repeats: int = DEFAULT_REPEATS
+    limit: int | None = None
+    source: str = "ground_truth"
+    extra_views: int = 0
+    image_size: int = 128
+    behaviors: tuple | None = None
+    runner: Runner = Runner()
+
+    def __post_init__(self):
+        task_spec(self.task)
+        if self.split not in SPLITS:
+            raise VglbError(f"unknown split {self.split!r}; choose one of: {', '.join(SPLITS)}")
+        check_int("--repeats", self.repeats, 1, 20)
+        if self.limit is not None:
+            check_int("--limit", self.limit, 1)
+        if self.source not in STATE_SOURCES:
+            raise VglbError(f"unknown state source {self.source!r}; choose one of: {', '.join(STATE_SOURCES)}")
+        check_int("--extra-views", self.extra_views, 0, 30)
+        check_int("image size", self.image_size, 16, 1024)
+        if self.behaviors is not None:
+            object.__setattr__(self, "behaviors", tuple(self.behaviors))
+
+
+def collect(job: CollectJob, progress: bool = True) -> dict:
+    """Collect (or finish collecting) the labels of job.task/split into job.out; returns a summary."""
+    names = behavior_names(job.task) if job.behaviors is None else list(job.behaviors)
+    library = [{"name": n, "params": make_behavior(job.task, n).params()} for n in names]  # validates the names
+    configs = catalogue(job.task, job.split)
+    if job.limit is not None:
+        configs = configs[:job.limit]
+    manifest = ds.new_manifest(job.task, job.split, job.repeats, library, [c.id for c in configs], job.source,
+                               job.extra_views, job.image_size, EARLY_STOP_FAILURES)
+    out = Path(job.out)
     ds.prepare_dir(out, manifest)
-    if ds.is_finalised(out):
+    if ds.is_finalised(out) and ds.intact(out):
         return ds.info(out)
-    journal = Journal(out / ds.JOURNAL)
-    obs_dir = out / ds.SHARDS
-    obs_dir.mkdir(exist_ok=True)
-    done, observed = journal.done_pairs(), journal.observed()
-    jobs = []
-    for c in configs:
-        todo = [n for n in names if (c.id, n) not in done]
-        if todo or c.id not in observed:
-            jobs.append({"config": c.to_dict(), "behaviors": todo, "repeats": repeats, "source": source,
-                         "observe": c.id not in observed, "extra_views": extra_views, "image_size": image_size})
-    bar = _Progress(total_pairs=len(configs) * len(names), done_pairs=len(done), enabled=progress)
-    try:
-        for result in run_jobs(label_config, jobs, backend, workers, address):
-            journal.commit(result, obs_dir)
-            bar.update(result["pairs"])
-    finally:
-        bar.close()
-        journal.close()
-    ds.finalise(out)
+    with ds.collection_lock(out):  # one collection per directory at a time
+        ds.prepare_dir(out, manifest)  # again under the lock: another start may have come first
+        ds.remove_temps(out)  # left by a run killed while writing a file
+        ds.reopen(out)  # a finalised dataset with a damaged file: built again from the journal
+        journal = Journal(out / ds.JOURNAL)
+        obs_dir = out / ds.SHARDS
+        obs_dir.mkdir(exist_ok=True)
+        done, observed = journal.done_pairs(), journal.observed()
+        bad = ds.damaged_shards(out, [c.id for c in configs if c.id in observed])
+        if bad:  # finalise would fail on them every time: observe those configs again
+            journal.forget_observed(bad, obs_dir)
+            observed -= set(bad)
+            print(f"vglb: {len(bad)} observation shard(s) in {obs_dir} were missing or damaged "
+                  f"({', '.join(bad[:5])}{', ...' if len(bad) > 5 else ''}); observing those configs again",
+                  file=sys.stderr)
+        jobs = []
+        for c in configs:
+            todo = [n for n in names if (c.id, n) not in done]
+            if todo or c.id not in observed:
+                jobs.append({"config": c.to_dict(), "behaviors": todo, "repeats": job.repeats,
+                             "source": job.source, "observe": c.id not in observed,
+                             "extra_views": job.extra_views, "image_size": job.image_size})
+        bar = _Progress(total_pairs=len(configs) * len(names), done_pairs=len(done), enabled=progress)
+        try:
+            for result in job.runner.map(label_config, jobs):
+                journal.commit(result, obs_dir)
+                bar.update(result["pairs"])
+        finally:
+            bar.close()
+            journal.close()
+        ds.finalise(out)
     return ds.info(out)
-
-
-def run_jobs(fn, jobs: list[dict], backend: str = "local", workers: int | None = None, address: str | None = None):
-    """Yield fn(job) for every job, in completion order: in this process (1 worker), a spawn
-    process pool, or Ray. `fn` must be a module-level function (workers import it)."""
-    if not jobs:
-        return
-    if backend == "ray":
-        yield from _run_ray(fn, jobs, workers, address)
-        return
-    workers = workers or len(os.sched_getaffinity(0))
-    if workers == 1:
-        for job in jobs:
-            yield fn(job)
-        return
-    import multiprocessing as mp
-
-    # spawn, not fork: each worker gets a fresh GL and MuJoCo state.
-    with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
-        yield from pool.imap_unordered(fn, jobs, chunksize=1)
-
-
-def _worker_init() -> None:
-    os.environ["OMP_NUM_THREADS"] = "1"  # one core per worker process (read when torch loads)
-    import vglb  # noqa: F401  (GL backend chosen before MuJoCo loads)
-
-
-def _run_ray(fn, jobs: list[dict], workers: int | None, address: str | None):
-    try:
-        import ray
-    except ImportError as err:
-        raise VglbError("the Ray backend needs ray: pip install 'ray==2.60.0'") from err
-    started = not ray.is_initialized()
-    if started:
-        kwargs = {"address": address} if address else {"num_cpus": workers or len(os.sched_getaffinity(0))}
-        ray.init(include_dashboard=False, logging_level="ERROR", log_to_driver=False, **kwargs)
-    try:
-        task = ray.remote(num_cpus=1)(fn)
-        pending = [task.remote(j) for j in jobs]
-        while pending:
-            ready, pending = ray.wait(pending, num_returns=1)
-            yield ray.get(ready[0])
-    finally:
-        if started:
-            ray.shutdown()
 
 
 class _Progress:

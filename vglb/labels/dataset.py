@@ -16,6 +16,7 @@ Layout of a dataset directory (schema version 1):
                        box [N,2,3] (world-aligned lo, hi), pose [N,7] (position, quat wxyz),
                        goal [N,3], views [N] (JSON of the camera Views), config_id [N]
     journal.sqlite     the collection's journal (resume and audit); shards/ while collecting
+    collect.lock       held (flock) by the collection running in the directory, if any
 
 success_rate = successes / repeats: with the early stop (no rollout after the second failure)
 the rollouts not run count as failures, as in the paper. A success label is success_rate >=
@@ -25,68 +26,157 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import sqlite3
+import sys
+from collections import Counter
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from vglb.errors import VglbError
+from vglb.objects.catalogue import catalogue
 from vglb.paths import atomic_path
 
 FORMAT = "vglb-labels"
 SCHEMA_VERSION = 1
 MANIFEST, CONFIGS, LABELS, OBSERVATIONS = "manifest.json", "configs.jsonl", "labels.parquet", "observations.h5"
-JOURNAL, SHARDS = "journal.sqlite", "shards"
+JOURNAL, SHARDS, LOCK = "journal.sqlite", "shards", "collect.lock"
 SUCCESS_THRESHOLD = 0.8
 # Fields that must agree for a second run to continue a collection.
 _IDENTITY = ("format", "schema_version", "task", "split", "repeats", "early_stop_failures", "state_source",
              "image_size", "extra_views", "behaviors", "config_ids")
+# What an observation shard (shards/<config_id>.npz) and observations.h5 hold.
+SHARD_KEYS = ("rgb", "depth", "mask", "K", "extrinsics", "box", "pose", "goal", "views")
+# atomic_path's temporary files (.NAME.XXXXXXXX.SUFFIX) of the dataset's own files: left by a kill.
+_TEMP = re.compile("|".join(re.escape(f".{n}.") + "[a-z0-9_]+" + re.escape(Path(n).suffix)
+                            for n in (MANIFEST, CONFIGS, LABELS, OBSERVATIONS)))
+_SHARD_TEMP = re.compile(r"\.[0-9a-f]+\.npz\.[a-z0-9_]+\.npz")
 
 
 def new_manifest(task, split, repeats, behaviors, config_ids, source, extra_views, image_size, early_stop) -> dict:
-    from vglb.behaviors.base import make_behavior
-
+    """`behaviors`: [{"name", "params"}] in label order."""
     return {"format": FORMAT, "schema_version": SCHEMA_VERSION, "task": task, "split": split,
             "repeats": repeats, "early_stop_failures": early_stop, "state_source": source,
             "image_size": image_size, "extra_views": extra_views,
-            "behaviors": [{"name": n, "params": make_behavior(task, n).params()} for n in behaviors],
+            "behaviors": list(behaviors),
             "config_ids": list(config_ids), "finalised": False}
 
 
 def read_manifest(path: Path) -> dict:
     path = Path(path)
+    if not path.exists():
+        raise VglbError(f"{path} does not exist: give a label dataset directory (made by 'vglb collect')")
+    if not path.is_dir():
+        raise VglbError(f"{path} is a file, not a label dataset directory (made by 'vglb collect')")
     f = path / MANIFEST
     if not f.is_file():
-        raise VglbError(f"{path} is not a vglb label dataset (no {MANIFEST})")
+        what = "it is empty" if not any(path.iterdir()) else f"no {MANIFEST}"
+        raise VglbError(f"{path} is not a vglb label dataset ({what})")
     try:
         m = json.loads(f.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+    except (OSError, ValueError) as err:
         raise VglbError(f"{f} is corrupted ({err}); nothing was changed") from err
     if not isinstance(m, dict) or m.get("format") != FORMAT:
         raise VglbError(f"{path} is not a vglb label dataset ({MANIFEST} is not of format {FORMAT!r})")
     if m.get("schema_version") != SCHEMA_VERSION:
         raise VglbError(f"{path} has schema version {m.get('schema_version')}; this vglb reads {SCHEMA_VERSION}")
+    missing = [k for k in _IDENTITY if k not in m]
+    if (missing or not isinstance(m["config_ids"], list) or not isinstance(m["behaviors"], list)
+            or not all(isinstance(b, dict) and "name" in b for b in m["behaviors"])):
+        raise VglbError(f"{f} is corrupted (missing or malformed: {', '.join(missing) or 'config_ids or behaviors'}); "
+                        "nothing was changed")
     return m
 
 
 def prepare_dir(out: Path, manifest: dict) -> None:
-    """Start a new collection in `out`, or check that `out` holds this same one."""
+    """Start a new collection in `out`, or check that `out` holds this same one (and rewrite its
+    configs.jsonl, which the catalogue determines, if that is missing or unreadable)."""
     if out.exists() and not out.is_dir():
         raise VglbError(f"{out} exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()):
+    entries = {p.name for p in out.iterdir()} if out.is_dir() else set()
+    entries = {n for n in entries if n != LOCK and not _TEMP.fullmatch(n)}  # a killed start's leftovers
+    # A start killed between configs.jsonl and manifest.json left only the configs it wrote.
+    if entries and not (entries == {CONFIGS} and _read_text(out / CONFIGS) == _configs_text(manifest)):
         old = read_manifest(out)  # refuses foreign or corrupted directories
         diff = [k for k in _IDENTITY if old.get(k) != manifest.get(k)]
         if diff:
             raise VglbError(f"{out} holds a different collection (differs in: {', '.join(diff)}); "
                             "use another --out, or remove it to start over")
+        try:
+            read_configs(out, old)
+        except VglbError:
+            _atomic_text(out / CONFIGS, _configs_text(manifest))
+            print(f"vglb: rewrote {out / CONFIGS} from the catalogue (it was missing or unreadable)", file=sys.stderr)
         return
     out.mkdir(parents=True, exist_ok=True)
-    from vglb.objects.catalogue import catalogue
-
-    by_id = {c.id: c for c in catalogue(manifest["task"], manifest["split"])}
-    _atomic_text(out / CONFIGS, "".join(json.dumps(by_id[i].to_dict()) + "\n" for i in manifest["config_ids"]))
+    _atomic_text(out / CONFIGS, _configs_text(manifest))
     _atomic_text(out / MANIFEST, json.dumps(manifest, indent=1))
+
+
+def _configs_text(manifest: dict) -> str:
+    by_id = {c.id: c for c in catalogue(manifest["task"], manifest["split"])}
+    return "".join(json.dumps(by_id[i].to_dict()) + "\n" for i in manifest["config_ids"])
+
+
+def _read_text(path: Path) -> str | None:
+    try:
+        return path.read_text()
+    except (OSError, ValueError):
+        return None
+
+
+def read_configs(out: Path, manifest: dict) -> list[dict]:
+    """The configs of configs.jsonl, checked against the manifest's config ids."""
+    f = Path(out) / CONFIGS
+    if not f.is_file():
+        raise VglbError(f"{f} is missing; run the same 'vglb collect' again to rewrite it")
+    try:
+        configs = [json.loads(line) for line in f.read_text().splitlines()]
+        ok = ([c.get("id") for c in configs] == manifest["config_ids"]
+              and all(isinstance(c.get("category"), str) for c in configs))
+    except (OSError, ValueError, AttributeError):
+        ok = False
+    if not ok:
+        raise VglbError(f"{f} is unreadable or does not list this dataset's configs; "
+                        "run the same 'vglb collect' again to rewrite it")
+    return configs
+
+
+@contextmanager
+def collection_lock(out: Path):
+    """Hold `out`'s lock for the duration of a collection: a second one is refused. flock: the
+    lock goes when this process ends, however it ends. The lock file stays (removing it would
+    let two processes lock two different files)."""
+    import fcntl
+
+    try:
+        f = open(out / LOCK, "a")
+    except OSError as err:
+        raise VglbError(f"cannot write in {out} ({err}); use another --out") from err
+    try:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise VglbError(f"{out} is being collected by another process; wait for it or use another --out") from None
+        except OSError as err:
+            raise VglbError(f"cannot lock {out / LOCK} ({err}); use another --out on a local disk") from err
+        yield
+    finally:
+        f.close()
+
+
+def remove_temps(out: Path) -> list[Path]:
+    """Remove the temporary files that a killed write of the dataset's files (or shards) left.
+    Call it holding the collection lock: another collection's are not stray."""
+    stray = [p for p in out.iterdir() if _TEMP.fullmatch(p.name)]
+    if (out / SHARDS).is_dir():
+        stray += [p for p in (out / SHARDS).iterdir() if _SHARD_TEMP.fullmatch(p.name)]
+    for p in stray:
+        p.unlink(missing_ok=True)
+    return stray
 
 
 def is_finalised(out: Path) -> bool:
@@ -101,20 +191,51 @@ def _atomic_text(path: Path, text: str) -> None:
             os.fsync(f.fileno())
 
 
+def journal_damaged(path: Path, err) -> VglbError:
+    return VglbError(f"{path} is not a readable journal ({err}), so this collection's record is lost; "
+                     f"delete {path.parent} and collect again")
+
+
 def _journal_rows(out: Path, repeats: int) -> list[dict]:
     path = out / JOURNAL
     if not path.exists():
         return []
-    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
     try:
-        rows = db.execute("SELECT config_id, behavior, successes, rollouts, reasons, seeds, steps FROM pairs").fetchall()
-    except sqlite3.DatabaseError as err:
-        raise VglbError(f"{path} is corrupted ({err})") from err
-    finally:
-        db.close()
-    return [{"config_id": r[0], "behavior": r[1], "successes": r[2], "rollouts": r[3],
-             "success_rate": r[2] / repeats,
-             "reasons": json.loads(r[4]), "seeds": json.loads(r[5]), "steps": r[6]} for r in rows]
+        db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            rows = db.execute("SELECT config_id, behavior, successes, rollouts, reasons, seeds, steps "
+                              "FROM pairs").fetchall()
+        finally:
+            db.close()
+        return [{"config_id": r[0], "behavior": r[1], "successes": r[2], "rollouts": r[3],
+                 "success_rate": r[2] / repeats,
+                 "reasons": json.loads(r[4]), "seeds": json.loads(r[5]), "steps": r[6]} for r in rows]
+    except (sqlite3.Error, ValueError, TypeError) as err:
+        raise journal_damaged(path, err) from err
+
+
+def read_shard(path: Path) -> dict:
+    """Every array of one observation shard, or a VglbError if it is missing or unreadable."""
+    try:
+        with np.load(path) as z:
+            return {k: z[k] for k in SHARD_KEYS}
+    except Exception as err:  # zipfile.BadZipFile, EOFError, OSError, KeyError, ValueError, zlib.error...
+        raise VglbError(f"observation shard {path} is unreadable ({type(err).__name__}: {err}); "
+                        "run the same 'vglb collect' again to observe its config again") from err
+
+
+def damaged_shards(out: Path, config_ids) -> list[str]:
+    """The configs among config_ids whose shard is missing, unreadable, or shaped unlike the rest."""
+    shapes, bad = {}, []
+    for i in config_ids:
+        try:
+            shapes[i] = tuple(a.shape for a in read_shard(out / SHARDS / f"{i}.npz").values())
+        except VglbError:
+            bad.append(i)
+    if shapes:
+        usual = Counter(shapes.values()).most_common(1)[0][0]
+        bad += [i for i, s in shapes.items() if s != usual]
+    return [i for i in config_ids if i in set(bad)]
 
 
 def finalise(out: Path) -> bool:
@@ -137,12 +258,10 @@ def finalise(out: Path) -> bool:
     rows.sort(key=lambda r: order[(r["config_id"], r["behavior"])])
     table = pa.table({k: [r[k] for r in rows] for k in ("config_id", "behavior", "successes", "rollouts",
                                                           "success_rate", "reasons", "seeds", "steps")})
-    with atomic_path(out / LABELS) as tmp:
-        pq.write_table(table, tmp)
+    # The observations first: a damaged shard stops finalise before any dataset file is written.
     with atomic_path(out / OBSERVATIONS) as tmp:
         with h5py.File(tmp, "w") as h5:
-            with np.load(shards / f"{ids[0]}.npz") as z:
-                shapes = {k: z[k].shape for k in z.files}
+            shapes = {k: a.shape for k, a in read_shard(shards / f"{ids[0]}.npz").items()}
             n = len(ids)
             sets = {}
             for key, dtype in (("rgb", np.uint8), ("depth", np.float32), ("mask", np.uint8), ("K", np.float64),
@@ -155,12 +274,17 @@ def finalise(out: Path) -> bool:
             views = h5.create_dataset("views", (n,), dtype=h5py.string_dtype())
             cid = h5.create_dataset("config_id", (n,), dtype=h5py.string_dtype())
             for k, i in enumerate(ids):
-                with np.load(shards / f"{i}.npz") as z:
-                    for key, d in sets.items():
-                        d[k] = z[key]
-                    views[k] = str(z["views"])
+                z = read_shard(shards / f"{i}.npz")
+                if any(z[key].shape != shapes[key] for key in sets):
+                    raise VglbError(f"observation shard {shards / f'{i}.npz'} is not shaped like the others; "
+                                    "run the same 'vglb collect' again to observe its config again")
+                for key, d in sets.items():
+                    d[k] = z[key]
+                views[k] = str(z["views"])
                 cid[k] = i
             h5.attrs["schema_version"] = SCHEMA_VERSION
+    with atomic_path(out / LABELS) as tmp:
+        pq.write_table(table, tmp)
     m["finalised"] = True
     _atomic_text(out / MANIFEST, json.dumps(m, indent=1))
     shutil.rmtree(shards, ignore_errors=True)
@@ -177,10 +301,82 @@ def load_labels(out: Path) -> tuple[dict, list[dict]]:
         try:
             rows = pq.read_table(out / LABELS).to_pylist()
         except Exception as err:
-            raise VglbError(f"{out / LABELS} is unreadable ({err})") from err
+            raise _damaged(out, LABELS, f"is missing or unreadable ({type(err).__name__})") from err
+        names = [b["name"] for b in m["behaviors"]]
+        want = {(i, n) for i in m["config_ids"] for n in names}
+        columns = {"config_id", "behavior", "successes", "rollouts", "success_rate", "reasons", "seeds", "steps"}
+        keys = [(r["config_id"], r["behavior"]) for r in rows] if all(set(r) == columns for r in rows) else []
+        if len(keys) != len(want) or set(keys) != want:
+            raise _damaged(out, LABELS, f"does not hold one row per config and behavior ({len(want)})")
+        _check_observations(out, m)
     else:
         rows = _journal_rows(out, m["repeats"])
     return m, rows
+
+
+class DamagedDataset(VglbError):
+    """A finalised dataset whose labels.parquet or observations.h5 is missing or unreadable;
+    `damage` says which, without the advice."""
+
+    def __init__(self, damage: str, how: str):
+        super().__init__(f"{damage}; {how}")
+        self.damage = damage
+
+
+def _damaged(out: Path, name: str, what: str) -> DamagedDataset:
+    how = (f"run the same 'vglb collect' again to rebuild it from its {JOURNAL} (no rollout is run again)"
+           if (out / JOURNAL).is_file() else f"delete {out} and run 'vglb collect' again to rebuild it")
+    return DamagedDataset(f"{out} is damaged: its {name} {what}", how)
+
+
+def intact(out: Path) -> bool:
+    """Whether a finalised dataset's files are all there and readable (cheap: see load_labels)."""
+    try:
+        load_labels(out)
+    except DamagedDataset:
+        return False
+    return True
+
+
+def reopen(out: Path) -> None:
+    """Make a finalised dataset whose files are damaged a collection again, if its journal holds
+    every label: collecting then observes the configs again and writes the files anew. Call it
+    holding the collection lock."""
+    m = read_manifest(out)
+    if not m.get("finalised"):
+        return
+    try:
+        load_labels(out)
+        return
+    except DamagedDataset as err:
+        damage = err
+    n = len(m["config_ids"]) * len(m["behaviors"])
+    try:
+        complete = len(_journal_rows(out, m["repeats"])) == n
+    except VglbError:
+        complete = False
+    if not complete:
+        raise VglbError(f"{damage.damage}, and its {JOURNAL} cannot rebuild it (missing, damaged or "
+                        f"incomplete); delete {out} and run 'vglb collect' again")
+    m["finalised"] = False
+    _atomic_text(out / MANIFEST, json.dumps(m, indent=1))
+    print(f"vglb: {damage.damage}; building it again from its {JOURNAL}", file=sys.stderr)
+
+
+def _check_observations(out: Path, m: dict) -> None:
+    """That observations.h5 opens and holds every config (lengths and ids only: no arrays read)."""
+    import h5py
+
+    try:
+        with h5py.File(out / OBSERVATIONS, "r") as h5:
+            n = len(m["config_ids"])
+            short = [k for k in SHARD_KEYS + ("config_id",) if k not in h5 or h5[k].shape[:1] != (n,)]
+            ids = [] if short else [i.decode() if isinstance(i, bytes) else i for i in h5["config_id"][:]]
+    except Exception as err:  # OSError for a missing, truncated or foreign file
+        raise _damaged(out, OBSERVATIONS, f"is missing or unreadable ({type(err).__name__})") from err
+    if short or ids != m["config_ids"]:
+        raise _damaged(out, OBSERVATIONS,
+                       f"does not hold every config (bad or missing: {', '.join(short) or 'config_id'})")
 
 
 def info(out: Path) -> dict:
@@ -188,7 +384,7 @@ def info(out: Path) -> dict:
     Holds the labels' summary only, so equal labels print equal JSON."""
     m, rows = load_labels(out)
     names = [b["name"] for b in m["behaviors"]]
-    configs = [json.loads(line) for line in (Path(out) / CONFIGS).read_text().splitlines()]
+    configs = read_configs(out, m)
     category = {c["id"]: c["category"] for c in configs}
     rate = {(r["config_id"], r["behavior"]): r["success_rate"] for r in rows}
     done_ids = [i for i in m["config_ids"] if all((i, n) in rate for n in names)]
@@ -237,7 +433,7 @@ class LabelDataset:
         for r in rows:
             self.success_rate[row[r["config_id"]], col[r["behavior"]]] = r["success_rate"]
         self.labels = (self.success_rate >= threshold).astype(np.float32)
-        self.configs = [json.loads(line) for line in (self.path / CONFIGS).read_text().splitlines()]
+        self.configs = read_configs(self.path, m)
         self._h5 = None
 
     def __len__(self) -> int:

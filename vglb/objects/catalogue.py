@@ -20,8 +20,8 @@ import numpy as np
 
 from vglb.errors import VglbError
 from vglb.objects.generators import CATEGORIES, generate
-from vglb.sim.camera import View, paper_views
-from vglb.sim.scene import WORKSPACE_CENTRE
+from vglb.perception.views import View, paper_views
+from vglb.world import WORKSPACE_CENTRE
 
 TASKS = ("grasp", "push")
 SPLITS = ("train", "test")

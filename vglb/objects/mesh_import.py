@@ -2,10 +2,19 @@
 
 The decomposition depends only on the file's bytes and the CoACD settings, so it is cached
 by their hash under the vglb cache; scale and mass are applied afterwards and cost nothing.
+
+CoACD is C++ and aborts the whole process on some broken meshes (a failed assertion), so it
+runs in a child process with a time limit: a crash or a hang becomes one clear VglbError.
 """
 from __future__ import annotations
 
 import hashlib
+import json
+import math
+import signal
+import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -19,49 +28,138 @@ DEFAULT_DENSITY = 500.0  # kg/m^3, when no mass is given
 COACD_THRESHOLD = 0.05
 COACD_MAX_HULLS = 16
 
+# What counts as a table-top object the Franka hand can act on (grasp or push).
+# Size: the largest side of the scaled bounding box. Under 1 cm the object is smaller than a
+# finger pad (about 2 cm) and the pushing tool's contact patch, so neither grasp nor push can
+# place it; over 0.5 m it no longer fits on the table in front of the robot: centred at the
+# workspace (0.5 m ahead of the base) it would reach from 0.25 m to 0.75 m, and the table ends
+# at 0.9 m, the arm's reach at about 0.85 m.
+EXTENT_RANGE = (0.01, 0.5)  # m
+# Mass (given, or volume x density): from 1 g (a paper clip) to 3 kg, the Franka Panda's
+# rated payload; anything heavier the arm cannot lift and a push would only stall it.
+MASS_RANGE = (0.001, 3.0)  # kg
+# Densest element (osmium). The convex pieces never undercount a mesh's volume, so no real
+# object gets a higher density from mass / volume: above it the mass or scale is a mistake.
+DENSITY_MAX = 22_600.0  # kg/m^3
+# The longest a decomposition may take before its child process is stopped. Household meshes of
+# up to ~100k triangles take seconds to a minute; a mesh that takes 5 minutes needs simplifying.
+COACD_TIMEOUT_S = 300.0
+# What the child process runs: "module:function", called as function(vertices, faces) -> hulls.
+COACD_TARGET = "vglb.objects.mesh_import:coacd_parts"
+
 
 def import_mesh(path, scale=1.0, mass: float | None = None, density: float | None = None,
                 rgba=(0.6, 0.6, 0.6, 1.0)) -> ObjectShape:
     """Load, decompose into convex pieces, scale (scalar or per axis) and give a mass (kg).
 
-    The mesh's units are taken as metres. Mass, if given, overrides density."""
+    The mesh's units are taken as metres. Mass, if given, overrides density. The scaled
+    object must be a table-top object: largest side within EXTENT_RANGE, mass within MASS_RANGE,
+    density at most DENSITY_MAX; anything else is a VglbError naming the value and the range."""
     path = Path(path)
-    s = np.broadcast_to(np.asarray(scale, float), (3,))
-    if np.any(s <= 0) or not np.all(np.isfinite(s)):
-        raise VglbError(f"scale must be positive, got {scale}")
-    if mass is not None and not mass > 0:
-        raise VglbError(f"mass must be positive (kg), got {mass}")
-    if density is not None and not density > 0:
-        raise VglbError(f"density must be positive (kg/m^3), got {density}")
-    hulls = _decomposition(path)
+    s = _scale(scale)
+    if mass is not None:
+        mass = _number(mass, "mass", "kg")
+        if not MASS_RANGE[0] <= mass <= MASS_RANGE[1]:
+            raise VglbError(f"mass must be within {_range(MASS_RANGE, 'kg')} (the Franka Panda's "
+                            f"payload is 3 kg), got {mass:g} kg")
+    if density is not None:
+        density = _number(density, "density", "kg/m^3")
+        if not 0 < density <= DENSITY_MAX:
+            raise VglbError(f"density must be positive and at most {DENSITY_MAX:g} kg/m^3 (osmium), "
+                            f"got {density:g} kg/m^3")
+    hulls = _decomposition(path, s)
     hulls = [h * s for h in hulls]
+    _check_size(path, np.concatenate(hulls), scale)
     volume = sum(_hull_volume(h) for h in hulls)
+    if not (math.isfinite(volume) and volume > 0):
+        raise VglbError(f"mesh {path} has no volume after decomposition ({volume:g} m^3): repair the mesh")
     if mass is not None:
         density = mass / volume
-    density = DEFAULT_DENSITY if density is None else density
+        if density > DENSITY_MAX:
+            raise VglbError(f"mass {mass:g} kg in mesh {path}'s {volume:.3g} m^3 is a density of "
+                            f"{density:.3g} kg/m^3, above the densest material ({DENSITY_MAX:g} kg/m^3): "
+                            f"give a smaller mass or a larger scale")
+    else:
+        density = DEFAULT_DENSITY if density is None else density
+        total = density * volume
+        if not MASS_RANGE[0] <= total <= MASS_RANGE[1]:
+            raise VglbError(f"mesh {path} scaled by {_fmt(scale)} weighs {total:.3g} kg at {density:g} kg/m^3, "
+                            f"outside the allowed {_range(MASS_RANGE, 'kg')}: give a mass within it")
     shape = ObjectShape("custom", [Part(h, float(density)) for h in hulls], tuple(rgba),
                         params=dict(path=str(path), scale=list(s), mass=density * volume))
     return shape.centred()
 
 
-def _decomposition(path: Path) -> list[np.ndarray]:
+def _range(r, unit: str) -> str:
+    return f"{r[0]:g} .. {r[1]:g} {unit}"
+
+
+def _fmt(scale) -> str:
+    try:
+        return f"{float(scale):g}"
+    except (TypeError, ValueError):
+        return str([float(x) for x in np.ravel(scale)])
+
+
+def _number(value, what: str, unit: str) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise VglbError(f"{what} must be a number ({unit}), got {value!r}") from None
+    return x  # NaN and inf too: the caller's range check refuses them, naming its range
+
+
+def _scale(scale) -> np.ndarray:
+    try:
+        s = np.broadcast_to(np.asarray(scale, float), (3,))
+    except (TypeError, ValueError):
+        raise VglbError(f"scale must be a number or three numbers (x, y, z), got {scale!r}") from None
+    if not (np.all(np.isfinite(s)) and np.all(s > 0)):
+        raise VglbError(f"scale must be positive and finite, got {_fmt(scale)}")
+    return s
+
+
+def _check_size(path: Path, scaled_vertices: np.ndarray, scale) -> None:
+    """Refuse a scaled mesh whose largest side is outside EXTENT_RANGE."""
+    ext = scaled_vertices.max(0) - scaled_vertices.min(0)
+    big = float(ext.max())
+    lo, hi = EXTENT_RANGE
+    if lo <= big <= hi:
+        return
+    hint = "choose a scale that brings it into range"
+    if np.ndim(scale) == 0 and big > 0:
+        s = float(scale)
+        hint = f"use a scale within {s * lo / big:.3g} .. {s * hi / big:.3g}"
+    raise VglbError(f"mesh {path} scaled by {_fmt(scale)} is {big:.3g} m across, outside the allowed "
+                    f"{_range(EXTENT_RANGE, 'm')} for a table-top object: {hint}")
+
+
+def _decomposition(path: Path, scale=None, target=COACD_TARGET,
+                   timeout: float = COACD_TIMEOUT_S) -> list[np.ndarray]:
+    """The mesh's convex pieces (unscaled), from the cache or a fresh CoACD run in a child.
+
+    `scale`, if given, is checked against the mesh's size before a fresh decomposition, so an
+    absurd scale is refused at once rather than after minutes of CoACD."""
+    if path.is_dir():
+        raise VglbError(f"{path} is a directory, not a mesh file: give the mesh file inside it")
     if not path.is_file():
         raise VglbError(f"mesh file not found: {path}")
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise VglbError(f"unsupported mesh format {path.suffix!r}: use one of {', '.join(MESH_SUFFIXES)}")
-    raw = path.read_bytes()
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise VglbError(f"cannot read mesh {path}: {err.strerror or err}") from None
     key = hashlib.sha1(raw + f"{COACD_THRESHOLD}-{COACD_MAX_HULLS}".encode()).hexdigest()[:16]
     cached = cache_dir("meshes") / f"{key}.npz"
     if cached.exists():
         with np.load(cached) as z:
             return [z[k] for k in sorted(z.files, key=lambda k: int(k[1:]))]
     verts, faces = _load(path)
-    import coacd
-
-    coacd.set_log_level("error")
-    parts = coacd.run_coacd(coacd.Mesh(verts, faces), threshold=COACD_THRESHOLD,
-                            max_convex_hull=COACD_MAX_HULLS, seed=0)
-    hulls = [np.asarray(v, float) for v, _ in parts if len(v) >= 4]
+    if scale is not None:
+        _check_size(path, verts * np.broadcast_to(np.asarray(scale, float), (3,)), scale)
+    hulls = _run_isolated(path, verts, faces, target, timeout)
+    hulls = [np.asarray(h, float) for h in hulls if len(h) >= 4]
     if not hulls:
         raise VglbError(f"convex decomposition of {path} produced no solid piece")
     with atomic_path(cached) as tmp:  # a killed process never leaves a truncated cache entry
@@ -69,18 +167,103 @@ def _decomposition(path: Path) -> list[np.ndarray]:
     return hulls
 
 
+def coacd_parts(vertices: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
+    """CoACD's convex pieces of a mesh, as vertex clouds. May abort the process: run it via
+    _run_isolated."""
+    import coacd
+
+    coacd.set_log_level("error")
+    parts = coacd.run_coacd(coacd.Mesh(vertices, faces), threshold=COACD_THRESHOLD,
+                            max_convex_hull=COACD_MAX_HULLS, seed=0)
+    return [np.asarray(v, float) for v, _ in parts]
+
+
+# The child: import the target by name, read the mesh, write the pieces. sys.path is the
+# parent's, so a target defined anywhere the parent can import (a test module) is found. Its own
+# alarm, a little after the parent's limit, ends it even if the parent was killed meanwhile.
+_CHILD = """
+import importlib, json, signal, sys
+if hasattr(signal, "alarm"):
+    signal.alarm(int(float(sys.argv[5])) + 10)
+sys.path[:] = json.loads(sys.argv[4])
+import numpy as np
+module, _, name = sys.argv[1].partition(":")
+fn = importlib.import_module(module)
+for attr in name.split("."):
+    fn = getattr(fn, attr)
+with np.load(sys.argv[2]) as z:
+    vertices, faces = z["vertices"], z["faces"]
+hulls = fn(vertices, faces)
+np.savez(sys.argv[3], **{f"h{i}": np.asarray(h, float) for i, h in enumerate(hulls)})
+"""
+
+
+def _run_isolated(path: Path, vertices: np.ndarray, faces: np.ndarray, target=COACD_TARGET,
+                  timeout: float = COACD_TIMEOUT_S) -> list[np.ndarray]:
+    """target(vertices, faces) -> list of (N, 3) arrays, run in a fresh Python process.
+
+    `target` is "module:function" or a module-level function (a spawned child cannot see a
+    monkeypatched attribute, so the function to run is named here). The child exiting on a signal
+    or with an error, or running past `timeout` seconds, is a VglbError naming `path`."""
+    if callable(target):
+        target = f"{target.__module__}:{target.__qualname__}"
+    with tempfile.TemporaryDirectory(prefix="vglb-coacd-") as tmp:
+        src, dst = Path(tmp) / "mesh.npz", Path(tmp) / "hulls.npz"
+        np.savez(src, vertices=np.asarray(vertices, float), faces=np.asarray(faces, np.int64))
+        cmd = [sys.executable, "-c", _CHILD, target, str(src), str(dst), json.dumps(sys.path), str(timeout)]
+        try:
+            done = subprocess.run(cmd, capture_output=True, text=True, errors="replace", timeout=timeout)
+        except subprocess.TimeoutExpired:
+            raise VglbError(f"CoACD ran past its {timeout:g} s limit on {path} and was stopped; "
+                            f"simplify the mesh (fewer triangles) or repair it") from None
+        if done.returncode != 0:
+            rc = done.returncode
+            if rc < 0:
+                try:
+                    what = f"signal {-rc}, {signal.Signals(-rc).name}"
+                except ValueError:
+                    what = f"signal {-rc}"
+            else:
+                what = f"exit code {rc}"
+            lines = [ln.strip() for ln in done.stderr.splitlines() if ln.strip()]
+            said = f" ({lines[-1][:200]})" if lines else ""
+            raise VglbError(f"CoACD crashed ({what}) on {path}{said}; simplify or repair the mesh")
+        if not dst.is_file():
+            raise VglbError(f"CoACD returned no result on {path}; simplify or repair the mesh")
+        with np.load(dst) as z:
+            return [z[k] for k in sorted(z.files, key=lambda k: int(k[1:]))]
+
+
 def _load(path: Path):
     import trimesh
 
+    # Read twice: unprocessed, to see the file's own vertices (processing silently drops NaN and
+    # inf ones, leaving a torn mesh), then processed exactly as before, so CoACD gets the same
+    # input as it always has and the cached decompositions stay valid.
     try:
+        raw = trimesh.load(path, process=False)
+        if isinstance(raw, trimesh.PointCloud):
+            raise VglbError(f"cannot read mesh {path}: no triangles found (only {len(raw.vertices)} "
+                            f"loose vertices)")
+        parts = raw.geometry.values() if isinstance(raw, trimesh.Scene) else [raw]
+        clouds = [np.asarray(g.vertices, float) for g in parts if hasattr(g, "vertices")]
+        raw_verts = np.concatenate(clouds) if clouds else np.zeros((0, 3))
+        if not np.all(np.isfinite(raw_verts)):
+            bad = int(np.sum(~np.all(np.isfinite(raw_verts), axis=1)))
+            raise VglbError(f"mesh {path} has {bad} of {len(raw_verts)} vertices that are not finite "
+                            f"(NaN or inf): repair the mesh")
         mesh = trimesh.load(path, force="mesh")
+    except VglbError:
+        raise
     except Exception as err:
-        raise VglbError(f"cannot read mesh {path}: {err}") from err
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise VglbError(f"cannot read mesh {path}: no triangles found")
+        raise VglbError(f"cannot read mesh {path}: {err}") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.vertices) == 0:
+        raise VglbError(f"cannot read mesh {path}: no vertices found (empty, or not a mesh)")
+    if len(mesh.faces) == 0:
+        raise VglbError(f"cannot read mesh {path}: no triangles found (only {len(mesh.vertices)} loose vertices)")
     verts = np.asarray(mesh.vertices, float)
     if not np.all(np.isfinite(verts)):
-        raise VglbError(f"cannot read mesh {path}: non-finite vertices")
+        raise VglbError(f"mesh {path} has vertices that are not finite (NaN or inf): repair the mesh")
     ext = verts.max(0) - verts.min(0)
     if np.min(ext) <= 0:
         raise VglbError(f"mesh {path} is flat (extents {ext.tolist()} m): it has no volume")

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vglb.errors import VglbError
+
 
 @dataclass
 class Part:
@@ -48,8 +50,6 @@ class ObjectShape:
     def scaled(self, scale) -> "ObjectShape":
         s = np.broadcast_to(np.asarray(scale, float), (3,))
         if np.any(s <= 0) or not np.all(np.isfinite(s)):
-            from vglb.errors import VglbError
-
             raise VglbError(f"scale must be positive and finite, got {list(s)}")
         parts = [Part(p.vertices * s, p.density, p.rgba, p.friction) for p in self.parts]
         return ObjectShape(self.category, parts, self.rgba, dict(self.params))

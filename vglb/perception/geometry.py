@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from vglb.errors import VglbError
+from vglb.errors import ObjectNotSeen
 
 MASK_BACKGROUND, MASK_OBJECT, MASK_ROBOT, MASK_TABLE = 0, 1, 2, 3
 
@@ -37,7 +37,7 @@ def estimate_object_box(views: list[dict], table_z: float | None = None, trim: f
     pts = [unproject(v["depth"], v["K"], v["extrinsics"], v["mask"] == MASK_OBJECT) for v in views]
     pts = np.concatenate(pts) if pts else np.zeros((0, 3))
     if len(pts) < 10:
-        raise VglbError("the object is not visible in the views: cannot estimate its box")
+        raise ObjectNotSeen("the object is not visible in the views: cannot estimate its box")
     lo, hi = np.percentile(pts, trim, axis=0), np.percentile(pts, 100 - trim, axis=0)
     if table_z is not None:
         lo[2] = min(lo[2], table_z)

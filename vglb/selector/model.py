@@ -21,6 +21,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
+from vglb.errors import ObjectNotSeen, VglbError
 from vglb.perception.geometry import MASK_OBJECT, estimate_object_box, unproject
 from vglb.perception.lift import SCENE_HI, SCENE_LO, Grid, crop, lift
 
@@ -46,8 +47,6 @@ class SelectorConfig:
     goal_frame: bool = False
 
     def __post_init__(self):
-        from vglb.errors import VglbError
-
         if self.encoder not in ENCODERS:
             raise VglbError(f"unknown encoder {self.encoder!r}; choose one of: {', '.join(ENCODERS)}")
         if self.encoder == "2d" and self.aux_occupancy:
@@ -68,8 +67,6 @@ PRESETS = {"default": {}, "original": {"scene_grid": 64, "grid": 32}}
 
 def preset(name: str, n_behaviors: int, task: str = "grasp", **overrides) -> SelectorConfig:
     if name not in PRESETS:
-        from vglb.errors import VglbError
-
         raise VglbError(f"unknown selector configuration {name!r}; choose one of: {', '.join(PRESETS)}")
     return SelectorConfig(n_behaviors=n_behaviors, task=task, **{**PRESETS[name], **overrides})
 
@@ -111,8 +108,6 @@ def turn_views(sample: dict, theta: float, centre) -> dict:
 def goal_frame_sample(sample: dict) -> dict:
     """The sample with the world turned about the vertical through the object so that the
     direction from the object to the task's goal is +x: a push seen as it will be pushed."""
-    from vglb.errors import VglbError
-
     if sample.get("goal") is None:
         raise VglbError("a goal-frame selector needs the task's goal with each sample")
     # The turn is about the centroid of the object's seen points: it turns with the scene
@@ -120,7 +115,7 @@ def goal_frame_sample(sample: dict) -> dict:
     points = np.concatenate([unproject(d, k, e, m == MASK_OBJECT).reshape(-1, 3) for d, m, k, e in
                              zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])])
     if not len(points):
-        raise VglbError("the views do not see the object: no goal frame")
+        raise ObjectNotSeen("the views do not see the object: no goal frame")
     centre = points.mean(0)
     d = np.asarray(sample["goal"], float)[:2] - centre[:2]
     turned = turn_views(sample, -np.degrees(np.arctan2(d[1], d[0])), centre)
@@ -128,11 +123,11 @@ def goal_frame_sample(sample: dict) -> dict:
     return turned
 
 
-def _image_stack(rgb, depth, mask) -> tuple:
+def _image_stack(rgb, depth, mask, device=None) -> tuple:
     """[V, 5, H, W] network input (rgb in [0, 1], depth in m, object mask), depth, object mask."""
-    rgb_t = torch.as_tensor(np.asarray(rgb)).float().permute(0, 3, 1, 2) / 255.0
-    depth_t = torch.as_tensor(np.asarray(depth)).float()
-    obj = torch.as_tensor(np.asarray(mask) == MASK_OBJECT)
+    rgb_t = torch.as_tensor(np.asarray(rgb), device=device).float().permute(0, 3, 1, 2) / 255.0
+    depth_t = torch.as_tensor(np.asarray(depth), device=device).float()
+    obj = torch.as_tensor(np.asarray(mask) == MASK_OBJECT, device=device)
     return torch.cat([rgb_t, depth_t[:, None], obj[:, None].float()], 1), depth_t, obj
 
 
@@ -179,6 +174,10 @@ class SelectorBase(nn.Module):
         """[B, code] unit-length object codes."""
         raise NotImplementedError
 
+    @property
+    def device(self) -> torch.device:
+        return self.keys.device
+
     def scores(self, code: torch.Tensor) -> torch.Tensor:
         return code @ F.normalize(self.keys, dim=1).T / self.cfg.temperature
 
@@ -213,7 +212,7 @@ class Selector(SelectorBase):
         if c.scene_grid:
             grid = Grid(SCENE_LO, SCENE_HI, c.scene_grid)
         s = c.image_stride
-        x, depth_t, obj = _image_stack(sample["rgb"], sample["depth"], sample["mask"])
+        x, depth_t, obj = _image_stack(sample["rgb"], sample["depth"], sample["mask"], self.device)
         feats = self.enc2d(x)
         depth_s, obj_s = depth_t[:, ::s, ::s], obj[:, ::s, ::s]
         k = torch.as_tensor(np.asarray(sample["K"])).float().clone()
@@ -243,7 +242,7 @@ class Selector(SelectorBase):
             _, o = lift(np.zeros((len(depth), 1) + depth.shape[1:], np.float32), depth, t["K"], t["extrinsics"],
                         grid, valid=obj)
             occ.append(o)
-        target = torch.stack(occ)[:, None]
+        target = torch.stack(occ)[:, None].to(features.device)
         logits = self.occupancy_head(features)
         pos = target.mean().clamp(min=1e-3)  # the surface is a few percent of the grid: balance it
         return F.binary_cross_entropy_with_logits(logits, target, pos_weight=(1 - pos) / pos)
@@ -267,7 +266,7 @@ class Selector2D(SelectorBase):
         relative to the box centre's depth, object mask), bilinear resample."""
         lo, hi = sample_box(sample)
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-        x, depth_t, _ = _image_stack(sample["rgb"], sample["depth"], sample["mask"])
+        x, depth_t, _ = _image_stack(sample["rgb"], sample["depth"], sample["mask"], self.device)
         V, _, H, W = x.shape
         S, theta = self.cfg.crop2d, []
         centre_depth = []
@@ -282,8 +281,9 @@ class Selector2D(SelectorBase):
             # affine map from the crop's [-1, 1]^2 to the image's normalised coordinates
             theta.append([[side / W, 0, (2 * cu + 1) / W - 1], [0, side / H, (2 * cv + 1) / H - 1]])
             centre_depth.append(z[8])
-        theta = torch.tensor(theta, dtype=torch.float32)
-        rel = torch.where(depth_t > 0, depth_t - torch.tensor(centre_depth, dtype=torch.float32)[:, None, None], 0.0)
+        theta = torch.tensor(theta, dtype=torch.float32, device=self.device)
+        centre_depth = torch.tensor(centre_depth, dtype=torch.float32, device=self.device)
+        rel = torch.where(depth_t > 0, depth_t - centre_depth[:, None, None], 0.0)
         x = torch.cat([x[:, :3], rel[:, None] * 10.0, x[:, 4:]], 1)  # decimetres: a unit-scale channel
         g = F.affine_grid(theta, (V, 5, S, S), align_corners=False)
         return F.grid_sample(x, g, mode="bilinear", padding_mode="zeros", align_corners=False)

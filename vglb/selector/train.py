@@ -1,4 +1,4 @@
-"""Training the selector from behavior outcomes, and its checkpoints.
+"""Training the selector from behavior outcomes.
 
 Each step draws configs from the label dataset and, per config, a random subset of its
 observed views (so the selector learns from whatever cameras there are), estimates the
@@ -7,33 +7,27 @@ against 1[success rate >= 0.8]. Validation holds out a seeded tenth of the train
 (every config of a held-out mesh), so it measures what the test split asks: objects not
 seen in training. The checkpoint keeps the weights of the best validation epoch; it carries
 the model config, the behavior names, the task, the best fixed behavior on the training
-labels and the training history, and is written atomically after every epoch.
+labels and the training history, and is written atomically after every epoch
+(vglb.selector.checkpoint).
 """
 from __future__ import annotations
 
 import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 
-from vglb.errors import VglbError
-from vglb.paths import atomic_path, read_checkpoint
-from vglb.selector.model import VIEW_ARRAYS, SelectorBase, SelectorConfig, build_selector, sample_box, turn_views
-
-CHECKPOINT_FORMAT, CHECKPOINT_VERSION = "vglb-selector", 1
-PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "models"  # shipped checkpoints (see its README)
-
-
-def pretrained_selector(task: str = "grasp") -> Path:
-    """The shipped selector checkpoint of a task."""
-    path = PRETRAINED_DIR / f"selector_{task}.pt"
-    if not path.is_file():
-        raise VglbError(f"no pretrained {task} selector is shipped ({path} is missing)")
-    return path
-
+from vglb.behaviors.base import behavior_names, make_behavior
+from vglb.errors import VglbError, check_float, check_int
+from vglb.jobs import torch_device
+from vglb.labels.dataset import LabelDataset, read_manifest
+from vglb.selector.checkpoint import save_checkpoint
+from vglb.selector.model import VIEW_ARRAYS, SelectorBase, build_selector, preset, sample_box, turn_views
+from vglb.tasks import task_spec
 
 def _sample(item: dict, rng: np.random.Generator, views: tuple, pool=None) -> dict:
     pool = np.arange(item["rgb"].shape[0]) if pool is None else np.asarray(pool)
@@ -42,26 +36,17 @@ def _sample(item: dict, rng: np.random.Generator, views: tuple, pool=None) -> di
     return {**{key: item[key][pick] for key in VIEW_ARRAYS}, "goal": item.get("goal")}
 
 
-def _wrap180(deg: float) -> float:
-    return (deg + 90.0) % 180.0 - 90.0
-
-
-def yaw_relabelling(params: list[dict], theta: float) -> tuple:
+def yaw_relabelling(behaviors: list, theta: float) -> tuple:
     """Labels for the world turned by `theta` degrees about the vertical: (src, known) with
     behavior j's outcome on the turned object = behavior src[j]'s on the original, where
-    known[j]. Only grasps at the box centre (alpha x, y = 0) turn with the object, their wrist
-    yaw by theta (a parallel gripper repeats every 180 degrees); the others' outcomes are
-    unknown (masked out of the loss)."""
-    n = len(params)
-    src, known = np.arange(n), np.zeros(n, bool)
-    for j, p in enumerate(params):
-        if "eta" not in p or p["alpha"][0] or p["alpha"][1]:
-            continue
-        want = _wrap180(p["eta"] - theta)
-        for i, q in enumerate(params):
-            if (q["alpha"], q["beta"], q["gamma"]) == (p["alpha"], p["beta"], p["gamma"]) \
-                    and abs(_wrap180(q["eta"] - want)) < 1e-6:
-                src[j], known[j] = i, True
+    known[j] (the library says which behavior turns into which: Behavior.turned); the others'
+    outcomes are unknown (masked out of the loss)."""
+    names = [b.name for b in behaviors]
+    src, known = np.arange(len(names)), np.zeros(len(names), bool)
+    for j, b in enumerate(behaviors):
+        twin = b.turned(theta)
+        if twin in names:
+            src[j], known[j] = names.index(twin), True
     return src, known
 
 
@@ -75,46 +60,100 @@ def split_by_mesh(configs: list[dict], fraction: float, rng: np.random.Generator
     return train, val
 
 
-def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, seed: int = 0,
-          views: tuple = (2, 5), val_fraction: float = 0.1, soft_labels: bool = False,
-          max_steps: int | None = None, log=print, config: SelectorConfig | None = None,
-          behaviors: list[str] | None = None, view_pool: list[int] | None = None,
-          turn_augment: float = 0.0) -> dict:
-    """Train a selector on a label dataset; returns the history. `out` is the checkpoint path.
-    `behaviors`: the subset of the dataset's behaviors to score (default all); `view_pool`:
-    which of each config's observed views training may draw from (default all);
+@dataclass(frozen=True)
+class TrainJob:
+    """What `vglb train` does. `behaviors`: the library's behaviors to score ("all", "top": the
+    grasp library's top grasps, or a list of names); `views`: how many of a config's observed
+    views a sample draws (min, max); `view_pool`: which of them it may draw from (default all);
     `turn_augment`: the fraction of samples seen with the world turned by a multiple of 30
     degrees about the vertical, their labels turned with it (see yaw_relabelling)."""
-    from vglb.behaviors.base import make_behavior
-    from vglb.labels.dataset import LabelDataset
 
+    data: str
+    out: str
+    task: str = "grasp"
+    epochs: int = 30
+    batch: int = 8
+    lr: float = 1e-3
+    seed: int = 0
+    views: tuple = (2, 5)
+    val_fraction: float = 0.1
+    soft_labels: bool = False
+    max_steps: int | None = None
+    config: str = "default"
+    encoder: str = "3d"
+    aux_occupancy: float = 0.0
+    goal_frame: bool = False
+    behaviors: tuple | str = "all"
+    view_pool: tuple | None = None
+    turn_augment: float = 0.0
+    test_data: str | None = None
+    device: str = "auto"
+
+    def __post_init__(self):
+        task_spec(self.task)
+        check_int("--epochs", self.epochs, 1)
+        check_int("--batch", self.batch, 1, 4096)
+        check_float("--lr", self.lr, 0.0, 10.0, lo_open=True)
+        check_int("--seed", self.seed, 0, 2**32 - 1)
+        lo, hi = (check_int("--min-views", self.views[0], 1, 30), check_int("--max-views", self.views[1], 1, 30))
+        if lo > hi:
+            raise VglbError(f"--min-views ({lo}) must not exceed --max-views ({hi})")
+        check_float("validation fraction", self.val_fraction, 0.0, 0.5)
+        if self.max_steps is not None:
+            check_int("max steps", self.max_steps, 1)
+        check_float("--aux-occupancy", self.aux_occupancy, 0.0, 100.0)
+        check_float("--turn-augment", self.turn_augment, 0.0, 1.0)
+        if self.behaviors == "top" and self.task != "grasp":
+            raise VglbError("--behaviors top is the grasp library's top grasps; only grasping has that subset")
+        if isinstance(self.behaviors, str) and self.behaviors not in ("all", "top"):
+            raise VglbError(f"--behaviors must be all, top or a list of names, got {self.behaviors!r}")
+        if not isinstance(self.behaviors, str):
+            object.__setattr__(self, "behaviors", tuple(self.behaviors))
+        if self.view_pool is not None:
+            object.__setattr__(self, "view_pool", tuple(int(i) for i in self.view_pool))
+        for name, path in (("--data", self.data), ("--test-data", self.test_data)):
+            if path is not None:
+                read_manifest(path)  # a clear error now, not after training
+
+    def behavior_names(self) -> list[str]:
+        names = behavior_names(self.task)
+        if self.behaviors == "top":
+            return [n for n in names if make_behavior(self.task, n).params().get("top_grasp")]
+        return names if self.behaviors == "all" else list(self.behaviors)
+
+
+def train(job: TrainJob, log=print) -> dict:
+    """Train a selector on a label dataset; returns the history (the checkpoint is job.out)."""
+    data_dir, out, epochs, batch, seed, views = job.data, job.out, job.epochs, job.batch, job.seed, job.views
+    soft_labels, max_steps, view_pool, turn_augment = job.soft_labels, job.max_steps, job.view_pool, job.turn_augment
+    device = torch_device(job.device)
     data = LabelDataset(data_dir)
-    names = list(data.behaviors) if behaviors is None else list(behaviors)
+    if data.manifest["task"] != job.task:
+        raise VglbError(f"{data_dir} labels {data.manifest['task']}, not {job.task}")
+    names = list(data.behaviors) if job.behaviors == "all" else job.behavior_names()
     missing = [n for n in names if n not in data.behaviors]
     if missing or not names:
         raise VglbError(f"{data_dir} has no labels for behaviors {missing or '(none chosen)'}")
     cols = [data.behaviors.index(n) for n in names]
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    train_idx, val_idx = split_by_mesh(data.configs, val_fraction, rng)
-    cfg = config or SelectorConfig(n_behaviors=len(names), task=data.manifest["task"])
-    if cfg.n_behaviors != len(names):
-        raise VglbError(f"config has {cfg.n_behaviors} behaviors, the training set {len(names)}")
-    if cfg.task != data.manifest["task"]:
-        raise VglbError(f"config is for {cfg.task}, {data_dir} labels {data.manifest['task']}")
-    model = build_selector(cfg)
-    opt = torch.optim.Adam(model.parameters(), lr=lr)
+    train_idx, val_idx = split_by_mesh(data.configs, job.val_fraction, rng)
+    cfg = preset(job.config, len(names), job.task, encoder=job.encoder, aux_occupancy=job.aux_occupancy,
+                 goal_frame=job.goal_frame)
+    model = build_selector(cfg).to(device)
+    opt = torch.optim.Adam(model.parameters(), lr=job.lr)
     rates = torch.as_tensor(data.success_rate[:, cols])
     target = rates if soft_labels else torch.as_tensor(data.labels[:, cols])
     best_fixed = names[int(rates.mean(0).argmax())]  # on all the training labels (a baseline's choice)
-    params = [make_behavior(cfg.task, n).params() for n in names]
-    turns = [(30.0 * k, *yaw_relabelling(params, 30.0 * k)) for k in range(1, 12)]
+    library = [make_behavior(cfg.task, n) for n in names]
+    turns = [(30.0 * k, *yaw_relabelling(library, 30.0 * k)) for k in range(1, 12)]
     if turn_augment and cfg.goal_frame:
         raise VglbError("--turn-augment turns the world, the goal frame undoes any turn: use one of them")
     if turn_augment and not any(known.any() for _, _, known in turns):
         raise VglbError("--turn-augment: no behavior of this library turns with the object")
-    args = {"data": str(data_dir), "epochs": epochs, "batch": batch, "lr": lr, "seed": seed, "views": list(views),
-            "soft_labels": soft_labels, "view_pool": view_pool, "val_fraction": val_fraction,
+    args = {"data": str(data_dir), "epochs": epochs, "batch": batch, "lr": job.lr, "seed": seed, "views": list(views),
+            "soft_labels": soft_labels, "view_pool": list(view_pool) if view_pool is not None else None,
+            "val_fraction": job.val_fraction,
             "turn_augment": turn_augment,
             "best_fixed": best_fixed, "train_configs": len(train_idx), "val_configs": len(val_idx)}
     history, step, t0 = [], 0, time.perf_counter()
@@ -135,6 +174,7 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
                     samples[k] = turn_views(samples[k], theta, (lo + hi) / 2)
                     items[k] = turn_views(items[k], theta, (lo + hi) / 2)
                     y[k], known[k] = y[k, src], torch.as_tensor(mask, dtype=torch.float32)
+            y, known = y.to(device), known.to(device)
             if cfg.aux_occupancy:
                 code, feats = model.codes_and_features(samples)
                 logits = model.scores(code)
@@ -152,9 +192,9 @@ def train(data_dir, out, epochs: int = 20, batch: int = 8, lr: float = 1e-3, see
             loss.backward()
             opt.step()
             losses.append(float(loss.detach()))
-            plain = known.all(1)  # turned samples have no label for some behaviors: not counted here
+            plain = known.all(1).cpu()  # turned samples have no label for some behaviors: not counted here
             if plain.any():
-                hits.extend(rates[idx[plain.numpy()], logits[plain].argmax(1)].tolist())
+                hits.extend(rates[idx[plain.numpy()], logits.detach().cpu()[plain].argmax(1)].tolist())
             step += 1
             if max_steps is not None and step >= max_steps:
                 break
@@ -183,8 +223,6 @@ def offline_test(model: SelectorBase, behaviors: list[str], data_dir, seed: int 
     """On another label dataset (e.g. the test split): the labelled success rate of the
     selector's choice, beside the oracle's and the best fixed behavior's on those labels.
     Offline: no rollout is executed (that is `vglb evaluate`'s job)."""
-    from vglb.labels.dataset import LabelDataset
-
     data = LabelDataset(data_dir)
     missing = [n for n in behaviors if n not in data.behaviors]
     if missing:
@@ -203,56 +241,9 @@ def evaluate_offline(model: SelectorBase, data, idx, rng, views, cols=None, view
     """Validation loss and the labelled success rate of the behavior the selector picks."""
     model.eval()
     cols = list(range(len(data.behaviors))) if cols is None else cols
-    logits = torch.cat([model([_sample(data[int(i)], rng, views, view_pool) for i in idx[b:b + 32]])
+    logits = torch.cat([model([_sample(data[int(i)], rng, views, view_pool) for i in idx[b:b + 32]]).cpu()
                         for b in range(0, len(idx), 32)])
     labels = torch.as_tensor(data.labels[idx][:, cols])
     rates = torch.as_tensor(data.success_rate[idx][:, cols])
     return {"val_loss": float(F.binary_cross_entropy_with_logits(logits, labels)),
             "val_selected_success": float(rates[torch.arange(len(idx)), logits.argmax(1)].mean())}
-
-
-def save_checkpoint(path, model: SelectorBase, behaviors: list[str], history: list, train_args: dict,
-                    state_dict: dict | None = None) -> None:
-    """`state_dict` defaults to the model's (training passes its best epoch's)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    state = state_dict if state_dict is not None else model.state_dict()
-    payload = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "config": model.cfg.to_dict(),
-               "behaviors": list(behaviors), "state_dict": state, "history": history,
-               "train_args": train_args}
-    with atomic_path(path) as tmp:
-        torch.save(payload, tmp)
-
-
-def load_checkpoint(path, task: str | None = None, behaviors: list[str] | None = None) -> tuple[SelectorBase, dict]:
-    """A selector from a checkpoint, checked against the task and behavior library it must serve."""
-    path = Path(path)
-    return selector_from_payload(read_checkpoint(path, "vglb selector"), path, task, behaviors)
-
-
-def selector_from_payload(payload, path, task: str | None = None, behaviors: list[str] | None = None) -> tuple:
-    """load_checkpoint's checks and model on an already-read checkpoint dict (`path` names it in errors)."""
-    if not isinstance(payload, dict) or payload.get("format") != CHECKPOINT_FORMAT:
-        raise VglbError(f"{path} is not a vglb selector checkpoint")
-    if payload.get("version") != CHECKPOINT_VERSION:
-        raise VglbError(f"{path} has checkpoint version {payload.get('version')}; this vglb reads {CHECKPOINT_VERSION}")
-    try:
-        cfg = SelectorConfig(**payload["config"])
-    except TypeError as err:
-        raise VglbError(f"{path} has a selector config this vglb does not know ({err})") from err
-    if task is not None and cfg.task != task:
-        raise VglbError(f"{path} is a {cfg.task} selector, not {task}")
-    scored = payload.get("behaviors", [])
-    if len(scored) != cfg.n_behaviors:
-        raise VglbError(f"{path} names {len(scored)} behaviors but its model scores {cfg.n_behaviors}")
-    unknown = [n for n in scored if behaviors is not None and n not in behaviors]
-    if unknown:
-        raise VglbError(f"{path} scores {len(scored)} behaviors, {len(unknown)} of them not in the library of "
-                        f"{len(behaviors)} ({', '.join(unknown[:3])}, ...): retrain it on labels of this library")
-    model = build_selector(cfg)
-    try:
-        model.load_state_dict(payload["state_dict"])
-    except RuntimeError as err:
-        raise VglbError(f"{path}: weights do not fit the model its config describes ({err})") from err
-    model.eval()
-    return model, payload

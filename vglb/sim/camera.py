@@ -1,4 +1,4 @@
-"""Cameras: view specifications, view layouts, and multi-view RGB-D + instance-mask rendering.
+"""Cameras in the simulator: multi-view RGB-D + instance-mask rendering of vglb.perception.views' Views.
 
 Array conventions are those of vglb.perception.geometry (K, OpenCV camera-to-world, depth in
 metres, mask ids). MuJoCo's cameras look down -z with y up; `_opencv_extrinsics` is the one
@@ -7,73 +7,14 @@ place that converts.
 from __future__ import annotations
 
 import os
-from dataclasses import asdict, dataclass
 
 import mujoco
 import numpy as np
 
 from vglb.errors import VglbError
 from vglb.perception.geometry import MASK_BACKGROUND, MASK_OBJECT, MASK_ROBOT, MASK_TABLE, intrinsics
-from vglb.sim.scene import OBJECT_BODY, WORKSPACE_CENTRE
-DEFAULT_LOOKAT = tuple(WORKSPACE_CENTRE + np.array([0.0, 0.0, 0.05]))
-
-
-@dataclass(frozen=True)
-class View:
-    """A camera on a sphere around `lookat`: azimuth 0 looks from the table front (+x) back
-    toward the robot, positive azimuth moves toward +y; elevation is above the table plane."""
-
-    azimuth: float = 0.0     # degrees
-    elevation: float = 40.0  # degrees
-    distance: float = 0.8    # metres
-    lookat: tuple = DEFAULT_LOOKAT
-    fovy: float = 45.0       # degrees, vertical
-
-    def __post_init__(self):
-        if not (0.0 < self.distance < 10.0):
-            raise VglbError(f"camera distance must be in (0, 10) m, got {self.distance}")
-        if not (-90.0 <= self.elevation <= 90.0):
-            raise VglbError(f"camera elevation must be in [-90, 90] deg, got {self.elevation}")
-        if not (1.0 <= self.fovy <= 170.0):
-            raise VglbError(f"camera fovy must be in [1, 170] deg, got {self.fovy}")
-        object.__setattr__(self, "lookat", tuple(float(x) for x in self.lookat))
-
-    @property
-    def position(self) -> np.ndarray:
-        az, el = np.deg2rad(self.azimuth), np.deg2rad(self.elevation)
-        offset = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
-        return np.asarray(self.lookat) + self.distance * offset
-
-    def to_dict(self) -> dict:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "View":
-        return cls(**{**d, "lookat": tuple(d.get("lookat", DEFAULT_LOOKAT))})
-
-
-def paper_views(elevation: float = 40.0, distance: float = 0.65) -> list[View]:
-    """The paper's 5 views: azimuth -90, -45, 0, 45, 90 deg relative to the table front."""
-    return [View(az, elevation, distance) for az in (-90.0, -45.0, 0.0, 45.0, 90.0)]
-
-
-def original_views() -> list[View]:
-    """The original code's layout: radius 0.5 m, pitch 20/40/60 deg, yaw every 36 deg (30 views)."""
-    return [View(yaw, pitch, 0.5) for pitch in (20.0, 40.0, 60.0) for yaw in np.arange(0.0, 360.0, 36.0)]
-
-
-def sample_views(rng: np.random.Generator, n: int, azimuth=(-90.0, 90.0), elevation=(20.0, 60.0),
-                 distance=(0.6, 1.0), lookat_jitter: float = 0.0) -> list[View]:
-    """n random views on a hemisphere shell, uniform in azimuth, elevation and distance."""
-    for name, (lo, hi) in (("azimuth", azimuth), ("elevation", elevation), ("distance", distance)):
-        if lo > hi:
-            raise VglbError(f"{name} range must be (low, high), got ({lo}, {hi})")
-    views = []
-    for _ in range(int(n)):
-        look = np.asarray(DEFAULT_LOOKAT) + rng.uniform(-lookat_jitter, lookat_jitter, 3) * [1, 1, 0]
-        views.append(View(float(rng.uniform(*azimuth)), float(rng.uniform(*elevation)),
-                          float(rng.uniform(*distance)), tuple(look)))
-    return views
+from vglb.perception.views import View
+from vglb.sim.scene import OBJECT_BODY
 
 
 def _opencv_extrinsics(glcam_left, glcam_right) -> np.ndarray:

@@ -335,3 +335,19 @@ def top_down_rotation(yaw: float = 0.0) -> np.ndarray:
     z = np.array([0.0, 0.0, -1.0])  # approach direction
     y = np.cross(z, x)
     return np.column_stack([x, y, z])
+
+
+def hand_rotation(d: np.ndarray, gamma_deg: float, eta_deg: float) -> np.ndarray:
+    """TCP orientation (columns: hand x, finger-closing y, approach z) for approach azimuth d
+    (unit, horizontal), elevation gamma and wrist yaw eta."""
+    eta = np.deg2rad(eta_deg)
+    y = np.array([-np.sin(eta), np.cos(eta), 0.0])
+    z = np.array([0.0, 0.0, -1.0])
+    top = np.column_stack([np.cross(y, z), y, z])
+    tilt = np.deg2rad(90.0 - gamma_deg)
+    axis = np.cross([0.0, 0.0, 1.0], d)
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, axis / np.linalg.norm(axis), tilt)
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    return rot.reshape(3, 3) @ top

@@ -1,23 +1,17 @@
 """The table-top scene: floor, table, lights, the Panda, and one object of convex pieces.
 
-World frame: z up, metres. The table top is at z = TABLE_TOP; the robot's base sits on the
-table at the origin (in x, y) facing +x; objects start around WORKSPACE_CENTRE. The table
-front (where camera azimuth 0 looks from) is the +x side, facing the robot.
+The world's frame and the table's place are vglb.world's.
 """
 from __future__ import annotations
 
 import functools
 
 import mujoco
-import numpy as np
 
 from vglb.objects.shapes import ObjectShape
 from vglb.sim.robot import load_panda_spec
+from vglb.world import TABLE_CENTRE, TABLE_HALF, TABLE_TOP, WORKSPACE_CENTRE, on_table  # noqa: F401
 
-TABLE_TOP = 0.4
-TABLE_CENTRE = np.array([0.35, 0.0])
-TABLE_HALF = np.array([0.55, 0.6])  # x spans -0.2 .. 0.9, y spans -0.6 .. 0.6
-WORKSPACE_CENTRE = np.array([0.5, 0.0, TABLE_TOP])
 TIMESTEP = 0.002
 SUBSTEPS = 20  # 25 Hz control, as the paper's simulation
 CONTROL_DT = TIMESTEP * SUBSTEPS
@@ -76,8 +70,3 @@ def build_model(shape: ObjectShape, pos, quat) -> mujoco.MjModel:
     spec = _base_spec().copy()
     add_object(spec, shape, pos, quat)
     return spec.compile()
-
-
-def on_table(xy, margin: float = 0.0) -> bool:
-    return (abs(xy[0] - TABLE_CENTRE[0]) <= TABLE_HALF[0] - margin
-            and abs(xy[1] - TABLE_CENTRE[1]) <= TABLE_HALF[1] - margin)

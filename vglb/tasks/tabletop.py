@@ -26,7 +26,8 @@ from scipy.spatial import ConvexHull
 from vglb.errors import VglbError
 from vglb.objects.catalogue import FLIPS, Config, catalogue
 from vglb.sim import scene
-from vglb.sim.camera import MultiViewRenderer, View
+from vglb.perception.views import View
+from vglb.sim.camera import MultiViewRenderer
 from vglb.sim.robot import PandaController, top_down_rotation
 
 SUCCESS_DISTANCE = 0.05

@@ -1,0 +1,196 @@
+"""Abstract 3D + Image by behavior cloning (supplement E.4): successful expert demonstrations
+with camera frames, and the policy fitted to them.
+
+Each demonstration stores the frames of two cameras: the paper's front (0 deg) view and one
+random view inside the training ranges, so single-view and multi-view training (Table 3) use
+the same demos. Loss 1.0 L2 + 0.1 L1 on the action + 0.1 L2 on the object position.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from tqdm import tqdm
+
+from vglb.baselines.experts import IMAGE_EVERY, STATE_IN, expert_name, run_episode
+from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, action_loss, image_tensor, save_policy
+from vglb.behaviors.base import make_behavior
+from vglb.behaviors.rollout import rollout_seed
+from vglb.errors import VglbError, check_int
+from vglb.jobs import Runner
+from vglb.objects.catalogue import SPLITS, Config, catalogue
+from vglb.paths import atomic_path, refuse_foreign_dir
+from vglb.perception.views import TRAINING_RANGES, paper_views, sample_views
+from vglb.tasks import cached_env
+
+DEMO_REPEAT = 2000    # rollout seeds of demonstrations: repeat indices no labels or evaluation use
+VIEW_KINDS = ("front", "random")
+NO_DEMO = "no_demo.json"  # the configs no expert succeeded on (and the directory's mark)
+
+
+def _demo_job(job: dict) -> dict:
+    cfg = Config.from_dict(job["config"])
+    env = cached_env("push", cfg.split, IMAGE_SIZE)
+    views = [paper_views()[2], sample_views(np.random.default_rng([int(cfg.id, 16) % 2**32, 11]), 1,
+                                            **TRAINING_RANGES)[0]]
+
+    def frame(t):
+        obs = env.observe_views(views, size=IMAGE_SIZE)
+        return (np.stack([o["rgb"] for o in obs]),
+                np.stack([np.round(o["depth"] * 1000).clip(0, 65535).astype(np.uint16) for o in obs]))
+
+    tried = []
+    for name in (expert_name(cfg), "p24_general"):
+        for k in range(job["tries"]):
+            seed = rollout_seed(cfg.id, name, DEMO_REPEAT + k)
+            ep = run_episode(env, cfg, seed, make_behavior("push", name), frame=frame)
+            tried.append(name)
+            if ep["success"] and len(ep["inputs"]) % IMAGE_EVERY == 0:
+                return {"config_id": cfg.id, "expert": name, "seed": seed, "tries": len(tried),
+                        "inputs": ep["inputs"], "labels": ep["labels"], "objects": ep["objects"],
+                        "rgb": np.stack([f[0] for f in ep["frames"]]), "depth_mm": np.stack([f[1] for f in ep["frames"]]),
+                        "views": [v.to_dict() for v in views]}
+    return {"config_id": cfg.id, "expert": None, "tries": len(tried)}
+
+
+@dataclass(frozen=True)
+class DemosJob:
+    """What `vglb demos` does: one successful expert demonstration per push config of `split`
+    (or of its first `limit`), up to `tries` rollouts of each expert."""
+
+    out: str
+    split: str = "train"
+    limit: int | None = None
+    tries: int = 3
+    runner: Runner = Runner()
+
+    def __post_init__(self):
+        if self.split not in SPLITS:
+            raise VglbError(f"unknown split {self.split!r}; choose one of: {', '.join(SPLITS)}")
+        if self.limit is not None:
+            check_int("--limit", self.limit, 1)
+        check_int("--tries", self.tries, 1, 20)
+
+    def configs(self) -> list:
+        return catalogue("push", self.split)[:self.limit]
+
+
+def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = True) -> dict:
+    """One successful expert demonstration per config (front + one random view per frame),
+    each in its own file OUT/<config id>.npz: run again to resume. `configs`: instead of the
+    job's (a chosen few). Returns a summary."""
+    out = Path(job.out)
+    refuse_foreign_dir(out, NO_DEMO, "a demonstrations directory", suffixes=(".npz",))
+    out.mkdir(parents=True, exist_ok=True)
+    configs = job.configs() if configs is None else configs
+    failed_file = out / NO_DEMO
+    failed = set(json.loads(failed_file.read_text())) if failed_file.exists() else set()
+    jobs = [{"config": c.to_dict(), "tries": job.tries} for c in configs
+            if not (out / f"{c.id}.npz").exists() and c.id not in failed]
+    t0 = time.perf_counter()
+    bar = tqdm(total=len(configs), initial=len(configs) - len(jobs), unit="demo", disable=not progress)
+    for r in job.runner.map(_demo_job, jobs):
+        if r["expert"] is None:
+            failed.add(r["config_id"])
+        else:
+            meta = {k: r[k] for k in ("config_id", "expert", "seed", "tries", "views")}
+            with atomic_path(out / f"{r['config_id']}.npz") as tmp:
+                with open(tmp, "wb") as f:
+                    np.savez_compressed(f, inputs=r["inputs"], labels=r["labels"], objects=r["objects"], rgb=r["rgb"],
+                                        depth_mm=r["depth_mm"], meta=json.dumps(meta))
+        with atomic_path(failed_file) as tmp:  # also the directory's mark: it holds demonstrations
+            Path(tmp).write_text(json.dumps(sorted(failed)))
+        bar.update(1)
+    bar.close()
+    if not failed_file.exists():
+        failed_file.write_text("[]")
+    return {"demos": len(list(out.glob("*.npz"))), "no_demo": len(failed), "seconds": round(time.perf_counter() - t0, 1)}
+
+
+def load_demos(directory, view: str):
+    """Stacked demonstrations of one camera: inputs [N, T, 21], labels [N, T, 5], objects [N, F, 3]
+    (the object's position at each frame), rgb [N, F, H, W, 3] uint8 and depth_mm [N, F, H, W]
+    uint16 (kept so until a batch needs them), config_ids."""
+    if view not in VIEW_KINDS:
+        raise VglbError(f"unknown demo view {view!r}; choose one of: {', '.join(VIEW_KINDS)}")
+    files = sorted(Path(directory).glob("*.npz"))
+    if not files:
+        raise VglbError(f"no demonstrations in {directory}; collect them with 'vglb demos --task push --out {directory}'")
+    v = VIEW_KINDS.index(view)
+    keys = {"inputs": [], "labels": [], "objects": [], "rgb": [], "depth_mm": [], "config_ids": []}
+    for f in files:
+        try:
+            with np.load(f) as z:
+                for k in ("inputs", "labels", "objects"):
+                    keys[k].append(z[k])
+                keys["rgb"].append(z["rgb"][:, v])
+                keys["depth_mm"].append(z["depth_mm"][:, v])
+                keys["config_ids"].append(json.loads(str(z["meta"]))["config_id"])
+        except Exception as err:  # truncated, or not one of ours: name the file
+            raise VglbError(f"{f} is not a readable demonstration ({type(err).__name__}: {err}); delete it and run "
+                            "'vglb demos' again to redo it") from err
+    lengths = {len(x) for x in keys["inputs"]}
+    if len(lengths) != 1:
+        raise VglbError(f"{directory}: demonstrations of different lengths {sorted(lengths)}")
+    return {k: (np.stack(v_) if k != "config_ids" else v_) for k, v_ in keys.items()}
+
+
+def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 32, lr: float = 1e-3,
+             seed: int = 0, val_fraction: float = 0.1, max_demos: int | None = None, log=print) -> dict:
+    """Behavior cloning of Abstract 3D + Image on the demos of one camera kind; best validation epoch kept."""
+    torch.manual_seed(seed)
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(seed)
+    d = load_demos(demos_dir, view)
+    n = len(d["inputs"]) if max_demos is None else min(max_demos, len(d["inputs"]))
+    order = rng.permutation(len(d["inputs"]))[:n]
+    n_val = max(1, int(round(n * val_fraction))) if n >= 4 else 0
+    val, train = order[:n_val], order[n_val:]
+    model = ImagePolicy()
+    model.norm.fit(d["inputs"][train].reshape(-1, STATE_IN))
+    obj_norm = Normaliser(3).fit(d["objects"][train].reshape(-1, 3))
+    opt = torch.optim.Adam(model.parameters(), lr=lr)
+    n_frames = d["rgb"].shape[1]
+    frames = [(i, k) for i in train for k in range(n_frames)]
+
+    def batch_loss(items):
+        i, k = np.array([x[0] for x in items]), np.array([x[1] for x in items])
+        img = image_tensor(d["rgb"][i, k], d["depth_mm"][i, k].astype(np.float32) / 1000)
+        kp = model.keypoints(img)
+        steps = (k[:, None] * IMAGE_EVERY + np.arange(IMAGE_EVERY)[None]).reshape(-1)
+        rows = np.repeat(i, IMAGE_EVERY)
+        pred = model(torch.as_tensor(d["inputs"][rows, steps]), kp.repeat_interleave(IMAGE_EVERY, 0))
+        a = action_loss(pred, torch.as_tensor(d["labels"][rows, steps]))
+        aux = F.mse_loss(model.aux(kp), obj_norm(torch.as_tensor(d["objects"][i, k])))
+        return a + 0.1 * aux, a, aux
+
+    history, best, best_state, t0 = [], None, None, time.process_time()
+    for epoch in range(epochs):
+        model.train()
+        perm = rng.permutation(len(frames))
+        losses = []
+        for b in range(0, len(perm), batch):
+            loss, _, _ = batch_loss([frames[j] for j in perm[b:b + batch]])
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            losses.append(loss.item())
+        model.eval()
+        with torch.no_grad():
+            vf = [(i, k) for i in val for k in range(n_frames)]
+            vl = [float(batch_loss(vf[b:b + 64])[1]) for b in range(0, len(vf), 64)] if vf else [np.mean(losses)]
+        history.append({"epoch": epoch, "train_loss": round(float(np.mean(losses)), 5),
+                        "val_action_loss": round(float(np.mean(vl)), 5), "cpu_seconds": round(time.process_time() - t0, 1)})
+        log(json.dumps(history[-1]))
+        if best is None or history[-1]["val_action_loss"] < best:
+            best, best_state = history[-1]["val_action_loss"], {k: v.clone() for k, v in model.state_dict().items()}
+    model.load_state_dict(best_state)
+    args = {"demos": str(demos_dir), "view": view, "epochs": epochs, "batch": batch, "lr": lr, "seed": seed,
+            "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1)}
+    save_policy(out, "image", model, args, history)
+    return {"model": model, "history": history, **args}

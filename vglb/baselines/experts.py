@@ -1,0 +1,81 @@
+"""The push library as the imitation learners' expert (supplement E.4, E.5), and the action space
+they share.
+
+Both policies read the E.3 state vector and the goal and output a TCP step and a wrist yaw
+(ACTION_DIM: [dx, dy, dz] / ACTION_SCALE, then cos 2y, sin 2y: a parallel gripper repeats
+every 180 deg), tanh-squashed. The *expert* of a config is the library behavior trained on
+the config's E.2 subset (vglb.behaviors.push_train); it labels every state with the step
+and yaw it commands there.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from vglb.baselines.rl import state_vector
+from vglb.behaviors.base import StateSource
+from vglb.behaviors.push import wrist_quat
+from vglb.behaviors.push_train import SUBSETS, behavior_name
+from vglb.behaviors.rollout import PERCEPTION_NOISE
+from vglb.tasks import task_spec
+
+ACTION_SCALE = 0.2    # m: the largest TCP target offset per axis a learned policy commands (the expert's own lead reaches 17 cm in transit)
+ACTION_DIM = 5
+IMAGE_EVERY = 4       # control steps per camera frame
+
+
+def policy_input(state) -> np.ndarray:
+    return np.concatenate([state_vector(state), state.goal]).astype(np.float32)
+
+
+STATE_IN = 21  # len(policy_input)
+
+
+def expert_name(cfg) -> str:
+    """The library behavior trained on the config's subset (the general one if none fits)."""
+    for subset in (cfg.category, f"{cfg.category}_{int(round(cfg.yaw)) % 180}"):
+        if subset in SUBSETS:
+            return behavior_name(subset)
+    return behavior_name("general")
+
+
+def expert_label(expert, state, memoryless: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(the expert's pose action, its label in the policies' action space) at `state`;
+    `memoryless`: the expert's phase read off the state (PushController.memoryless_act)."""
+    pose = expert.memoryless_act(state) if memoryless else expert.act(state)
+    step = np.clip((pose[:3] - state.gripper_pos) / ACTION_SCALE, -1, 1)
+    y = np.deg2rad(2 * expert.wrist_yaw)
+    return pose, np.concatenate([step, [np.cos(y), np.sin(y)]]).astype(np.float32)
+
+
+def to_pose(action: np.ndarray, state) -> np.ndarray:
+    """A policy output as the env's pose action."""
+    a = np.asarray(action, float)
+    target = state.gripper_pos + ACTION_SCALE * np.clip(a[:3], -1, 1)
+    return np.concatenate([target, wrist_quat(np.degrees(np.arctan2(a[4], a[3])) / 2), [-1.0]])
+
+
+def run_episode(env, cfg, seed: int, expert, act=None, beta: float = 1.0, frame=None, memoryless: bool = False) -> dict:
+    """One push episode. The expert labels every state; `act(state, t)` (a pose action) is
+    executed instead of the expert's with probability 1 - beta; `frame(t)` is called at the
+    camera steps. Returns inputs, labels, frames and success."""
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed, options={"config": cfg})
+    src = StateSource("ground_truth", noise=PERCEPTION_NOISE, noise_rng=np.random.default_rng(seed))
+    state = src.reset(env)
+    expert.reset(state)
+    inputs, labels, frames, objects, info = [], [], [], [], {}
+    for t in range(task_spec("push").max_episode_steps):
+        if frame is not None and t % IMAGE_EVERY == 0:
+            frames.append(frame(t))
+            objects.append(state.object_pos.astype(np.float32))
+        pose, label = expert_label(expert, state, memoryless)
+        inputs.append(policy_input(state))
+        labels.append(label)
+        if act is not None and rng.random() >= beta:
+            pose = act(state, t)
+        _, _, terminated, _, info = env.step(pose)
+        if terminated:
+            break
+        state = src.state(env)
+    return {"inputs": np.stack(inputs), "labels": np.stack(labels), "frames": frames,
+            "objects": np.stack(objects) if objects else None, "success": bool(info.get("is_success"))}

@@ -1,0 +1,150 @@
+"""The imitation learners' networks, their checkpoints, and a trained one run as a VisualPolicy.
+
+Abstract 3D + Image (E.4, "image" kind): a 128 x 128 RGB-D camera frame every IMAGE_EVERY
+control steps (the policy holds the last frame in between); 4 conv layers, a spatial softmax
+(keypoints), an auxiliary head predicting the object position from the keypoints, keypoints +
+state through 3 fully connected layers. Contextual 3D (E.5, "context" kind): multi-view RGB-D
+observed once at the start, encoded by a push selector's frozen 3D encoder (its code is the
+context), code + state through an MLP 64/32.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+from vglb.baselines.experts import ACTION_DIM, IMAGE_EVERY, STATE_IN, policy_input, to_pose
+from vglb.behaviors.base import VisualPolicy
+from vglb.errors import VglbError
+from vglb.paths import read_checkpoint, write_checkpoint
+from vglb.selector.model import views_sample
+from vglb.selector.checkpoint import selector_from_payload
+
+IMAGE_SIZE = 128      # E.4
+POLICY_FORMAT, POLICY_VERSION = "vglb-push-policy", 1
+
+
+def image_tensor(rgb, depth) -> torch.Tensor:
+    """[..., H, W, 3] uint8 and [..., H, W] depth (m) -> [..., 4, H, W] float."""
+    rgb = torch.as_tensor(np.asarray(rgb)).float() / 255.0
+    d = torch.as_tensor(np.asarray(depth, np.float32)).clamp(0, 2.0).unsqueeze(-1) - 1.0
+    return torch.cat([rgb, d], -1).movedim(-1, -3)
+
+
+class Normaliser(nn.Module):
+    def __init__(self, dim: int):
+        super().__init__()
+        self.register_buffer("mean", torch.zeros(dim))
+        self.register_buffer("std", torch.ones(dim))
+
+    def fit(self, x: np.ndarray) -> "Normaliser":
+        self.mean.copy_(torch.as_tensor(x.mean(0)))
+        self.std.copy_(torch.as_tensor(x.std(0)).clamp_min(1e-3))
+        return self
+
+    def forward(self, x):
+        return (x - self.mean) / self.std
+
+
+class ImagePolicy(nn.Module):
+    """Abstract 3D + Image: conv x 4 -> spatial softmax -> (object-position head) + state -> FC x 3."""
+
+    def __init__(self, channels: int = 32, hidden: int = 256):
+        super().__init__()
+        c = channels
+        self.conv = nn.Sequential(nn.Conv2d(4, c, 5, 2, 2), nn.ReLU(), nn.Conv2d(c, c, 3, 2, 1), nn.ReLU(),
+                                  nn.Conv2d(c, c, 3, 2, 1), nn.ReLU(), nn.Conv2d(c, c, 3, 1, 1))
+        self.aux = nn.Linear(2 * c, 3)
+        self.norm = Normaliser(STATE_IN)
+        self.mlp = nn.Sequential(nn.Linear(2 * c + STATE_IN, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(),
+                                 nn.Linear(hidden, ACTION_DIM), nn.Tanh())
+
+    def keypoints(self, images: torch.Tensor) -> torch.Tensor:
+        """[B, 4, H, W] -> [B, 2C]: each channel's expected image position under its softmax."""
+        h = self.conv(images)
+        B, C, H, W = h.shape
+        p = F.softmax(h.flatten(2), -1).view(B, C, H, W)
+        ys, xs = torch.linspace(-1, 1, H), torch.linspace(-1, 1, W)
+        return torch.cat([(p.sum(2) * xs).sum(-1), (p.sum(3) * ys).sum(-1)], 1)
+
+    def forward(self, inputs: torch.Tensor, keypoints: torch.Tensor) -> torch.Tensor:
+        return self.mlp(torch.cat([keypoints, self.norm(inputs)], 1))
+
+
+class ContextPolicy(nn.Module):
+    """Contextual 3D: [object code, state] -> MLP 64/32 -> action."""
+
+    def __init__(self, code: int, hidden=(64, 32)):
+        super().__init__()
+        self.norm = Normaliser(STATE_IN)
+        self.mlp = nn.Sequential(nn.Linear(code + STATE_IN, hidden[0]), nn.ReLU(), nn.Linear(hidden[0], hidden[1]),
+                                 nn.ReLU(), nn.Linear(hidden[1], ACTION_DIM), nn.Tanh())
+
+    def forward(self, inputs: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
+        return self.mlp(torch.cat([code, self.norm(inputs)], 1))
+
+
+def action_loss(pred, target):
+    return F.mse_loss(pred, target) + 0.1 * F.l1_loss(pred, target)
+
+
+def context_code(selector, views: list[dict], goal) -> torch.Tensor:
+    """The frozen selector's object code of one observation (the Contextual 3D policy's context)."""
+    with torch.no_grad():
+        return selector.codes([views_sample(views, goal=goal)])[0]
+
+
+def save_policy(out, kind: str, model: nn.Module, args: dict, history: list, selector: dict | None = None) -> Path:
+    out = Path(out)
+    write_checkpoint(out, {"format": POLICY_FORMAT, "version": POLICY_VERSION, "kind": kind,
+                           "state_dict": model.state_dict(), "train_args": args, "history": history,
+                           "selector": selector})
+    return out
+
+
+def load_policy(path) -> tuple:
+    """(policy, its selector or None, payload) from a checkpoint of train_bc / train_dagger."""
+    path = Path(path)
+    payload = read_checkpoint(path, "vglb push policy")
+    if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
+        raise VglbError(f"{path} is not a vglb push policy checkpoint")
+    selector = None
+    if payload["kind"] == "context":
+        selector = selector_from_payload(payload["selector"], path, task="push")[0]
+        model = ContextPolicy(selector.cfg.code)
+    else:
+        model = ImagePolicy()
+    model.load_state_dict(payload["state_dict"])
+    model.eval()
+    return model, selector, payload
+
+
+class ImitationPolicy(VisualPolicy):
+    """A learned push policy, seeing what its kind sees: image policies a frame of the first
+    camera every IMAGE_EVERY steps, context policies all cameras once, at the start."""
+
+    task = "push"
+
+    def __init__(self, loaded: tuple, name: str = "policy"):
+        self.model, self.selector, payload = loaded
+        self.kind, self.name = payload["kind"], name
+
+    def params(self) -> dict:
+        return {"kind": self.kind}
+
+    def reset(self, state, cameras) -> None:
+        self.t, self.feature = 0, None
+        if self.kind == "context":
+            self.feature = context_code(self.selector, cameras(), state.goal)[None]
+
+    def act(self, state, cameras) -> np.ndarray:
+        with torch.no_grad():
+            if self.kind == "image" and self.t % IMAGE_EVERY == 0:
+                o = cameras(IMAGE_SIZE, 1)[0]
+                self.feature = self.model.keypoints(image_tensor(o["rgb"], o["depth"])[None])
+            a = self.model(torch.as_tensor(policy_input(state))[None], self.feature)[0].numpy()
+        self.t += 1
+        return to_pose(a, state)

@@ -1,0 +1,30 @@
+from vglb.behaviors.base import STATE_SOURCES
+from vglb.commands.common import add_runner, add_split, add_task, output_dir, runner
+from vglb.labels.collect import CollectJob, collect
+
+NAME, HELP = "collect", "run every behavior on every config of a split: the labels"
+D = CollectJob
+
+
+def add_arguments(p) -> None:
+    add_task(p)
+    add_split(p)
+    p.add_argument("--out", required=True, help="dataset directory (run again to resume)")
+    p.add_argument("--repeats", type=int, default=D.repeats)
+    add_runner(p)
+    p.add_argument("--limit", type=int, help="only the first N configs of the split")
+    p.add_argument("--source", choices=STATE_SOURCES, default=D.source,
+                   help="where behaviors get the object state from")
+    p.add_argument("--extra-views", type=int, default=D.extra_views, help="random views observed besides the paper's 5")
+
+
+def run(args) -> None:
+    job = CollectJob(task=args.task, split=args.split, out=str(output_dir(args.out)), repeats=args.repeats,
+                     limit=args.limit, source=args.source, extra_views=args.extra_views, runner=runner(args))
+    summary = collect(job)
+    c = summary["counts"]
+    print(f"{args.out}: {c['configs_done']}/{c['configs']} configs, {c['pairs_done']} pairs, "
+          f"{c['rollouts']} rollouts" + (", finalised" if summary["finalised"] else ""))
+    if "oracle" in summary:
+        print(f"oracle {summary['oracle']['success_rate']:.3f}   best fixed {summary['best_fixed']['behavior']} "
+              f"{summary['best_fixed']['success_rate']:.3f}")

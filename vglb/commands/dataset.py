@@ -1,0 +1,39 @@
+import json
+from pathlib import Path
+
+from vglb.labels.dataset import info
+
+NAME, HELP = "dataset", "inspect a label dataset"
+
+
+def add_arguments(p) -> None:
+    sub = p.add_subparsers(dest="action", required=True, parser_class=type(p))
+    i = sub.add_parser("info", help="schema, counts and the per-behavior success table")
+    i.add_argument("dir")
+    i.add_argument("--json", action="store_true")
+
+
+def run(args) -> None:
+    summary = info(Path(args.dir))
+    if args.json:
+        print(json.dumps(summary, indent=1, sort_keys=True))
+        return
+    c = summary["counts"]
+    print(f"{args.dir}: {summary['format']} v{summary['schema_version']}, {summary['task']}/{summary['split']}, "
+          f"{'finalised' if summary['finalised'] else 'in progress'}")
+    print(f"  {c['configs_done']}/{c['configs']} configs, {c['behaviors']} behaviors, {c['pairs_done']} pairs, "
+          f"{c['rollouts']} rollouts, {summary['repeats']} repeats, state from {summary['state_source']}")
+    if "behaviors" not in summary:
+        return
+    cats = list(summary["categories"])
+    print("\n  success rate per behavior and category (configs per category: "
+          + ", ".join(f"{k} {v}" for k, v in summary["categories"].items()) + ")")
+    print(f"  {'behavior':34s} {'all':>5s} {'best':>4s} " + " ".join(f"{c[:5]:>5s}" for c in cats))
+    for name, b in summary["behaviors"].items():
+        print(f"  {name:34s} {b['success_rate']:5.2f} {b['best_for']:4d} "
+              + " ".join(f"{b['per_category'][c]:5.2f}" for c in cats))
+    o, f = summary["oracle"], summary["best_fixed"]
+    print(f"  {'oracle (best per config)':34s} {o['success_rate']:5.2f}      "
+          + " ".join(f"{o['per_category'][c]:5.2f}" for c in cats))
+    print(f"  {'best fixed: ' + f['behavior']:34s} {f['success_rate']:5.2f}      "
+          + " ".join(f"{f['per_category'][c]:5.2f}" for c in cats))

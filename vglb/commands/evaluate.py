@@ -1,0 +1,67 @@
+import sys
+from pathlib import Path
+
+from vglb.behaviors.base import STATE_SOURCES
+from vglb.commands.common import add_runner, add_task, name_value, output_dir, runner
+from vglb.errors import VglbError
+from vglb.evaluation.evaluate import BASELINES, EvaluateJob, evaluate
+from vglb.evaluation.protocols import spread_indices
+from vglb.objects.catalogue import SPLITS
+
+NAME, HELP = "evaluate", "select and execute behaviors on a split, beside the baselines"
+D = EvaluateJob
+
+
+def add_arguments(p) -> None:
+    add_task(p)
+    p.add_argument("--split", choices=SPLITS, default=D.split)
+    p.add_argument("--selector", required=True, help="the 3D selector's checkpoint (vglb train)")
+    p.add_argument("--selector-2d", help="the 2D baseline's checkpoint (vglb train --encoder 2d)")
+    p.add_argument("--selector-top", help="the top-grasps-only checkpoint (vglb train --behaviors top)")
+    p.add_argument("--extra", action="append", metavar="NAME=CKPT", help="more selectors to run beside")
+    p.add_argument("--policy", action="append", metavar="NAME=CKPT",
+                   help="push: a single-policy baseline (vglb train-policy), e.g. abstract_3d_image=bc.pt")
+    p.add_argument("--labels", help="the split's label dataset: the oracle row and the offline metric")
+    p.add_argument("--train-labels", help="the train split's labels: the best fixed behavior is chosen on them "
+                                          "(default: as the --selector checkpoint recorded it)")
+    p.add_argument("--out", required=True, help="output directory (run again to resume)")
+    p.add_argument("--protocols", default=",".join(D.protocols), help="view protocols, comma-separated")
+    p.add_argument("--views", type=int, default=D.n_views, help="cameras per config (random and unseen protocols)")
+    p.add_argument("--limit", type=int, help="only the first N configs of the split")
+    p.add_argument("--spread", type=int, metavar="N",
+                   help="N configs evenly spaced through the split (every category; e.g. a train-split check)")
+    p.add_argument("--source", choices=STATE_SOURCES,
+                   help="where the behaviors get the object state from (default: the task's: multiview for grasp, "
+                        "ground_truth for push: push behaviors are closed loop)")
+    add_runner(p)
+    p.add_argument("--videos", type=int, default=D.videos, help="videos of this many successes and failures")
+
+
+def run(args) -> None:
+    selectors = {"selector_3d": args.selector}
+    for name, path in (("selector_2d", args.selector_2d), ("top_grasps_only", args.selector_top)):
+        if path:
+            selectors[name] = path
+    for extra in args.extra or []:
+        name, path = name_value(extra, "--extra")
+        if name in selectors or name in BASELINES:
+            raise VglbError(f"--extra name {name!r} is taken")
+        selectors[name] = path
+    policies = {}
+    for spec in args.policy or []:
+        name, path = name_value(spec, "--policy")
+        if name in selectors or name in BASELINES or name in policies:
+            raise VglbError(f"--policy name {name!r} is taken")
+        policies[name] = path
+    if args.spread is not None and args.limit is not None:
+        raise VglbError("give either --limit or --spread, not both")
+    job = EvaluateJob(out=str(output_dir(args.out)), selectors=selectors, task=args.task, split=args.split,
+                      labels=args.labels, train_labels=args.train_labels, policies=policies,
+                      protocols=tuple(p for p in args.protocols.split(",") if p), n_views=args.views, limit=args.limit,
+                      indices=None if args.spread is None else spread_indices(args.task, args.split, args.spread),
+                      source=args.source, videos=args.videos, runner=runner(args),
+                      command="vglb " + " ".join(sys.argv[1:]))
+    results = evaluate(job)
+    print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
+    for p, block in results["protocols"].items():
+        print(f"views {p}: " + "  ".join(f"{n} {m['success_rate']:.3f}" for n, m in block["methods"].items()))

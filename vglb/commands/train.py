@@ -1,0 +1,55 @@
+import json
+
+from vglb.commands.common import add_device, add_task, output_file
+from vglb.selector.model import ENCODERS, PRESETS
+from vglb.selector.train import TrainJob, offline_test, train
+
+NAME, HELP = "train", "train the visual selector on a label dataset"
+D = TrainJob
+FRONT_VIEW = 2  # "front": one camera, the paper's 0-degree view (index 2 of its 5): the single-view protocol
+
+
+def add_arguments(p) -> None:
+    add_task(p)
+    p.add_argument("--data", required=True, help="label dataset directory (vglb collect)")
+    p.add_argument("--out", required=True, help="checkpoint file to write")
+    p.add_argument("--epochs", type=int, default=D.epochs)
+    p.add_argument("--batch", type=int, default=D.batch)
+    p.add_argument("--lr", type=float, default=D.lr)
+    p.add_argument("--seed", type=int, default=D.seed)
+    p.add_argument("--soft-labels", action="store_true", help="fit success rates instead of 1[rate >= 0.8]")
+    p.add_argument("--config", choices=tuple(PRESETS), default=D.config,
+                   help="selector sizes: ours, or the original's 64^3 scene grid and 32^3 crop")
+    p.add_argument("--encoder", choices=ENCODERS, default=D.encoder,
+                   help="3d: features lifted to a 3D grid (the paper's selector); 2d: per-view crops (its baseline)")
+    p.add_argument("--behaviors", choices=("all", "top"), default=D.behaviors,
+                   help="top: the 18 top grasps only (grasp)")
+    p.add_argument("--aux-occupancy", type=float, default=D.aux_occupancy,
+                   help="weight of the occupancy self-supervision loss (3d encoder; 0: off)")
+    p.add_argument("--train-views", choices=("all", "front"), default="all",
+                   help="all: random subsets of every observed view; front: the 0-degree view only")
+    p.add_argument("--turn-augment", type=float, default=D.turn_augment, metavar="P",
+                   help="fraction of samples seen with the world turned by k x 30 deg, centre-grasp labels turned too")
+    p.add_argument("--goal-frame", action="store_true",
+                   help="lift into the goal's frame (x from the object to the goal), e.g. for pushing (3d encoder)")
+    p.add_argument("--min-views", type=int, default=D.views[0])
+    p.add_argument("--max-views", type=int, default=D.views[1])
+    p.add_argument("--test-data", help="another label dataset to report the offline metric on")
+    add_device(p)
+
+
+def run(args) -> None:
+    out = output_file(args.out)
+    front = args.train_views == "front"
+    job = TrainJob(data=args.data, out=str(out), task=args.task, epochs=args.epochs, batch=args.batch, lr=args.lr,
+                   seed=args.seed, views=(1, 1) if front else (args.min_views, args.max_views),
+                   soft_labels=args.soft_labels, config=args.config, encoder=args.encoder,
+                   aux_occupancy=args.aux_occupancy, goal_frame=args.goal_frame, behaviors=args.behaviors,
+                   view_pool=(FRONT_VIEW,) if front else None, turn_augment=args.turn_augment,
+                   test_data=args.test_data, device=args.device)
+    result = train(job)
+    print(f"wrote {out} ({result['train_configs']} training configs, {result['val_configs']} held out, "
+          f"{len(result['behaviors'])} behaviors; best fixed on the training labels: {result['best_fixed']})")
+    if args.test_data:
+        report = offline_test(result["model"], result["behaviors"], args.test_data, seed=args.seed)
+        print(json.dumps({"offline_test": report}))

@@ -1,0 +1,47 @@
+from pathlib import Path
+
+from vglb.baselines.rl import ALGOS, train_rl
+from vglb.behaviors.push import LIBRARY_FILE
+from vglb.behaviors.push_train import SUBSETS, behavior_name, cem, save_behavior
+from vglb.commands.common import add_runner, output_file, runner
+from vglb.errors import VglbError, check_int
+
+NAME, HELP = "train-behavior", "learn one push behavior on its training subset (CEM or RL)"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--task", choices=("push",), required=True)
+    p.add_argument("--subset", required=True, choices=SUBSETS, metavar="SUBSET",
+                   help="an E.2 subset: " + ", ".join(SUBSETS))
+    p.add_argument("--learner", choices=("cem", "rl"), default="cem",
+                   help="cem: the push controller's parameters (the shipped library); rl: TD3/SAC + HER")
+    p.add_argument("--algo", choices=ALGOS, default="td3", help="with --learner rl")
+    p.add_argument("--minutes", type=float, default=8.0, help="with --learner rl: CPU budget")
+    p.add_argument("--iterations", type=int, default=8)
+    p.add_argument("--population", type=int, default=12)
+    p.add_argument("--configs", type=int, default=8, help="configs per CEM iteration")
+    p.add_argument("--seed", type=int, default=0)
+    add_runner(p, "processes scoring CEM candidates")
+    p.add_argument("--out", help="cem: library file to add the behavior to (default: the shipped one); "
+                                 "rl: PATH for PATH.zip and PATH.json (required)")
+
+
+def run(args) -> None:
+    check_int("--seed", args.seed, 0, 2**32 - 1)
+    if args.learner == "rl":
+        if args.out is None:
+            raise VglbError("an RL behavior is not added to the library: give --out PATH (PATH.zip and PATH.json)")
+        output_file(args.out)
+        s = train_rl(args.subset, args.out, algo=args.algo, minutes=args.minutes, seed=args.seed)
+        print(f"wrote {args.out}.zip: {s['algo']} on {args.subset}, success on {s['measured_on']} of the subset's "
+              f"{s['subset_configs']} configs {s['success']:.3f}, {s['env_steps']} env steps, "
+              f"{s['cpu_seconds']:.0f} CPU-s (stopped: {s['stopped']})")
+        return
+    out = output_file(args.out if args.out is not None else LIBRARY_FILE, (".json",))
+    entry = cem(args.subset, iterations=args.iterations, population=args.population, configs=args.configs,
+                seed=args.seed, runner=runner(args))
+    path = save_behavior(entry, Path(out))
+    s = entry["success"]
+    print(f"wrote {behavior_name(args.subset)} to {path}: success on {entry['measured_on']} of the subset's "
+          f"{entry['subset_configs']} configs {s['learned']:.3f} (untrained {s['untrained']:.3f}), "
+          f"{entry['cpu_seconds']:.0f} s")

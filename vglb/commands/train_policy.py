@@ -1,0 +1,30 @@
+from vglb.baselines.imitation import KINDS, TrainPolicyJob, train_policy
+from vglb.commands.common import output_file
+
+NAME, HELP = "train-policy", "train a single-policy push baseline by imitation (BC or DAgger)"
+D = TrainPolicyJob
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--task", choices=("push",), required=True)
+    p.add_argument("--kind", choices=KINDS, required=True,
+                   help="bc: Abstract 3D + Image from --demos; dagger: Contextual 3D on --selector's 3D code")
+    p.add_argument("--out", required=True, help="checkpoint file to write")
+    p.add_argument("--demos", help="bc: demonstrations directory (vglb demos)")
+    p.add_argument("--view", choices=("front", "random"), default=D.view,
+                   help="bc: train on the front camera (single view) or a random camera per demo (multi-view)")
+    p.add_argument("--epochs", type=int, default=D.epochs, help="bc")
+    p.add_argument("--selector", help="dagger: the push selector whose 3D encoder gives the context")
+    p.add_argument("--iterations", type=int, default=D.iterations, help="dagger")
+    p.add_argument("--episodes", type=int, default=D.episodes, help="dagger: rollouts per iteration")
+    p.add_argument("--limit", type=int, help="only the first N demos (bc) or training configs (dagger)")
+    p.add_argument("--seed", type=int, default=D.seed)
+
+
+def run(args) -> None:
+    out = output_file(args.out)
+    job = TrainPolicyJob(kind=args.kind, out=str(out), demos=args.demos, view=args.view, epochs=args.epochs,
+                         selector=args.selector, iterations=args.iterations, episodes=args.episodes, limit=args.limit,
+                         seed=args.seed)
+    r = train_policy(job)
+    print(f"wrote {args.out} ({args.kind}, {r['cpu_seconds']:.0f} CPU-s)")

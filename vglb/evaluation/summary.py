@@ -1,0 +1,85 @@
+"""From evaluation records to results: per-method success with intervals, per category, outcomes,
+paired comparisons against the 3D selector, view invariance and supplement Table 3's cells."""
+from __future__ import annotations
+
+import numpy as np
+
+from vglb.evaluation.statistics import code_invariance, mcnemar, wilson
+from vglb.perception.views import TRAINING_RANGES, UNSEEN_RANGES
+
+
+def _method_summary(rows: list[dict], name: str, oracle_rate: float | None) -> dict:
+    hits = [r["methods"][name]["success"] for r in rows]
+    cats: dict = {}
+    for r, h in zip(rows, hits):
+        cats.setdefault(r["category"], []).append(h)
+    s = {"success_rate": round(float(np.mean(hits)), 4), "ci95": wilson(int(sum(hits)), len(hits)),
+         "n_configs": len(hits), "successes": int(sum(hits)),
+         "per_category": {c: {"success_rate": round(float(np.mean(v)), 4), "n_configs": len(v)}
+                          for c, v in sorted(cats.items())}}
+    if oracle_rate:
+        s["fraction_of_oracle"] = round(float(np.mean(hits)) / oracle_rate, 4)
+    offline = [r["methods"][name].get("offline") for r in rows]
+    if all(o is not None for o in offline):
+        s["offline_success"] = round(float(np.mean(offline)), 4)
+    reasons: dict = {}
+    for r in rows:
+        reasons[r["methods"][name]["reason"]] = reasons.get(r["methods"][name]["reason"], 0) + 1
+    s["outcomes"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
+    ms = [r["decision_ms"][name] for r in rows if name in r.get("decision_ms", {})]
+    if ms:
+        s["decision_ms_median"] = round(float(np.median(ms)), 2)
+    return s
+
+
+def summarise(records: list[dict], settings: dict, loaded: dict, command: str | None = None) -> dict:
+    by_protocol: dict = {}
+    for r in records:
+        if r["config_id"] in settings["config_ids"] and r["protocol"] in settings["protocols"]:
+            by_protocol.setdefault(r["protocol"], []).append(r)
+    protocols = {}
+    for p, rows in by_protocol.items():
+        names = list(rows[0]["methods"])
+        oracle = float(np.mean([r["methods"]["oracle"]["success"] for r in rows])) if "oracle" in names else None
+        protocols[p] = {"n_configs": len(rows), "methods": {n: _method_summary(rows, n, oracle) for n in names},
+                        "paired_vs_selector_3d": {n: mcnemar(rows, "selector_3d", n) for n in names if n != "selector_3d"}}
+    main = "random" if "random" in protocols else next(iter(protocols))
+    views = {"n_views": settings["n_views"], "main_protocol": main,
+             "protocols": {"random": {"ranges": TRAINING_RANGES, "n_views": settings["n_views"]},
+                           "unseen": {"ranges": UNSEEN_RANGES, "azimuth_sides": "both",
+                                      "n_views": settings["n_views"]},
+                           "front": {"views": [{"azimuth": 0.0, "elevation": 40.0, "distance": 0.65}]}}}
+    views["protocols"] = {k: v for k, v in views["protocols"].items() if k in protocols}
+    results = {"task": settings["task"], "split": settings["split"], "n_configs": len(settings["config_ids"]),
+               "state_source": settings["source"], "best_fixed_behavior": settings["best_fixed"],
+               "methods": protocols[main]["methods"], "views": views, "protocols": protocols,
+               "selectors": {k: {**settings["selectors"][k], "config": m[1]["config"],
+                                 "train_args": m[1]["train_args"]} for k, m in loaded.items()},
+               "policies": settings.get("policies", {}), "labels": settings["labels"], "command": command}
+    inv = {}
+    for name in ("selector_3d", "selector_2d"):
+        for other in protocols:
+            if other != main and name in loaded:
+                ratio = code_invariance(by_protocol[main], by_protocol[other], name)
+                if ratio:
+                    inv[f"{name}:{main}_vs_{other}"] = ratio
+    for name in ("selector_3d", "selector_2d"):
+        for other in protocols:
+            if other != main and name in loaded:
+                choice = {r["config_id"]: r["methods"][name]["behavior"] for r in by_protocol[other]}
+                same = [choice.get(r["config_id"]) == r["methods"][name]["behavior"] for r in by_protocol[main]]
+                inv.setdefault(f"{name}:{main}_vs_{other}", {})["same_choice"] = round(float(np.mean(same)), 4)
+    if inv:
+        results["view_invariance"] = inv
+    t3 = {}
+    for family, multi, single in (("selector", "selector_3d", "selector_3d_front"),
+                                  ("abstract_3d_image", "abstract_3d_image", "abstract_3d_image_front")):
+        for trained, name in (("multi", multi), ("single", single)):
+            for tested, p in (("multi", "random"), ("single", "front")):
+                m = protocols.get(p, {}).get("methods", {}).get(name)
+                if m:
+                    t3[f"{family}:train_{trained}_test_{tested}"] = {
+                        "method": name, "protocol": p, "success_rate": m["success_rate"], "ci95": m["ci95"]}
+    if t3:
+        results["table3"] = t3
+    return results

@@ -1,0 +1,52 @@
+"""How an episode ended, and why it failed: each task's reading of its last state.
+
+Plain numbers in, a reason out (no simulator here): the rollout loop measures the episode
+(EpisodeEnd) and the task's judge names the first cause of a failure.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+LIFTED = 0.03  # m above its start: the object left the table
+FINGERS_EMPTY = 0.002  # m: both fingers closer than this to the centre hold nothing
+NOT_MOVED = 0.02  # m: a pushed object that moved less than this in the table plane was not pushed
+
+
+@dataclass(frozen=True)
+class EpisodeEnd:
+    success: bool
+    failure: str | None   # the env's own ending: physics divergence, object off the table
+    max_lift: float       # highest the object got above its start, m
+    final_lift: float     # where it ended above its start, m
+    fingers_empty: bool   # both fingers closed past FINGERS_EMPTY
+    moved: float          # how far the object's centre moved in the table plane, m
+    unreached: bool       # the behavior noted a target the arm could not bring the hand to
+
+
+def grasp_reason(end: EpisodeEnd) -> str:
+    """Why a grasp (pick, lift, carry) failed, first cause first."""
+    if end.success:
+        return "success"
+    if end.failure:
+        return end.failure
+    if end.unreached:
+        return "unreachable"    # the arm could not bring the hand to the pre-grasp or grasp point
+    if end.max_lift < LIFTED:
+        return "empty_grasp" if end.fingers_empty else "not_lifted"  # closed on nothing / held but not raised
+    if end.final_lift < LIFTED:
+        return "dropped"        # raised, then fell back
+    return "off_goal"           # still held, more than 5 cm from the goal
+
+
+def push_reason(end: EpisodeEnd) -> str:
+    """Why a push failed: never pushed, or pushed but not to the goal."""
+    if end.success:
+        return "success"
+    if end.failure:
+        return end.failure
+    return "not_moved" if end.moved < NOT_MOVED else "off_goal"
+
+
+ENV_FAILURES = ("physics_nan", "physics_unstable", "physics_blowup", "object_left_table")
+GRASP_REASONS = ("success", *ENV_FAILURES, "unreachable", "empty_grasp", "not_lifted", "dropped", "off_goal")
+PUSH_REASONS = ("success", *ENV_FAILURES, "not_moved", "off_goal")
