@@ -93,6 +93,12 @@ def _run_policy(policy):
     return res, calls
 
 
+def _assert_same_episode(a, b):
+    """The same episode again from the same seed (float sums in the networks may differ in the last bits)."""
+    assert (a.success, a.reason, a.steps, a.seed) == (b.success, b.reason, b.steps, b.seed)
+    assert a.final_distance == pytest.approx(b.final_distance, abs=1e-6)
+
+
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory):
     from vglb.baselines.bc import DemosJob, collect_demos
@@ -135,8 +141,7 @@ def test_behavior_cloning_reduces_its_loss_and_its_policy_runs(demos, tmp_path):
     first, calls = _run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))
     # it saw one frame of the first camera every IMAGE_EVERY steps
     assert first.steps == 100 and calls == [(128, 1)] * (100 // IMAGE_EVERY)
-    again, _ = _run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))
-    assert again == first  # a pure function of the seed
+    _assert_same_episode(_run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))[0], first)
 
 
 def test_dagger_reduces_its_loss_and_its_policy_runs(tmp_path):
@@ -155,7 +160,7 @@ def test_dagger_reduces_its_loss_and_its_policy_runs(tmp_path):
     assert loaded[1] is not None  # the frozen encoder travels inside the checkpoint
     first, calls = _run_policy(ImitationPolicy(loaded))
     assert first.steps == 100 and calls == [(None, None)]  # every camera, once, at the start
-    assert _run_policy(ImitationPolicy(load_policy(tmp_path / "dagger.pt")))[0] == first
+    _assert_same_episode(_run_policy(ImitationPolicy(load_policy(tmp_path / "dagger.pt")))[0], first)
 
 
 def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp_path):

@@ -52,7 +52,7 @@ def test_negative_scale_is_refused(tmp_path):
     mesh = tmp_path / "box.stl"
     trimesh.creation.box((0.05, 0.05, 0.05)).export(mesh)
     out = vglb("render", "--mesh", str(mesh), "--scale", "-2", "--out", str(tmp_path / "x.png"), check=False)
-    assert out.returncode == 2 and "scale must be positive" in out.stderr
+    assert out.returncode == 2 and "--scale must be a finite number" in out.stderr
     ok = vglb("render", "--mesh", str(mesh), "--scale", "1.2", "--mass", "0.2", "--out", str(tmp_path / "x.png"))
     assert "custom" in ok.stdout and (tmp_path / "x.png").exists()
 

@@ -51,7 +51,7 @@ def test_reports_unreachable_targets(grasp_env):
     info = {}
     for _ in range(40):
         _, _, _, _, info = grasp_env.step(np.array([1.0, 0.0, 0.0, 1.0]))
-    assert not info["target_reachable"] and info["ik_error"] > 0.005
+    assert not info["ik_converged"] and info["ik_error"] > 0.005
 
 
 def test_gripper_force_within_panda_limits(grasp_env):

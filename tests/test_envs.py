@@ -10,6 +10,7 @@ import pytest
 import vglb  # noqa: F401  (registers the envs)
 from vglb.objects.catalogue import get_config
 from vglb.sim import scene
+from vglb.tasks import task_names
 from vglb.tasks.tabletop import STATE_DIM, STATE_SLICES
 
 TRAJECTORY_SCRIPT = """
@@ -63,7 +64,7 @@ def test_env_spec_and_observations(env_id):
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert env.observation_space.contains(obs)
     assert reward in (0.0, -1.0) and not terminated
-    assert {"is_success", "failure", "config_id", "target_reachable"} <= set(info)
+    assert {"is_success", "failure", "config_id", "ik_converged"} <= set(info)
     # HER-style vectorised rewards.
     r = env.unwrapped.compute_reward(np.zeros((4, 3)), np.zeros((4, 3)) + [[0, 0, 0.01], [0, 0, 0.2], [0.06, 0, 0], [0, 0, 0]], {})
     assert r.tolist() == ([0.0, -1.0, -1.0, 0.0] if "Grasp" in env_id else [0.0, 0.0, -1.0, 0.0])
@@ -139,3 +140,34 @@ def test_idle_episode_never_succeeds():
             for _ in range(10):
                 *_, info = env.step(np.zeros(4))
             assert not info["is_success"] and info["failure"] is None
+
+
+@pytest.mark.parametrize("task", task_names())
+def test_every_registered_task_meets_its_spec(task):
+    """Each TaskSpec: its env resets deterministically, is registered with gymnasium, has a
+    behavior library, and its judge names only reasons the spec lists."""
+    import itertools
+
+    from vglb.behaviors.base import behavior_names, make_behavior
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.objects.catalogue import catalogue
+    from vglb.tasks import make_env, task_spec
+    from vglb.tasks.outcomes import EpisodeEnd
+
+    spec = task_spec(task)
+    assert gym.spec(spec.env_id).max_episode_steps == spec.max_episode_steps
+    env = make_env(task, split="test", control="pose", render_views=False)
+    cfg = catalogue(task, "test")[0]
+    a, _ = env.reset(seed=3, options={"config": cfg})
+    b, _ = env.reset(seed=3, options={"config": cfg})
+    np.testing.assert_array_equal(a["state"], b["state"])
+    names = behavior_names(task)
+    assert names
+    r = run_rollout(env, make_behavior(task, names[0]), cfg, seed=0, max_steps=5)
+    assert r.steps == 5 and r.reason in spec.failure_reasons
+    env.close()
+    reasons = set()
+    for success, failure, lift, final, empty, moved, unreached in itertools.product(
+            (True, False), (None, "physics_nan"), (0.0, 0.1), (0.0, 0.1), (True, False), (0.0, 0.1), (True, False)):
+        reasons.add(spec.judge(EpisodeEnd(success, failure, lift, final, empty, moved, unreached)))
+    assert reasons <= set(spec.failure_reasons) and "success" in reasons and len(reasons) >= 3

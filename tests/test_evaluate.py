@@ -100,6 +100,12 @@ def test_evaluate_resumes_after_an_interruption_with_the_same_records(setup, tmp
         return {n: {k: v for k, v in m.items() if k != "decision_ms_median"} for n, m in res["methods"].items()}
 
     assert outcomes(resumed) == outcomes(whole)
+    records = tmp_path / "b" / RECORDS
+    text = records.read_text()
+    records.write_text("\x00garbage\n" + text)  # damaged, not cut: refused, and left as it is
+    with pytest.raises(VglbError, match="line 1 is not an evaluation record"):
+        run(tmp_path / "b", {"selector_3d": root / "sel.pt"}, **kwargs)
+    assert records.read_text() == "\x00garbage\n" + text
 
 
 def test_wilson_interval():

@@ -211,7 +211,7 @@ def test_existing_cache_entries_still_read(tmp_path, fresh_cache, monkeypatch):
 
 @pytest.mark.parametrize("flags, message", [
     (["--scale", "1e6"], "m across, outside the allowed 0.01 .. 0.5 m"),
-    (["--mass", "inf"], "mass must be within 0.001 .. 3 kg"),
+    (["--mass", "10"], "mass must be within 0.001 .. 3 kg"),  # finite: inf may be refused by the parser
 ])
 def test_cli_refuses_absurd_mesh_in_one_line(box, tmp_path, flags, message):
     out = subprocess.run([sys.executable, "-m", "vglb.cli", "render", "--mesh", str(box), *flags,

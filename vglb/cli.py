@@ -33,7 +33,7 @@ def main(argv=None) -> int:
     try:
         args.func(args)
     except VglbError as err:
-        print(f"vglb: error: {err}", file=sys.stderr)
+        print("vglb: error: " + " ".join(str(err).split()), file=sys.stderr)  # one line, whatever it quotes
         return 2
     except KeyboardInterrupt:
         print("vglb: interrupted; finished work is kept: run the same command again to resume", file=sys.stderr)

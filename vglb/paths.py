@@ -18,18 +18,16 @@ def cache_dir(*parts: str) -> Path:
     return path
 
 
-def refuse_foreign_dir(out: Path, marker: str, what: str, allowed: tuple = (), suffixes: tuple = ()) -> None:
+def refuse_foreign_dir(out: Path, marker: str, what: str) -> None:
     """Refuse to write `what` into `out` unless it is new, empty, or already holds one (it has
-    `marker`): a typo in --out must not scatter files into, or replace files of, anything else.
-    `allowed` (names) and `suffixes`: the job's own files, which may be there without the
-    marker (a run cut before it wrote the marker)."""
+    `marker`, which the job writes before anything else): a typo in --out must not scatter files
+    into, or replace files of, anything else."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise VglbError(f"--out {out} exists and is not a directory")
     if not out.is_dir() or (out / marker).is_file():
         return
-    foreign = sorted(p.name for p in out.iterdir()
-                     if p.name not in allowed and p.suffix not in suffixes and not p.name.startswith("."))
+    foreign = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
     if foreign:
         raise VglbError(f"--out {out} holds files that are not {what}'s (e.g. {foreign[0]}); "
                         "use a new or empty directory")
@@ -87,7 +85,8 @@ def read_checkpoint(path, what: str):
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as err:
-        raise VglbError(f"{path} is not a readable checkpoint (corrupted or not a {what}): {err}") from err
+        first = str(err).strip().splitlines()[0][:200] if str(err).strip() else type(err).__name__
+        raise VglbError(f"{path} is not a readable checkpoint (corrupted or not a {what}): {first}") from err
     if not isinstance(payload, dict) or CHECKSUM not in payload:
         raise VglbError(f"{path} is not a {what} checkpoint written by this vglb (no checksum)")
     stored = payload.pop(CHECKSUM)

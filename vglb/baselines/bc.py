@@ -30,7 +30,8 @@ from vglb.tasks import cached_env
 
 DEMO_REPEAT = 2000    # rollout seeds of demonstrations: repeat indices no labels or evaluation use
 VIEW_KINDS = ("front", "random")
-NO_DEMO = "no_demo.json"  # the configs no expert succeeded on (and the directory's mark)
+MANIFEST, DEMOS_FORMAT = "demos.json", "vglb-demos"  # the job's settings, written first: the directory's mark
+NO_DEMO = "no_demo.json"  # the configs no expert succeeded on
 
 
 def _demo_job(job: dict) -> dict:
@@ -85,11 +86,28 @@ def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = T
     each in its own file OUT/<config id>.npz: run again to resume. `configs`: instead of the
     job's (a chosen few). Returns a summary."""
     out = Path(job.out)
-    refuse_foreign_dir(out, NO_DEMO, "a demonstrations directory", suffixes=(".npz",))
+    refuse_foreign_dir(out, MANIFEST, "a demonstrations directory")
     out.mkdir(parents=True, exist_ok=True)
+    manifest = {"format": DEMOS_FORMAT, "version": 1, "split": job.split, "tries": job.tries}
+    if (out / MANIFEST).exists():
+        try:
+            old = json.loads((out / MANIFEST).read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as err:
+            raise VglbError(f"{out / MANIFEST} is damaged ({err}); use a new --out or remove the directory") from err
+        if old != manifest:
+            raise VglbError(f"{out} holds demonstrations made with other settings ({old}); use a new --out")
+    else:  # first: it marks the directory as demonstrations
+        with atomic_path(out / MANIFEST) as tmp:
+            Path(tmp).write_text(json.dumps(manifest))
     configs = job.configs() if configs is None else configs
     failed_file = out / NO_DEMO
-    failed = set(json.loads(failed_file.read_text())) if failed_file.exists() else set()
+    if not failed_file.exists():
+        with atomic_path(failed_file) as tmp:
+            Path(tmp).write_text("[]")
+    try:
+        failed = set(json.loads(failed_file.read_text()))
+    except (json.JSONDecodeError, UnicodeDecodeError, TypeError) as err:
+        raise VglbError(f"{failed_file} is damaged ({err}); use a new --out or remove the directory") from err
     jobs = [{"config": c.to_dict(), "tries": job.tries} for c in configs
             if not (out / f"{c.id}.npz").exists() and c.id not in failed]
     t0 = time.perf_counter()
@@ -97,18 +115,16 @@ def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = T
     for r in job.runner.map(_demo_job, jobs):
         if r["expert"] is None:
             failed.add(r["config_id"])
+            with atomic_path(failed_file) as tmp:
+                Path(tmp).write_text(json.dumps(sorted(failed)))
         else:
             meta = {k: r[k] for k in ("config_id", "expert", "seed", "tries", "views")}
             with atomic_path(out / f"{r['config_id']}.npz") as tmp:
                 with open(tmp, "wb") as f:
                     np.savez_compressed(f, inputs=r["inputs"], labels=r["labels"], objects=r["objects"], rgb=r["rgb"],
                                         depth_mm=r["depth_mm"], meta=json.dumps(meta))
-        with atomic_path(failed_file) as tmp:  # also the directory's mark: it holds demonstrations
-            Path(tmp).write_text(json.dumps(sorted(failed)))
         bar.update(1)
     bar.close()
-    if not failed_file.exists():
-        failed_file.write_text("[]")
     return {"demos": len(list(out.glob("*.npz"))), "no_demo": len(failed), "seconds": round(time.perf_counter() - t0, 1)}
 
 

@@ -8,8 +8,8 @@ eta = 0 the fingers close along world y, at 90 along world x. So the rim grasps 
 edge (eta 0) and +x edge (eta 90) pinch across the rim, and the tilted side grasps close in
 the vertical plane of the approach, above and below an edge: the one that lifts flat plates.
 
-Execution (NOTES.md): open, go to a pre-grasp point 8 cm back along the approach axis, move
-in to g, close, lift, carry the object to the goal, hold until the step budget ends. The
+Execution (as the paper's released code runs them): open, go to a pre-grasp point 8 cm back
+along the approach axis, move in to g, close, lift, carry the object to the goal, hold until the step budget ends. The
 gripper opens only as wide as keeps both fingertips above the table at g (the table plane
 is known, as on any real setup): a tilted hand opened fully at a low grasp point would put
 its lower finger into the table and never arrive. Top grasps always open fully.

@@ -62,8 +62,8 @@ def output_dir(path) -> Path:
     parent = out
     while not parent.exists():
         parent = parent.parent
-    if not os.access(parent, os.W_OK):
-        raise VglbError(f"--out {out}: {parent} is not writable")
+    if not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise VglbError(f"--out {out}: {parent} is not a writable directory")
     return out
 
 

@@ -26,10 +26,10 @@ from vglb.tasks import make_env
 
 def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, workers: int | None = None) -> dict:
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     configs = catalogue("grasp", "test")
     if not 1 <= n_objects <= len(configs):
         raise VglbError(f"--objects must be 1..{len(configs)}, got {n_objects}")
+    out.mkdir(parents=True, exist_ok=True)
     indices = sorted(int(i) for i in np.random.default_rng(seed).choice(len(configs), n_objects, replace=False))
     selector = Path(selector) if selector else pretrained_selector("grasp")
     run_dir = out / f"evaluation_seed{seed}"

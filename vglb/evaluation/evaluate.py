@@ -69,7 +69,6 @@ FIXED = {"push": {"abstract_3d": "p24_general"}}  # library behaviors that are a
 POLICY_TASKS = ("push",)  # tasks with single-policy baselines (vglb train-policy)
 EVAL_REPEAT = 1000  # rollout seeds of evaluations: repeat indices no label collection uses
 RECORDS, SETTINGS = "records.jsonl", "evaluation.json"
-OWN_FILES = (RECORDS, SETTINGS, "results.json", "report.md")  # an evaluation directory holds these (and media)
 
 
 @dataclass(frozen=True)
@@ -284,7 +283,7 @@ def _label_rates(labels, task: str, split: str, library: list[str]) -> dict:
 
 def _prepare(out: Path, settings: dict) -> set:
     """Create `out`, or check it holds this same evaluation; the config ids already done."""
-    refuse_foreign_dir(out, SETTINGS, "an evaluation", allowed=OWN_FILES + ("videos", "tsne_codes.png"))
+    refuse_foreign_dir(out, SETTINGS, "an evaluation")  # the settings are written first: no marker, not ours
     out.mkdir(parents=True, exist_ok=True)
     f = out / SETTINGS
     if f.exists():

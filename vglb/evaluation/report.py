@@ -13,7 +13,7 @@ from vglb.paths import atomic_path
 from vglb.perception.views import View
 from vglb.tasks import make_env
 
-# The paper's figures for the same rows (supplement; NOTES.md), per task.
+# The paper's figures for the same rows (its supplement, Tables 1 and 3), per task.
 PAPER = {"grasp": {"selector_3d": 0.78, "top_grasps_only": 0.67},
          "push": {"abstract_3d": 0.83, "abstract_3d_image": 0.70, "abstract_3d_image_front": 0.75}}
 ROW_ORDER = ("selector_3d", "selector_2d", "top_grasps_only", "oracle", "best_fixed", "random", "abstract_3d",

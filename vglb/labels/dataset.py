@@ -20,7 +20,7 @@ Layout of a dataset directory (schema version 1):
 
 success_rate = successes / repeats: with the early stop (no rollout after the second failure)
 the rollouts not run count as failures, as in the paper. A success label is success_rate >=
-0.8 (NOTES.md), i.e. 4 or 5 of 5 rollouts.
+0.8 (as in the paper's code), i.e. 4 or 5 of 5 rollouts.
 """
 from __future__ import annotations
 

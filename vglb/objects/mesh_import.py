@@ -29,11 +29,11 @@ COACD_THRESHOLD = 0.05
 COACD_MAX_HULLS = 16
 
 # What counts as a table-top object the Franka hand can act on (grasp or push).
-# Size: the largest side of the scaled bounding box. Under 1 cm the object is smaller than a
-# finger pad (about 2 cm) and the pushing tool's contact patch, so neither grasp nor push can
-# place it; over 0.5 m it no longer fits on the table in front of the robot: centred at the
-# workspace (0.5 m ahead of the base) it would reach from 0.25 m to 0.75 m, and the table ends
-# at 0.9 m, the arm's reach at about 0.85 m.
+# Size: the largest side of the scaled bounding box. Under 1 cm the object is smaller than the
+# Panda's fingertips, which can neither pinch nor push it reliably (and a sub-millimetre mesh is
+# almost always a mistake in units); over 0.5 m it is furniture, not a table-top object: centred
+# at the workspace (0.5 m ahead of the base) it already spans 0.25 .. 0.75 m, close to the arm's
+# 0.855 m reach and the table's far edge at 0.9 m.
 EXTENT_RANGE = (0.01, 0.5)  # m
 # Mass (given, or volume x density): from 1 g (a paper clip) to 3 kg, the Franka Panda's
 # rated payload; anything heavier the arm cannot lift and a push would only stall it.

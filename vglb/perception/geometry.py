@@ -1,6 +1,6 @@
 """Camera geometry on plain arrays: intrinsics, depth unprojection, multi-view object boxes.
 
-Conventions (DESIGN.md): K is 3x3 for pixel-index coordinates (the centre of pixel (u, v) is
+Conventions: K is 3x3 for pixel-index coordinates (the centre of pixel (u, v) is
 at (u, v)); extrinsics are 4x4 camera-to-world in OpenCV convention (x right, y down, z
 forward); depth is metres along the optical axis, 0 where nothing was hit; masks hold
 instance ids (MASK_*).

@@ -60,7 +60,7 @@ class SelectorConfig:
 
 ENCODERS = ("3d", "2d")
 
-# Named configurations: ours (trains on this CPU) and the original code's sizes (NOTES.md:
+# Named configurations: ours (trains on this CPU) and the original code's sizes (its
 # 64^3 scene grid, 32^3 object crop).
 PRESETS = {"default": {}, "original": {"scene_grid": 64, "grid": 32}}
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -155,7 +155,9 @@ def train(job: TrainJob, log=print) -> dict:
             "soft_labels": soft_labels, "view_pool": list(view_pool) if view_pool is not None else None,
             "val_fraction": job.val_fraction,
             "turn_augment": turn_augment,
-            "best_fixed": best_fixed, "train_configs": len(train_idx), "val_configs": len(val_idx)}
+            "best_fixed": best_fixed, "train_configs": len(train_idx), "val_configs": len(val_idx),
+            "job": {k: list(v) if isinstance(v, tuple) else str(v) if isinstance(v, Path) else v
+                    for k, v in asdict(job).items()}}
     history, step, t0 = [], 0, time.perf_counter()
     best, best_state = None, None
     for epoch in range(epochs):

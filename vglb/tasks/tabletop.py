@@ -14,6 +14,13 @@ TCP target moves 5 cm per unit from where the TCP is, the hand pointing down, gr
 
 A physics blow-up, NaN state, or the object leaving the table ends the episode (terminated)
 as a failure with `info["failure"]` saying why.
+
+`info["ik_converged"]`: whether this step's inverse kinematics got the hand's joint targets
+within 5 mm / 3 deg of the commanded pose. The controller runs one warm-started IK iteration
+per control step, so it is False while the solution is still catching up with a target that
+moved (as it does on most steps of full-scale delta actions) as well as for a target the arm
+cannot reach; `info["ik_error"]` is that iteration's position error (m). Whether a pose can be
+reached at all is `PandaController.solve_ik(pose).reachable` (a full solve).
 """
 from __future__ import annotations
 
@@ -282,7 +289,7 @@ class TableTopEnv(gym.Env):
         dist = float(self._distance(obs["achieved_goal"], self.goal))
         return {"is_success": self.failure is None and dist <= SUCCESS_DISTANCE, "distance": dist,
                 "failure": self.failure, "config_id": self.config.id,
-                "target_reachable": True if ik is None else bool(ik.reachable),
+                "ik_converged": True if ik is None else bool(ik.reachable),
                 "ik_error": 0.0 if ik is None else ik.pos_error}
 
     # -- video -------------------------------------------------------------------------------

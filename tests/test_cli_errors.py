@@ -1,0 +1,192 @@
+"""Every user mistake on the command line: one line on stderr, exit code 2, no file touched.
+
+Run in-process (vglb.cli.main) for speed, in a directory of real inputs whose every file is
+checksummed before and after; test_cli.py runs the real entry point."""
+import hashlib
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from vglb.cli import main
+from vglb.selector.checkpoint import pretrained_selector
+
+BEHAVIOR = "g09_top_centre_el90_yaw0_d23"
+
+
+@pytest.fixture(scope="module")
+def world(tmp_path_factory):
+    """Real inputs: a tiny label dataset, the shipped selector, a corrupted copy, a mesh, a file."""
+    import trimesh
+
+    from vglb.jobs import Runner
+    from vglb.labels.collect import CollectJob, collect
+
+    root = tmp_path_factory.mktemp("inputs")
+    collect(CollectJob("grasp", "train", str(root / "labels"), repeats=1, limit=1, behaviors=(BEHAVIOR,),
+                       runner=Runner(workers=1)), progress=False)
+    shutil.copy(pretrained_selector("grasp"), root / "sel.pt")
+    bad = bytearray((root / "sel.pt").read_bytes())
+    mid = len(bad) // 2
+    bad[mid:mid + 64] = bytes(255 - b for b in bad[mid:mid + 64])  # 64 flipped bytes inside the weights
+    (root / "flipped.pt").write_bytes(bytes(bad))
+    trimesh.creation.box((0.05, 0.05, 0.05)).export(root / "box.stl")
+    (root / "note.txt").write_text("not a directory\n")
+    (root / "foreign").mkdir()
+    (root / "foreign" / "report.md").write_text("someone else's report\n")
+    (root / "garbage_eval").mkdir()
+    (root / "garbage_eval" / "evaluation.json").write_text("{not json")
+    return root
+
+
+def _tree(root: Path) -> dict:
+    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else "dir"
+            for p in sorted(root.rglob("*"))}
+
+
+S, L, F = "sel.pt", "labels", "note.txt"
+EV = ["evaluate", "--task", "grasp", "--selector", S, "--labels", "labels_test_missing"]
+TR = ["train", "--task", "grasp", "--data", L, "--out", "new.pt"]
+CASES = [
+    # counts that Python would take as a slice, or that mean nothing
+    (["demos", "--task", "push", "--limit", "-1", "--out", "d"], "--limit"),
+    (["train-policy", "--task", "push", "--kind", "bc", "--demos", "d", "--limit", "0", "--out", "p.pt"], "--limit"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--limit", "0", "--out", "e"], "--limit"),
+    (["collect", "--task", "grasp", "--split", "test", "--limit", "0", "--out", "c"], "--limit"),
+    (TR[:-2] + ["--epochs", "0", "--out", "new.pt"], "--epochs"),
+    (TR + ["--batch", "0"], "--batch"),
+    (TR + ["--lr", "nan"], "--lr"),
+    (TR + ["--lr", "-1"], "--lr"),
+    (TR + ["--seed", "-1"], "--seed"),
+    (TR + ["--min-views", "5", "--max-views", "2"], "--min-views"),
+    (TR + ["--turn-augment", "2"], "--turn-augment"),
+    (TR + ["--turn-augment", "nan"], "--turn-augment"),
+    (TR + ["--aux-occupancy", "-1"], "--aux-occupancy"),
+    (TR + ["--test-data", "no_such_dataset"], "no_such_dataset"),
+    (["train", "--task", "grasp", "--data", "no_such_dataset", "--out", "new.pt"], "no_such_dataset"),
+    (["train", "--task", "push", "--data", L, "--out", "new.pt", "--behaviors", "top"], "top grasps"),
+    (["train-behavior", "--task", "push", "--subset", "can", "--learner", "rl", "--minutes", "nan", "--out", "rl"],
+     "--minutes"),
+    (["train-behavior", "--task", "push", "--subset", "can", "--workers", "0", "--out", "lib.json"], "--workers"),
+    (["train-behavior", "--task", "push", "--subset", "can", "--seed", "-1", "--out", "lib.json"], "--seed"),
+    (["train-behavior", "--task", "push", "--subset", "can", "--iterations", "0", "--out", "lib.json"], "--iterations"),
+    (["demos", "--task", "push", "--workers", "0", "--out", "d"], "--workers"),
+    (["demos", "--task", "push", "--tries", "0", "--out", "d"], "--tries"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--workers", "-2", "--out", "e"], "--workers"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--videos", "-1", "--out", "e"], "--videos"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--spread", "5", "--limit", "3", "--out", "e"], "--spread"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--views", "0", "--out", "e"], "--views"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--protocols", "random,behind", "--out", "e"], "protocol"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--address", "127.0.0.1:6379", "--out", "e"], "--backend ray"),
+    (["evaluate", "--task", "grasp", "--selector", "flipped.pt", "--out", "e"], "corrupted"),
+    (["evaluate", "--task", "grasp", "--selector", F, "--out", "e"], "checkpoint"),
+    (["evaluate", "--task", "push", "--selector", S, "--out", "e"], "grasp selector"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--extra", "nameonly", "--out", "e"], "NAME=CHECKPOINT"),
+    # --out that is not this command's to write
+    (["evaluate", "--task", "grasp", "--selector", S, "--out", "foreign"], "not an evaluation"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--out", L], "not an evaluation"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--out", F], "not a directory"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--out", "garbage_eval"], "corrupted"),
+    (["collect", "--task", "grasp", "--split", "test", "--out", F], "not a directory"),
+    (["collect", "--task", "grasp", "--split", "test", "--out", "foreign"], "not a vglb label dataset"),
+    (["collect", "--task", "grasp", "--split", "test", "--out", "note.txt/sub"], "not a writable directory"),
+    (["collect", "--task", "grasp", "--split", "test", "--extra-views", "-1", "--out", "c"], "--extra-views"),
+    (["collect", "--task", "grasp", "--split", "test", "--repeats", "0", "--out", "c"], "--repeats"),
+    (["collect", "--task", "grasp", "--split", "test", "--workers", "0", "--out", "c"], "--workers"),
+    (["collect", "--task", "grasp", "--split", "train", "--limit", "1", "--repeats", "2", "--out", L], "different"),
+    (TR[:-1] + [L], "directory"),
+    (TR[:-1] + ["note.txt/x.pt"], "not a writable directory"),
+    (["demos", "--task", "push", "--out", "foreign"], "not a demonstrations directory"),
+    (["render", "--out", L], "--out"),
+    (["render", "--out", "note.txt/x.png"], "not a writable directory"),
+    (["render", "--seed", "-1", "--views", "random", "--out", "x.png"], "--seed"),
+    (["render", "--size", "0", "--out", "x.png"], "--size"),
+    (["render", "--category", "", "--out", "x.png"], "unknown category"),
+    (["render", "--mesh", "box.stl", "--scale", "1e6", "--out", "x.png"], "m"),
+    (["render", "--mesh", "box.stl", "--scale", "1e-5", "--out", "x.png"], "m"),
+    (["render", "--mesh", "box.stl", "--mass", "inf", "--out", "x.png"], "--mass"),
+    (["render", "--mesh", "box.stl", "--scale", "nan", "--out", "x.png"], "--scale"),
+    (["objects", "--task", "grasp", "--split", "test", "--category", ""], "unknown category"),
+    (["bench", "sim", "--steps", "0"], "--steps"),
+    (["dataset", "info", "no_such_dataset"], "no_such_dataset"),
+    (["dataset", "info", F], "note.txt"),
+    (["demo", "--objects", "0", "--out", "dm"], "--objects"),
+    (["demo", "--seed", "-1", "--out", "dm"], "--seed"),
+    (["objects", "--task", "pour", "--split", "train"], "invalid choice"),
+    (["train", "--task", "grasp", "--data", L, "--out", "new.pt", "--epochs", "x"], "invalid int"),
+]
+
+
+@pytest.mark.parametrize("args,message", CASES, ids=[" ".join(a)[:90] for a, _ in CASES])
+def test_bad_input_gets_one_line_exit_2_and_touches_nothing(world, args, message, monkeypatch, capsys):
+    monkeypatch.chdir(world)
+    before = _tree(world)
+    try:
+        code = main(args)
+    except SystemExit as e:  # argparse's own refusals
+        code = e.code
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("vglb: error: ") and message in err, err
+    assert _tree(world) == before
+
+
+def test_interrupted_collection_says_how_to_resume_and_resumes(tmp_path):
+    """Ctrl-C: no traceback, one line with how to resume, exit 130; the same command finishes."""
+    cmd = [sys.executable, "-m", "vglb.cli", "collect", "--task", "grasp", "--split", "test", "--limit", "3",
+           "--repeats", "1", "--workers", "2", "--out", str(tmp_path / "c")]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    deadline = time.time() + 120
+    while not (tmp_path / "c" / "journal.sqlite").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    lines = [x for x in err.splitlines() if x.strip() and "%|" not in x]  # tqdm's bar is not a message
+    assert p.returncode == 130 and "Traceback" not in err, err
+    assert len(lines) == 1 and "run the same command again to resume" in lines[0], err
+    done = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0 and "3/3 configs" in done.stdout, done.stderr
+
+
+def _job(x):
+    if x == "die":
+        os.kill(os.getpid(), signal.SIGKILL)
+    time.sleep(0.05)
+    return x
+
+
+def test_a_worker_killed_mid_job_ends_the_run_with_a_clear_error():
+    from vglb.errors import VglbError
+    from vglb.jobs import Runner
+
+    got = []
+    with pytest.raises(VglbError, match="worker process died .*SIGKILL.*run the same command again"):
+        for r in Runner(workers=2).map(_job, [1, 2, "die", 3, 4, 5, 6, 7, 8]):
+            got.append(r)
+    assert "die" not in got
+
+
+def test_an_unreachable_ray_cluster_is_a_clear_error_not_a_hang():
+    from vglb.errors import VglbError
+    from vglb.jobs import Runner
+
+    t0 = time.perf_counter()
+    with pytest.raises(VglbError, match="no Ray cluster answers at 127.0.0.1:1"):
+        list(Runner(backend="ray", address="127.0.0.1:1").map(_job, [1]))
+    assert time.perf_counter() - t0 < 60
+
+
+def test_a_corrupted_checkpoint_is_refused(world):
+    from vglb.errors import VglbError
+    from vglb.selector.checkpoint import load_checkpoint
+
+    load_checkpoint(world / "sel.pt", task="grasp")  # the intact copy loads
+    with pytest.raises(VglbError, match="corrupted"):
+        load_checkpoint(world / "flipped.pt", task="grasp")
