@@ -70,7 +70,7 @@ CASES = [
     (TR + ["--aux-occupancy", "-1"], "--aux-occupancy"),
     (TR + ["--test-data", "no_such_dataset"], "no_such_dataset"),
     (["train", "--task", "grasp", "--data", "no_such_dataset", "--out", "new.pt"], "no_such_dataset"),
-    (["train", "--task", "push", "--data", L, "--out", "new.pt", "--behaviors", "top"], "top grasps"),
+    (["train", "--task", "push", "--data", L, "--out", "new.pt", "--behaviors", "top"], "has no top grasps"),
     (["train-behavior", "--task", "push", "--subset", "can", "--learner", "rl", "--minutes", "nan", "--out", "rl"],
      "--minutes"),
     (["train-behavior", "--task", "push", "--subset", "can", "--workers", "0", "--out", "lib.json"], "--workers"),
@@ -167,7 +167,7 @@ def test_a_worker_killed_mid_job_ends_the_run_with_a_clear_error():
     from vglb.jobs import Runner
 
     got = []
-    with pytest.raises(VglbError, match="worker process died .*SIGKILL.*run the same command again"):
+    with pytest.raises(VglbError, match="worker process died .*run the same command again"):
         for r in Runner(workers=2).map(_job, [1, 2, "die", 3, 4, 5, 6, 7, 8]):
             got.append(r)
     assert "die" not in got

@@ -25,21 +25,28 @@ def test_a_push_behavior_trained_briefly_beats_its_untrained_start():
     assert entry["measured_on"] == 10 and set(entry["params"]) >= {"height", "speed", "yaw"}
 
 
-def test_every_shipped_push_behavior_loads_and_runs_on_its_subset():
+def test_every_shipped_push_behavior_loads_and_beats_the_untrained_controller_on_its_subset():
+    """The shipped library is the learned one: on the first 3 training configs of each subset,
+    its 25 behaviors succeed far more often than the untrained controller (measured when this
+    test was written: 64 vs 39 of 75), and every failure has a push reason."""
     from vglb.behaviors.base import behavior_names, make_behavior
+    from vglb.behaviors.push import PushController, default_params
     from vglb.behaviors.push_train import SUBSETS, behavior_name, subset_configs
     from vglb.behaviors.rollout import run_rollout
-    from vglb.tasks.tabletop import PushEnv
+    from vglb.tasks import make_env, task_spec
 
     names = behavior_names("push")
     assert names == [behavior_name(s) for s in SUBSETS]  # the whole library ships
-    env = PushEnv(split="train", control="pose", render_views=False)
+    env = make_env("push", split="train", control="pose", render_views=False)
+    learned, untrained = [], []
     for name in names:
-        b = make_behavior("push", name)
-        cfg = subset_configs(b.subset)[0]
-        r = run_rollout(env, b, cfg, seed=0)
-        assert r.steps >= 1 and r.reason in ("success", "off_goal", "not_moved", "object_left_table")
+        for cfg in subset_configs(make_behavior("push", name).subset)[:3]:
+            learned.append(run_rollout(env, make_behavior("push", name), cfg, seed=0))
+            untrained.append(run_rollout(env, PushController(params=default_params()), cfg, seed=0))
     env.close()
+    wins, base = sum(r.success for r in learned), sum(r.success for r in untrained)
+    assert wins >= 0.7 * len(learned) and wins >= base + 10, (wins, base)
+    assert {r.reason for r in learned} <= set(task_spec("push").failure_reasons)
 
 
 def test_a_push_that_never_touches_the_object_is_not_moved():

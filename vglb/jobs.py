@@ -66,22 +66,26 @@ def _run_pool(fn, jobs: list, workers: int):
 
     # spawn, not fork: each worker gets a fresh GL and MuJoCo state.
     pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_worker_init)
-    finished = False
+    finished, procs = False, []
     try:
         pending = {pool.submit(fn, job) for job in jobs}
+        procs = list(getattr(pool, "_processes", {}).values())  # kept: a broken pool forgets its workers
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
                 try:
                     yield future.result()
                 except BrokenProcessPool as err:
-                    codes = [p.exitcode for p in list(getattr(pool, "_processes", {}).values())]
-                    how = ", ".join(_exit_text(c) for c in codes if c) or "it exited"
+                    for p in procs:
+                        p.join(timeout=5)
+                    codes = [p.exitcode for p in procs if p.exitcode]
+                    codes = [c for c in codes if c != -signal.SIGTERM] or codes  # the pool stops the others so
+                    how = ", ".join(_exit_text(c) for c in codes) or "it exited"
                     raise VglbError(f"a worker process died while running a job ({how}); {RESUME}") from err
         finished = True
     finally:
         if not finished:  # an error or Ctrl-C: stop the workers now rather than after their jobs
-            for p in list(getattr(pool, "_processes", {}).values()):
+            for p in procs:
                 p.terminate()
         pool.shutdown(wait=finished, cancel_futures=True)
 

@@ -22,7 +22,7 @@ from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, action_
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
 from vglb.errors import VglbError, check_int
-from vglb.jobs import Runner
+from vglb.jobs import Runner, torch_device
 from vglb.objects.catalogue import SPLITS, Config, catalogue
 from vglb.paths import atomic_path, refuse_foreign_dir
 from vglb.perception.views import TRAINING_RANGES, paper_views, sample_views
@@ -157,8 +157,11 @@ def load_demos(directory, view: str):
 
 
 def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 32, lr: float = 1e-3,
-             seed: int = 0, val_fraction: float = 0.1, max_demos: int | None = None, log=print) -> dict:
-    """Behavior cloning of Abstract 3D + Image on the demos of one camera kind; best validation epoch kept."""
+             seed: int = 0, val_fraction: float = 0.1, max_demos: int | None = None, device: str = "auto",
+             log=print) -> dict:
+    """Behavior cloning of Abstract 3D + Image on the demos of one camera kind; best validation
+    epoch kept. `device`: where the network trains (vglb.jobs.torch_device); saved on the CPU."""
+    dev = torch_device(device)
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
@@ -169,20 +172,21 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     val, train = order[:n_val], order[n_val:]
     model = ImagePolicy()
     model.norm.fit(d["inputs"][train].reshape(-1, STATE_IN))
-    obj_norm = Normaliser(3).fit(d["objects"][train].reshape(-1, 3))
+    obj_norm = Normaliser(3).fit(d["objects"][train].reshape(-1, 3)).to(dev)
+    model.to(dev)
     opt = torch.optim.Adam(model.parameters(), lr=lr)
     n_frames = d["rgb"].shape[1]
     frames = [(i, k) for i in train for k in range(n_frames)]
 
     def batch_loss(items):
         i, k = np.array([x[0] for x in items]), np.array([x[1] for x in items])
-        img = image_tensor(d["rgb"][i, k], d["depth_mm"][i, k].astype(np.float32) / 1000)
+        img = image_tensor(d["rgb"][i, k], d["depth_mm"][i, k].astype(np.float32) / 1000).to(dev)
         kp = model.keypoints(img)
         steps = (k[:, None] * IMAGE_EVERY + np.arange(IMAGE_EVERY)[None]).reshape(-1)
         rows = np.repeat(i, IMAGE_EVERY)
-        pred = model(torch.as_tensor(d["inputs"][rows, steps]), kp.repeat_interleave(IMAGE_EVERY, 0))
-        a = action_loss(pred, torch.as_tensor(d["labels"][rows, steps]))
-        aux = F.mse_loss(model.aux(kp), obj_norm(torch.as_tensor(d["objects"][i, k])))
+        pred = model(torch.as_tensor(d["inputs"][rows, steps], device=dev), kp.repeat_interleave(IMAGE_EVERY, 0))
+        a = action_loss(pred, torch.as_tensor(d["labels"][rows, steps], device=dev))
+        aux = F.mse_loss(model.aux(kp), obj_norm(torch.as_tensor(d["objects"][i, k], device=dev)))
         return a + 0.1 * aux, a, aux
 
     history, best, best_state, t0 = [], None, None, time.process_time()
@@ -206,6 +210,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
         if best is None or history[-1]["val_action_loss"] < best:
             best, best_state = history[-1]["val_action_loss"], {k: v.clone() for k, v in model.state_dict().items()}
     model.load_state_dict(best_state)
+    model.cpu()
     args = {"demos": str(demos_dir), "view": view, "epochs": epochs, "batch": batch, "lr": lr, "seed": seed,
             "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "image", model, args, history)

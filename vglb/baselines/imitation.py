@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from vglb.baselines.bc import VIEW_KINDS, train_bc
 from vglb.baselines.dagger import train_dagger
 from vglb.errors import VglbError, check_int
+from vglb.jobs import DEVICES
 from vglb.objects.catalogue import catalogue
 
 KINDS = ("bc", "dagger")
@@ -19,7 +20,8 @@ KINDS = ("bc", "dagger")
 class TrainPolicyJob:
     """What `vglb train-policy` does. bc: Abstract 3D + Image from `demos` (the camera `view`),
     `epochs` epochs, the first `limit` demos; dagger: Contextual 3D on `selector`'s 3D code,
-    `iterations` x `episodes` rollouts on the first `limit` training configs."""
+    `iterations` x `episodes` rollouts on the first `limit` training configs. `device`: where
+    BC's image network trains; DAgger's small MLP trains on the CPU between its rollouts."""
 
     kind: str
     out: str
@@ -31,6 +33,7 @@ class TrainPolicyJob:
     episodes: int = 15
     limit: int | None = None
     seed: int = 0
+    device: str = "auto"
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -47,11 +50,13 @@ class TrainPolicyJob:
         check_int("--seed", self.seed, 0, 2**32 - 1)
         if self.limit is not None:
             check_int("--limit", self.limit, 1)
+        if self.device not in DEVICES:
+            raise VglbError(f"unknown device {self.device!r}; choose one of: {', '.join(DEVICES)}")
 
 
 def train_policy(job: TrainPolicyJob, log=print) -> dict:
     if job.kind == "bc":
         return train_bc(job.demos, job.out, view=job.view, epochs=job.epochs, seed=job.seed, max_demos=job.limit,
-                        log=log)
+                        device=job.device, log=log)
     return train_dagger(job.selector, job.out, catalogue("push", "train")[:job.limit], iterations=job.iterations,
                         episodes=job.episodes, seed=job.seed, log=log)

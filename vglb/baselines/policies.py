@@ -67,7 +67,7 @@ class ImagePolicy(nn.Module):
         h = self.conv(images)
         B, C, H, W = h.shape
         p = F.softmax(h.flatten(2), -1).view(B, C, H, W)
-        ys, xs = torch.linspace(-1, 1, H), torch.linspace(-1, 1, W)
+        ys, xs = torch.linspace(-1, 1, H, device=h.device), torch.linspace(-1, 1, W, device=h.device)
         return torch.cat([(p.sum(2) * xs).sum(-1), (p.sum(3) * ys).sum(-1)], 1)
 
     def forward(self, inputs: torch.Tensor, keypoints: torch.Tensor) -> torch.Tensor:

@@ -9,10 +9,11 @@ edge (eta 0) and +x edge (eta 90) pinch across the rim, and the tilted side gras
 the vertical plane of the approach, above and below an edge: the one that lifts flat plates.
 
 Execution (as the paper's released code runs them): open, go to a pre-grasp point 8 cm back
-along the approach axis, move in to g, close, lift, carry the object to the goal, hold until the step budget ends. The
-gripper opens only as wide as keeps both fingertips above the table at g (the table plane
-is known, as on any real setup): a tilted hand opened fully at a low grasp point would put
-its lower finger into the table and never arrive. Top grasps always open fully.
+along the approach axis, move in to g, close, lift, carry the object to the goal, hold until
+the step budget ends. The gripper opens only as wide as keeps both fingertips above the table
+at g (the table plane is known, as on any real setup): a tilted hand opened fully at a low
+grasp point would put its lower finger into the table and never arrive. Top grasps always
+open fully.
 
 Table 2 lists the first top grasp (yaw -90, depth -0.010) twice; the second copy opens the
 block of six at depth -0.023 whose other five yaws follow it, so we take it as the plainly

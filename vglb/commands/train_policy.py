@@ -1,5 +1,5 @@
 from vglb.baselines.imitation import KINDS, TrainPolicyJob, train_policy
-from vglb.commands.common import output_file
+from vglb.commands.common import add_device, output_file
 
 NAME, HELP = "train-policy", "train a single-policy push baseline by imitation (BC or DAgger)"
 D = TrainPolicyJob
@@ -19,12 +19,13 @@ def add_arguments(p) -> None:
     p.add_argument("--episodes", type=int, default=D.episodes, help="dagger: rollouts per iteration")
     p.add_argument("--limit", type=int, help="only the first N demos (bc) or training configs (dagger)")
     p.add_argument("--seed", type=int, default=D.seed)
+    add_device(p)
 
 
 def run(args) -> None:
     out = output_file(args.out)
     job = TrainPolicyJob(kind=args.kind, out=str(out), demos=args.demos, view=args.view, epochs=args.epochs,
                          selector=args.selector, iterations=args.iterations, episodes=args.episodes, limit=args.limit,
-                         seed=args.seed)
+                         seed=args.seed, device=args.device)
     r = train_policy(job)
     print(f"wrote {args.out} ({args.kind}, {r['cpu_seconds']:.0f} CPU-s)")

@@ -103,8 +103,9 @@ class TrainJob:
             check_int("max steps", self.max_steps, 1)
         check_float("--aux-occupancy", self.aux_occupancy, 0.0, 100.0)
         check_float("--turn-augment", self.turn_augment, 0.0, 1.0)
-        if self.behaviors == "top" and self.task != "grasp":
-            raise VglbError("--behaviors top is the grasp library's top grasps; only grasping has that subset")
+        if self.behaviors == "top" and not self.behavior_names():
+            raise VglbError(f"--behaviors top: the {self.task} library has no top grasps (behaviors whose "
+                            "params say top_grasp)")
         if isinstance(self.behaviors, str) and self.behaviors not in ("all", "top"):
             raise VglbError(f"--behaviors must be all, top or a list of names, got {self.behaviors!r}")
         if not isinstance(self.behaviors, str):
