@@ -86,7 +86,7 @@ def test_dataset_files_and_reader(reference):
     assert item["extrinsics"].shape == (5, 4, 4) and item["label"].shape == (3,)
     assert set(np.unique(item["mask"])) <= {0, 1, 2, 3} and (item["mask"] == 1).sum() > 100
     summary = info(reference)
-    assert summary["finalised"] and summary["counts"]["pairs_done"] == 9 and summary["schema_version"] == 1
+    assert summary["finalised"] and summary["counts"]["pairs_done"] == 9 and summary["schema_version"] == 2
     assert set(summary["behaviors"]) == set(BEHAVIORS)
     assert not (reference / "shards").exists()
 

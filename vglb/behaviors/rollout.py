@@ -8,8 +8,9 @@ import numpy as np
 
 from vglb.behaviors.base import Behavior, StateSource, VisualPolicy
 from vglb.objects.catalogue import Config
+from vglb.sim.physics import EpisodeMonitor, HandProbe
 from vglb.tasks import task_spec
-from vglb.tasks.outcomes import FINGERS_EMPTY, EpisodeEnd
+from vglb.tasks.outcomes import FINGERS_EMPTY, LIFTED, EpisodeEnd
 
 PERCEPTION_NOISE = 0.003  # m: per-rollout offset of the perceived object (see StateSource)
 
@@ -23,6 +24,8 @@ class Rollout:
     max_lift: float        # highest the object got above its start, m
     seed: int
     physics_steps: int     # mj_step calls since reset, settling included (for benchmarks)
+    physics: dict          # the hand's extremes (vglb.sim.physics.PhysicsRecord.to_dict)
+    artefact: bool         # a success a real Franka Hand could not have had (PhysicsRecord.artefact)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -48,12 +51,15 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
     start = env.object_pos().copy()
     start_z = start[2]
     max_lift, info = 0.0, {}
+    monitor = EpisodeMonitor(HandProbe(env.model))
     spec = task_spec(cfg.task)
     steps = max_steps or spec.max_episode_steps
     for t in range(steps):
         action = behavior.act(state, cameras) if visual else behavior.act(state)
         _, _, terminated, _, info = env.step(action)
-        max_lift = max(max_lift, float(env.object_pos()[2] - start_z))
+        lift = float(env.object_pos()[2] - start_z)
+        max_lift = max(max_lift, lift)
+        monitor.update(env.data, lifted=lift > LIFTED)
         if frames is not None:
             frames.append(env.render())
         if terminated:
@@ -64,5 +70,6 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
                      fingers_empty=bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY)),
                      moved=float(np.linalg.norm(env.object_pos()[:2] - start[:2])),
                      unreached=bool(getattr(behavior, "notes", {}).get("unreached")))
+    rec = monitor.record
     return Rollout(end.success, spec.judge(end), t + 1, float(info["distance"]), max_lift, int(seed),
-                   int(round(env.data.time / env.model.opt.timestep)))
+                   int(round(env.data.time / env.model.opt.timestep)), rec.to_dict(), end.success and rec.artefact())

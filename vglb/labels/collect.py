@@ -55,6 +55,7 @@ def label_config(job: dict) -> dict:
         pairs.append({"config_id": cfg.id, "behavior": name, "successes": sum(o.success for o in outcomes),
                       "rollouts": len(outcomes), "reasons": [o.reason for o in outcomes],
                       "seeds": [o.seed for o in outcomes], "steps": int(sum(o.steps for o in outcomes)),
+                      "physics": [o.physics for o in outcomes], "artefacts": sum(o.artefact for o in outcomes),
                       "physics_steps": int(sum(o.physics_steps for o in outcomes))})
     obs = None
     if job["observe"]:
@@ -87,9 +88,11 @@ class Journal:
             self.db.execute("PRAGMA journal_mode=WAL")
             self.db.execute("PRAGMA synchronous=FULL")
             self.db.execute("""CREATE TABLE IF NOT EXISTS pairs (config_id TEXT, behavior TEXT, successes INT,
-                               rollouts INT, reasons TEXT, seeds TEXT, steps INT, PRIMARY KEY (config_id, behavior))""")
+                               rollouts INT, reasons TEXT, seeds TEXT, steps INT, physics TEXT, artefacts INT,
+                               PRIMARY KEY (config_id, behavior))""")
             self.db.execute("CREATE TABLE IF NOT EXISTS observed (config_id TEXT PRIMARY KEY)")
-            self.db.execute("SELECT config_id, behavior, successes, rollouts, reasons, seeds, steps FROM pairs LIMIT 1")
+            self.db.execute("SELECT config_id, behavior, successes, rollouts, reasons, seeds, steps, physics, artefacts "
+                            "FROM pairs LIMIT 1")
             self.db.execute("SELECT config_id FROM observed LIMIT 1")
         except sqlite3.Error as err:
             if self.db is not None:
@@ -108,9 +111,10 @@ class Journal:
         with self.db:
             self.db.execute("BEGIN")
             self.db.executemany(
-                "INSERT INTO pairs VALUES (?, ?, ?, ?, ?, ?, ?)",
+                "INSERT INTO pairs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 [(p["config_id"], p["behavior"], p["successes"], p["rollouts"], json.dumps(p["reasons"]),
-                  json.dumps(p["seeds"]), p["steps"]) for p in result["pairs"]])
+                  json.dumps(p["seeds"]), p["steps"], json.dumps(p["physics"]), p["artefacts"])
+                 for p in result["pairs"]])
             if result["obs"] is not None:
                 self.db.execute("INSERT INTO observed VALUES (?)", (result["config_id"],))
 

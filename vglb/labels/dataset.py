@@ -1,6 +1,7 @@
 """The label dataset: a documented, versioned directory that a PyTorch dataset reads directly.
 
-Layout of a dataset directory (schema version 1):
+Layout of a dataset directory (schema version 2; version 1, without the last two label
+columns, is still read):
 
     manifest.json      format "vglb-labels", schema_version, task, split, repeats,
                        early_stop_failures, state_source, image_size, extra_views,
@@ -9,7 +10,9 @@ Layout of a dataset directory (schema version 1):
     configs.jsonl      one Config per line (vglb.objects.catalogue.Config.to_dict), in order
     labels.parquet     one row per (config, behavior): config_id, behavior, successes,
                        rollouts, success_rate, reasons (list of str), seeds (list of int),
-                       steps (control steps run)
+                       steps (control steps run), physics (JSON: per rollout, the hand's
+                       extremes, vglb.sim.physics.PhysicsRecord), artefacts (successes that held
+                       the object wider than the Franka Hand's 80 mm stroke: PhysicsRecord.artefact)
     observations.h5    per config, at reset: rgb [N,V,H,W,3] uint8, depth [N,V,H,W] float32 (m,
                        0 = no hit), mask [N,V,H,W] uint8 (0 background, 1 object, 2 robot,
                        3 table), K [N,V,3,3], extrinsics [N,V,4,4] (camera-to-world, OpenCV),
@@ -41,7 +44,10 @@ from vglb.objects.catalogue import catalogue
 from vglb.paths import atomic_path
 
 FORMAT = "vglb-labels"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+READABLE_VERSIONS = (1, 2)  # 1: before the per-rollout physics (no physics, artefacts columns)
+COLUMNS = ("config_id", "behavior", "successes", "rollouts", "success_rate", "reasons", "seeds", "steps", "physics",
+           "artefacts")
 MANIFEST, CONFIGS, LABELS, OBSERVATIONS = "manifest.json", "configs.jsonl", "labels.parquet", "observations.h5"
 JOURNAL, SHARDS, LOCK = "journal.sqlite", "shards", "collect.lock"
 SUCCESS_THRESHOLD = 0.8
@@ -81,8 +87,9 @@ def read_manifest(path: Path) -> dict:
         raise VglbError(f"{f} is corrupted ({err}); nothing was changed") from err
     if not isinstance(m, dict) or m.get("format") != FORMAT:
         raise VglbError(f"{path} is not a vglb label dataset ({MANIFEST} is not of format {FORMAT!r})")
-    if m.get("schema_version") != SCHEMA_VERSION:
-        raise VglbError(f"{path} has schema version {m.get('schema_version')}; this vglb reads {SCHEMA_VERSION}")
+    if m.get("schema_version") not in READABLE_VERSIONS:
+        raise VglbError(f"{path} has schema version {m.get('schema_version')}; this vglb reads "
+                        f"{', '.join(map(str, READABLE_VERSIONS))}")
     missing = [k for k in _IDENTITY if k not in m]
     if (missing or not isinstance(m["config_ids"], list) or not isinstance(m["behaviors"], list)
             or not all(isinstance(b, dict) and "name" in b for b in m["behaviors"])):
@@ -203,13 +210,14 @@ def _journal_rows(out: Path, repeats: int) -> list[dict]:
     try:
         db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
         try:
-            rows = db.execute("SELECT config_id, behavior, successes, rollouts, reasons, seeds, steps "
-                              "FROM pairs").fetchall()
+            has_physics = "physics" in {c[1] for c in db.execute("PRAGMA table_info(pairs)")}  # schema 2
+            rows = db.execute("SELECT config_id, behavior, successes, rollouts, reasons, seeds, steps"
+                              + (", physics, artefacts" if has_physics else "") + " FROM pairs").fetchall()
         finally:
             db.close()
         return [{"config_id": r[0], "behavior": r[1], "successes": r[2], "rollouts": r[3],
-                 "success_rate": r[2] / repeats,
-                 "reasons": json.loads(r[4]), "seeds": json.loads(r[5]), "steps": r[6]} for r in rows]
+                 "success_rate": r[2] / repeats, "reasons": json.loads(r[4]), "seeds": json.loads(r[5]),
+                 "steps": r[6], **({"physics": r[7], "artefacts": r[8]} if has_physics else {})} for r in rows]
     except (sqlite3.Error, ValueError, TypeError) as err:
         raise journal_damaged(path, err) from err
 
@@ -256,8 +264,7 @@ def finalise(out: Path) -> bool:
         return False
     order = {(i, n): k for k, (i, n) in enumerate((i, n) for i in ids for n in names)}
     rows.sort(key=lambda r: order[(r["config_id"], r["behavior"])])
-    table = pa.table({k: [r[k] for r in rows] for k in ("config_id", "behavior", "successes", "rollouts",
-                                                          "success_rate", "reasons", "seeds", "steps")})
+    table = pa.table({k: [r[k] for r in rows] for k in COLUMNS})
     # The observations first: a damaged shard stops finalise before any dataset file is written.
     with atomic_path(out / OBSERVATIONS) as tmp:
         with h5py.File(tmp, "w") as h5:
@@ -304,7 +311,7 @@ def load_labels(out: Path) -> tuple[dict, list[dict]]:
             raise _damaged(out, LABELS, f"is missing or unreadable ({type(err).__name__})") from err
         names = [b["name"] for b in m["behaviors"]]
         want = {(i, n) for i in m["config_ids"] for n in names}
-        columns = {"config_id", "behavior", "successes", "rollouts", "success_rate", "reasons", "seeds", "steps"}
+        columns = set(COLUMNS) if m["schema_version"] >= 2 else set(COLUMNS) - {"physics", "artefacts"}
         keys = [(r["config_id"], r["behavior"]) for r in rows] if all(set(r) == columns for r in rows) else []
         if len(keys) != len(want) or set(keys) != want:
             raise _damaged(out, LABELS, f"does not hold one row per config and behavior ({len(want)})")
@@ -410,6 +417,23 @@ def info(out: Path) -> dict:
     summary["best_fixed"] = {"behavior": names[best_fixed], "success_rate": round(float(mat[:, best_fixed].mean()), 4),
                              "per_category": {c: round(float(mat[sel, best_fixed].mean()), 4) for c, sel in per_cat.items()}}
     summary["categories"] = {c: int(sel.sum()) for c, sel in per_cat.items()}
+    if m["schema_version"] >= 2:  # the hand's physics: successes a real Franka Hand could not have had
+        art = {(r["config_id"], r["behavior"]): r["artefacts"] for r in rows}
+        clean = np.array([[(rate[(i, n)] * m["repeats"] - art[(i, n)]) / m["repeats"] for n in names]
+                          for i in done_ids])
+        done = [r for r in rows if r["config_id"] in set(done_ids)]
+        won = [p for r in done for reason, p in zip(r["reasons"], json.loads(r["physics"])) if reason == "success"]
+        summary["successes"] = len(won)
+        summary["artefact_successes"] = int(sum(r["artefacts"] for r in done))
+        summary["successes_physics"] = {  # what the hand did in the successes (m, N): medians and worst
+            k: {"median": round(float(np.median(v)), 4), "max": round(float(np.max(v)), 4)}
+            for k in ("max_finger_gap", "max_penetration", "max_external_force", "grip_force_lifted")
+            if (v := [p[k] for p in won if p[k] is not None])}
+        summary["successes_deeper_than_1_5mm"] = sum(p["max_penetration"] > 0.0015 for p in won)
+        summary["oracle_clean"] = {
+            "success_rate": round(float(clean.max(1).mean()), 4),
+            "per_category": {c: round(float(clean[sel].max(1).mean()), 4) for c, sel in per_cat.items()},
+            "unsolved_configs": int((clean.max(1) == 0).sum())}
     return summary
 
 

@@ -1,0 +1,88 @@
+"""The hand's physics as measured (vglb.sim.physics): the probe's readings, every rollout's
+record, the dataset's artefact counts and `vglb physics-facts`."""
+import json
+
+import numpy as np
+import pytest
+
+
+def test_the_fingers_reactions_on_a_fixed_block_cancel_in_the_robots_external_force():
+    """The sign conventions of the probe: the fingers press a fixed block from opposite sides,
+    so the external force on the robot is their difference, not their sum; pressing the table
+    is an external force with no finger force."""
+    from vglb.sim.physics import PROBE_BLOCK, HandProbe, _run, _scene
+
+    model, data, ctrl, tcp = _scene(PROBE_BLOCK)
+    last = _run(model, data, ctrl, HandProbe(model), 40, tcp, 0.0)[-1]
+    f1, f2 = last["finger_forces"]
+    assert min(f1, f2) > 10 and abs(last["external_force"] - abs(f1 - f2)) < 10, last
+    assert abs(last["gap"] - PROBE_BLOCK) < 0.01 and last["penetration"] > 0
+    model, data, ctrl, tcp = _scene(None)
+    probe = HandProbe(model)
+    below = tcp.copy()
+    below[2] = 0.35  # under the table top (0.4 m)
+    pressed = [r["external_force"] for r in _run(model, data, ctrl, probe, 60, below, 0.0)]
+    assert max(pressed) > 20 and all(r["finger_forces"] == [0.0, 0.0] for r in _run(model, data, ctrl, probe, 2, below, 0.0))
+
+
+def test_physics_facts_reports_every_probe_against_its_target():
+    from vglb.sim.physics import TARGETS, physics_facts
+
+    facts = physics_facts()
+    for key, (lo, hi) in TARGETS.items():
+        v = facts[key]
+        assert np.isfinite(v) and v >= 0
+        assert facts["targets"][key]["met"] == ((lo is None or v >= lo) and (hi is None or v <= hi))
+    assert facts["max_finger_gap_mm"] >= 79.0  # the fingers open (at least) to the stroke
+    assert facts["press_force_peak_n"] > 0 and "collision_threshold_n" in facts
+
+
+def test_every_rollout_records_its_physics_and_an_artefact_only_when_held_too_wide():
+    from vglb.behaviors.base import make_behavior
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.objects.catalogue import catalogue
+    from vglb.sim.physics import MAX_GAP
+    from vglb.tasks import cached_env
+
+    env = cached_env("grasp", "test", 128)
+    cfg = catalogue("grasp", "test")[0]
+    r = run_rollout(env, make_behavior("grasp", "g09_top_centre_el90_yaw0_d23"), cfg, seed=0)
+    p = r.physics
+    assert set(p) == {"max_finger_gap", "max_mirror_error", "max_penetration", "max_external_force",
+                      "grip_force_lifted"}
+    if r.max_lift > 0.03:  # held off the table: the fingers gripped it
+        assert p["grip_force_lifted"] > 0 and 0 < p["max_finger_gap"]
+    assert r.artefact == (r.success and p["max_finger_gap"] > MAX_GAP)
+    push = run_rollout(cached_env("push", "test", 128), make_behavior("push", "p24_general"),
+                       catalogue("push", "test")[0], seed=0)
+    assert push.physics["grip_force_lifted"] is None and not push.artefact
+
+
+def test_dataset_info_counts_artefacts_and_reads_schema_1(tmp_path):
+    import pyarrow.parquet as pq
+
+    from vglb.jobs import Runner
+    from vglb.labels.collect import CollectJob, collect
+    from vglb.labels.dataset import LABELS, MANIFEST, info
+
+    out = tmp_path / "l"
+    s = collect(CollectJob("grasp", "test", str(out), repeats=1, limit=2,
+                           behaviors=("g09_top_centre_el90_yaw0_d23", "g03_top_centre_el90_yaw0_d10"),
+                           runner=Runner(workers=1)), progress=False)
+    assert s["schema_version"] == 2 and 0 <= s["artefact_successes"] <= s["successes"]
+    assert s["oracle_clean"]["success_rate"] <= s["oracle"]["success_rate"]
+    # the same dataset as schema 1 wrote it: no physics columns, no artefact counts, still read
+    pq.write_table(pq.read_table(out / LABELS).drop(["physics", "artefacts"]), out / LABELS)
+    m = json.loads((out / MANIFEST).read_text())
+    (out / MANIFEST).write_text(json.dumps({**m, "schema_version": 1}))
+    old = info(out)
+    assert old["oracle"] == s["oracle"] and "artefact_successes" not in old
+
+
+def test_physics_facts_command_prints_json():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "vglb.cli", "physics-facts", "--json"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert {"max_finger_gap_mm", "grip_force_thin_n", "collision_threshold_n", "targets"} <= set(json.loads(out.stdout))

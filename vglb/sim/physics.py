@@ -1,0 +1,214 @@
+"""What a real hand would feel, read off the simulator: the finger gap, how far the fingers sink
+into the object, the external force on the robot, and the grip force.
+
+HandProbe reads one state (after a control step); PhysicsRecord keeps the extremes of an
+episode, which every rollout stores beside its outcome, so that a success a real Franka Hand
+could not have had (the object held wider than its 80 mm stroke) is counted as an artefact of
+the simulator. `physics_facts` runs the standard probes of the hand alone.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import mujoco
+import numpy as np
+
+from vglb.sim.robot import FINGER_JOINTS, FINGER_OPEN, GRIP_FORCE, PandaController, top_down_rotation
+from vglb.sim.scene import CONTROL_DT, OBJECT_BODY, SUBSTEPS, _base_spec
+from vglb.world import TABLE_TOP
+
+FINGER_BODIES = ("panda_leftfinger", "panda_rightfinger")
+# The Franka Hand's datasheet: 80 mm stroke (both fingers), 70 N continuous grasp force.
+STROKE = 2 * FINGER_OPEN
+# A success beyond these is an artefact: the stroke (with 0.5 mm for the solver) and a
+# penetration that a real pad's compliance would not show (1.5 mm).
+MAX_GAP, MAX_PENETRATION = STROKE + 0.0005, 0.0015
+
+
+@dataclass
+class PhysicsRecord:
+    """The extremes of one episode (SI units). `max_finger_gap`: the widest the fingers were
+    while one of them touched the object (0: never touched; an open hand alone is no grasp);
+    `grip_force_lifted`: the median, over the steps the object was lifted, of the smaller
+    finger's normal force on it (None: never lifted)."""
+
+    max_finger_gap: float = 0.0
+    max_mirror_error: float = 0.0
+    max_penetration: float = 0.0
+    max_external_force: float = 0.0
+    grip_force_lifted: float | None = None
+
+    def artefact(self) -> bool:
+        """Whether the hand held the object wider than a real Franka Hand opens. (Penetration is
+        reported beside it, not counted: today's soft contacts pass MAX_PENETRATION in nearly
+        every grasp, so it measures the contact model rather than singling out a grasp.)"""
+        return self.max_finger_gap > MAX_GAP
+
+    def to_dict(self) -> dict:
+        return {k: (None if v is None else round(float(v), 6)) for k, v in asdict(self).items()}
+
+
+class HandProbe:
+    """Reads the hand's physics from a scene built by vglb.sim.scene (or one like it)."""
+
+    def __init__(self, model: mujoco.MjModel, object_body: str = OBJECT_BODY):
+        self.model = model
+        names = [model.body(i).name for i in range(model.nbody)]
+        self.robot = np.array([n.startswith("panda_") for n in names])
+        self.fingers = {model.body(n).id: k for k, n in enumerate(FINGER_BODIES)}
+        self.object = model.body(object_body).id if object_body in names else -1
+        self.finger_qadr = [model.jnt_qposadr[model.joint(n).id] for n in FINGER_JOINTS]
+        self._f = np.zeros(6)
+
+    def read(self, data: mujoco.MjData) -> dict:
+        """gap, mirror error, penetration (m), external force on the robot and each finger's
+        normal force on the object (N), at this state."""
+        m, f = self.model, self._f
+        q1, q2 = data.qpos[self.finger_qadr[0]], data.qpos[self.finger_qadr[1]]
+        external = np.zeros(3)
+        finger_force = [0.0, 0.0]
+        penetration = 0.0
+        for i in range(data.ncon):
+            c = data.contact[i]
+            b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
+            r1, r2 = self.robot[b1], self.robot[b2]
+            if r1 == r2:
+                continue
+            mujoco.mj_contactForce(m, data, i, f)
+            world = c.frame.reshape(3, 3).T @ f[:3]  # force on geom2, in the world frame
+            external += -world if r1 else world
+            robot_body, other = (b1, b2) if r1 else (b2, b1)
+            if robot_body in self.fingers and other == self.object:
+                finger_force[self.fingers[robot_body]] += f[0]
+                penetration = max(penetration, -c.dist)
+        return {"gap": float(q1 + q2), "mirror_error": float(abs(q1 - q2)), "penetration": float(penetration),
+                "external_force": float(np.linalg.norm(external)), "finger_forces": finger_force}
+
+
+class EpisodeMonitor:
+    """A HandProbe read after every control step of an episode, kept as a PhysicsRecord."""
+
+    def __init__(self, probe: HandProbe):
+        self.probe, self.record, self._lifted = probe, PhysicsRecord(), []
+
+    def update(self, data: mujoco.MjData, lifted: bool) -> None:
+        r, rec = self.probe.read(data), self.record
+        if max(r["finger_forces"]) > 0:
+            rec.max_finger_gap = max(rec.max_finger_gap, r["gap"])
+        rec.max_mirror_error = max(rec.max_mirror_error, r["mirror_error"])
+        rec.max_penetration = max(rec.max_penetration, r["penetration"])
+        rec.max_external_force = max(rec.max_external_force, r["external_force"])
+        if lifted:
+            self._lifted.append(min(r["finger_forces"]))
+            rec.grip_force_lifted = float(np.median(self._lifted))
+
+
+# -- the standard probes of the hand (`vglb physics-facts`) ------------------------------------
+
+PROBE_RIM, PROBE_BLOCK = 0.003, 0.06  # m: a thin rim and a block, clamped across their thickness
+TARGETS = {"max_finger_gap_mm": (None, 80.5), "finger_mirror_error_mm": (None, 1.0), "max_penetration_mm": (None, 1.5),
+           "grip_force_thin_n": (63.0, 77.0), "grip_force_wide_n": (63.0, 77.0)}
+
+
+def _scene(block_thickness: float | None):
+    """The Panda at home over the table, with (optionally) a fixed block between its fingertips,
+    `block_thickness` across the closing axis (world y at home), 4 x 4 cm otherwise."""
+    spec = _base_spec().copy()
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    ctrl = PandaController(model, data, CONTROL_DT)
+    ctrl.reset()
+    mujoco.mj_forward(model, data)
+    tcp = data.site_xpos[ctrl.site].copy()
+    if block_thickness is not None:
+        body = spec.worldbody.add_body(name=OBJECT_BODY, pos=list(tcp))
+        g = body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.02, block_thickness / 2, 0.02])
+        g.contype, g.conaffinity = 1, 3
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        ctrl = PandaController(model, data, CONTROL_DT)
+        ctrl.reset()
+        mujoco.mj_forward(model, data)
+    return model, data, ctrl, tcp
+
+
+def _run(model, data, ctrl, probe, steps: int, target, gripper: float, push=None) -> list:
+    """Hold the hand at `target` (top-down) for `steps` control steps, gripper command in [0, 1];
+    `push(data)` applies external loads each step. The probe's readings, one per step."""
+    readings = []
+    for _ in range(steps):
+        ctrl.command(target, top_down_rotation(0.0), gripper)
+        if push is not None:
+            push(data)
+        mujoco.mj_step(model, data, SUBSTEPS)
+        readings.append(probe.read(data))
+    return readings
+
+
+def _finger_axis(model, data, finger: int) -> np.ndarray:
+    """Unit vector from the hand's centre out through one finger (along the closing axis)."""
+    hand = model.body("panda_hand").id
+    approach = data.xmat[hand].reshape(3, 3)[:, 2]
+    d = data.xpos[model.body(FINGER_BODIES[finger]).id] - data.xpos[hand]
+    d -= (d @ approach) * approach
+    return d / np.linalg.norm(d)
+
+
+def physics_facts(settle_s: float = 1.5) -> dict:
+    """The hand's standard probes, on the simulated Panda as it is:
+
+    max_finger_gap_mm       fingers at the open limit, each pushed outward by the grasp force
+    finger_mirror_error_mm  fingers half open, one pushed inward by the grasp force: |q1 - q2|
+    max_penetration_mm      the deepest finger-block penetration in the two grasps below
+    grip_force_thin_n       the weaker finger's steady normal force, closed on a fixed 3 mm rim
+    grip_force_wide_n       the same on a fixed 6 cm block
+    collision_threshold_n   the external force at which the arm stops (None: it has no
+                            collision reflex) and press_force_peak_n, the largest force it
+                            reached pressing the hand 5 cm into the table for 3 s
+    """
+    steps = int(round(settle_s / CONTROL_DT))
+    out = {}
+    # Spread: both fingers pushed outward while commanded open.
+    model, data, ctrl, tcp = _scene(None)
+    probe = HandProbe(model)
+    axes = [_finger_axis(model, data, k) for k in (0, 1)]
+    ids = [model.body(n).id for n in FINGER_BODIES]
+
+    def spread(d):
+        for k in (0, 1):
+            d.xfrc_applied[ids[k], :3] = GRIP_FORCE * axes[k]
+    out["max_finger_gap_mm"] = 1e3 * max(r["gap"] for r in _run(model, data, ctrl, probe, steps, tcp, 1.0, spread))
+    # Mirror: half open, finger 2 (the coupled one) pushed inward.
+    model, data, ctrl, tcp = _scene(None)
+    probe = HandProbe(model)
+
+    def squeeze(d):
+        d.xfrc_applied[ids[1], :3] = -GRIP_FORCE * axes[1]
+    out["finger_mirror_error_mm"] = 1e3 * max(r["mirror_error"] for r in
+                                              _run(model, data, ctrl, probe, steps, tcp, 0.5, squeeze))
+    # Grasps of a thin rim and a wide block: steady force over the last quarter, deepest penetration.
+    pen = 0.0
+    for key, t in (("grip_force_thin_n", PROBE_RIM), ("grip_force_wide_n", PROBE_BLOCK)):
+        model, data, ctrl, tcp = _scene(t)
+        readings = _run(model, data, ctrl, HandProbe(model), steps, tcp, 0.0)
+        tail = readings[-max(1, steps // 4):]
+        out[key] = float(np.mean([min(r["finger_forces"]) for r in tail]))  # a grasp is its weaker finger
+        pen = max(pen, max(r["penetration"] for r in readings))
+    out["max_penetration_mm"] = 1e3 * pen
+    # Press the closed hand into the table.
+    model, data, ctrl, tcp = _scene(None)
+    probe = HandProbe(model)
+    start = np.array([0.5, 0.0, TABLE_TOP + 0.06])
+    below = np.array([0.5, 0.0, TABLE_TOP - 0.05])
+    peak = 0.0
+    n = int(round(3.0 / CONTROL_DT))
+    for k in range(n):
+        target = start + (below - start) * min(1.0, k / (n / 3))
+        peak = max(peak, max(r["external_force"] for r in _run(model, data, ctrl, probe, 1, target, 0.0)))
+    out["collision_threshold_n"] = None
+    out["press_force_peak_n"] = peak
+    out = {k: (None if v is None else round(float(v), 2)) for k, v in out.items()}
+    out["targets"] = {k: {"min": lo, "max": hi, "met": out[k] is not None and (lo is None or out[k] >= lo)
+                          and (hi is None or out[k] <= hi)} for k, (lo, hi) in TARGETS.items()}
+    out["targets"]["collision_threshold_n"] = {"met": out["collision_threshold_n"] is not None}
+    return out
