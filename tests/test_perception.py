@@ -102,3 +102,34 @@ def test_box_estimate_needs_the_object_in_view():
              "K": np.eye(3), "extrinsics": np.eye(4)}
     with pytest.raises(VglbError, match="not visible"):
         estimate_object_box([empty])
+
+
+def test_the_oriented_box_finds_a_turned_objects_yaw_from_the_simulator_and_from_the_views():
+    from vglb.behaviors.base import StateSource
+    from vglb.objects.catalogue import catalogue
+    from vglb.perception.geometry import oriented_box
+    from vglb.tasks import make_env
+
+    def axis_error(a, b):  # degrees between two axes (a rectangle repeats every 180)
+        return abs((np.degrees(a - b) + 90) % 180 - 90)
+
+    rng = np.random.default_rng(0)  # plain points first: a 20 x 6 cm rectangle turned by 30 deg
+    p = rng.uniform(-1, 1, (400, 3)) * [0.1, 0.03, 0.02]
+    c, s = np.cos(0.5236), np.sin(0.5236)
+    p[:, :2] = p[:, :2] @ np.array([[c, s], [-s, c]])
+    centre, half, yaw = oriented_box(p + [0.5, 0.1, 0.45])
+    assert axis_error(yaw, 0.5236) < 1 and np.allclose(half[:2], [0.1, 0.03], atol=0.003)
+    assert np.allclose(centre[:2], [0.5, 0.1], atol=0.003)
+    env = make_env("push", split="train", control="pose", render_views=False)
+    for cat in ("knife", "keyboard"):
+        for turn in (45, 135):
+            cfg = next(c for c in catalogue("push", "train") if c.category == cat and round(c.yaw) == turn)
+            env.reset(seed=0, options={"config": cfg})
+            truth = StateSource("ground_truth").reset(env)
+            seen = StateSource("multiview", views=cfg.camera_views()).reset(env)
+            (_, th, ty), (_, sh, sy) = truth.oriented_box, seen.oriented_box
+            assert axis_error(ty, np.radians(turn)) < 1 and axis_error(sy, ty) < 4, (cat, turn, ty, sy)
+            assert np.allclose(sh[:2], th[:2], atol=0.004) and th[0] > 2 * th[1]
+            # the world-aligned box of a turned long object is much wider than the oriented one
+            assert (truth.box_hi - truth.box_lo)[1] > 2.5 * th[1]
+    env.close()

@@ -86,3 +86,23 @@ def test_physics_facts_command_prints_json():
     out = subprocess.run([sys.executable, "-m", "vglb.cli", "physics-facts", "--json"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert {"max_finger_gap_mm", "grip_force_thin_n", "collision_threshold_n", "targets"} <= set(json.loads(out.stdout))
+
+
+def test_early_ended_rollouts_give_the_labels_of_full_length_ones():
+    """On a sample spread over the categories: same successes and reasons, fewer steps."""
+    from vglb.behaviors.base import behavior_names
+    from vglb.labels.collect import label_config
+    from vglb.objects.catalogue import catalogue
+
+    configs = catalogue("grasp", "train")[::160][:4]
+    names = behavior_names("grasp")[::3]
+    runs = {}
+    for early in (False, True):
+        out = [label_config({"config": c.to_dict(), "behaviors": names, "repeats": 1, "source": "ground_truth",
+                             "observe": False, "extra_views": 0, "image_size": 128, "early_end": early})
+               for c in configs]
+        runs[early] = [p for r in out for p in r["pairs"]]
+    full, early = runs[False], runs[True]
+    assert [(p["successes"], p["reasons"]) for p in early] == [(p["successes"], p["reasons"]) for p in full]
+    assert sum(p["steps"] for p in early) < 0.9 * sum(p["steps"] for p in full)
+    assert any(p["successes"] for p in full) and any(not p["successes"] for p in full)  # both kinds in the sample

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
 
 from vglb.errors import VglbError
-from vglb.perception.geometry import estimate_object_box
+from vglb.perception.geometry import estimate_object_box, object_points, oriented_box
 from vglb.tasks import task_spec
 from vglb.world import TABLE_TOP
 
@@ -33,6 +34,16 @@ class AbstractState:
     gripper_rot: np.ndarray   # (3, 3) TCP orientation (z: approach direction)
     finger_widths: np.ndarray  # (2,) each finger's opening, 0 .. 0.04 m
     goal: np.ndarray          # (3,)
+    object_points: np.ndarray | None = None  # (N, 3) the object's surface points the source has
+
+    @cached_property
+    def oriented_box(self) -> tuple:
+        """(centre (3,), half extents (3,), yaw rad) of the object's smallest rectangle in the
+        table plane (vglb.perception.geometry.oriented_box): half extent 0 along yaw, the longer
+        side. Table 2's controllers keep the world-aligned box; new behaviors may use this."""
+        if self.object_points is None:
+            raise VglbError("this state has no object points: its source gives the world-aligned box only")
+        return oriented_box(self.object_points, table_z=TABLE_TOP)
 
     @property
     def box_centre(self) -> np.ndarray:
@@ -140,24 +151,27 @@ class StateSource:
             raise VglbError(f"unknown state source {kind!r}; choose one of: {', '.join(STATE_SOURCES)}")
         self.kind, self.noise, self.rng, self.views = kind, float(noise), noise_rng, views
         self._offset = np.zeros(3)
-        self._estimate = None
+        self._estimate = self._points = None
 
     def reset(self, env) -> AbstractState:
         self._offset = self.rng.normal(0.0, self.noise, 3) if (self.rng is not None and self.noise > 0) else np.zeros(3)
-        self._estimate = None
+        self._estimate = self._points = None
         if self.kind == "multiview":
-            self._estimate = estimate_object_box(env.observe_views(self.views), table_z=TABLE_TOP)
+            views = env.observe_views(self.views)
+            self._estimate = estimate_object_box(views, table_z=TABLE_TOP)
+            self._points = object_points(views)
         return self.state(env)
 
     def state(self, env) -> AbstractState:
         d, c = env.data, env.controller
         if self._estimate is None:
-            lo, hi = env.object_box()
+            points = env.object_points()
+            lo, hi = points.min(0), points.max(0)
             pos, quat = env.object_pos().copy(), d.xquat[env.obj_body].copy()
         else:  # observed once, at the start: the grasp is open-loop on the object, as on the real robot
-            lo, hi = self._estimate
+            (lo, hi), points = self._estimate, self._points
             pos, quat = (lo + hi) / 2, np.array([1.0, 0.0, 0.0, 0.0])
         o = self._offset
         return AbstractState(pos + o, quat, lo + o, hi + o, d.site_xpos[c.site].copy(),
                              d.site_xmat[c.site].reshape(3, 3).copy(), d.qpos[c.finger_qadr].copy(),
-                             env.goal.copy())
+                             env.goal.copy(), points + o)

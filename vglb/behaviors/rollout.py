@@ -10,7 +10,7 @@ from vglb.behaviors.base import Behavior, StateSource, VisualPolicy
 from vglb.objects.catalogue import Config
 from vglb.sim.physics import EpisodeMonitor, HandProbe
 from vglb.tasks import task_spec
-from vglb.tasks.outcomes import FINGERS_EMPTY, LIFTED, EpisodeEnd
+from vglb.tasks.outcomes import DECIDED_STEPS, FINGERS_EMPTY, LIFTED, EpisodeEnd
 
 PERCEPTION_NOISE = 0.003  # m: per-rollout offset of the perceived object (see StateSource)
 
@@ -38,9 +38,12 @@ def rollout_seed(config_id: str, behavior: str, repeat: int) -> int:
 
 def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, source: str = "ground_truth",
                 noise: float = PERCEPTION_NOISE, max_steps: int | None = None, frames: list | None = None,
-                views=None) -> Rollout:
+                views=None, early_end: bool = False) -> Rollout:
     """One episode of `behavior` on `cfg` in `env` (made with control="pose"). `views`: the
-    cameras the multiview state source observes and a visual policy sees (default: the config's)."""
+    cameras the multiview state source observes and a visual policy sees (default: the config's).
+    `early_end`: stop once the task says the episode can no longer succeed (TaskSpec.decided,
+    for DECIDED_STEPS steps in a row); the outcome and reason are those of the full episode
+    (tests/test_physics.py checks it on a sample), `steps` says how many were run."""
     env.reset(seed=seed, options={"config": cfg})
     src = StateSource(source, noise=noise, noise_rng=np.random.default_rng(seed), views=views)
     state = src.reset(env)
@@ -50,20 +53,26 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
     behavior.reset(state, cameras) if visual else behavior.reset(state)
     start = env.object_pos().copy()
     start_z = start[2]
-    max_lift, info = 0.0, {}
+    max_lift, info, decided_for = 0.0, {}, 0
     monitor = EpisodeMonitor(HandProbe(env.model))
     spec = task_spec(cfg.task)
     steps = max_steps or spec.max_episode_steps
+    decided = spec.decided if early_end else None
     for t in range(steps):
         action = behavior.act(state, cameras) if visual else behavior.act(state)
         _, _, terminated, _, info = env.step(action)
         lift = float(env.object_pos()[2] - start_z)
         max_lift = max(max_lift, lift)
-        monitor.update(env.data, lifted=lift > LIFTED)
+        reading = monitor.update(env.data, lifted=lift > LIFTED)
         if frames is not None:
             frames.append(env.render())
         if terminated:
             break
+        if decided is not None:
+            empty = bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY))
+            decided_for = decided_for + 1 if decided(empty, max(reading["finger_forces"]) > 0, lift) else 0
+            if decided_for >= DECIDED_STEPS:
+                break
         state = src.state(env)
     end = EpisodeEnd(success=bool(info["is_success"]), failure=info["failure"], max_lift=max_lift,
                      final_lift=float(env.object_pos()[2] - start_z),

@@ -16,11 +16,15 @@ def add_arguments(p) -> None:
     p.add_argument("--source", choices=STATE_SOURCES, default=D.source,
                    help="where behaviors get the object state from")
     p.add_argument("--extra-views", type=int, default=D.extra_views, help="random views observed besides the paper's 5")
+    p.add_argument("--full-length", action="store_true",
+                   help="run every rollout to the end of its budget (default: stop one that can no longer succeed; "
+                        "the same labels)")
 
 
 def run(args) -> None:
     job = CollectJob(task=args.task, split=args.split, out=str(output_dir(args.out)), repeats=args.repeats,
-                     limit=args.limit, source=args.source, extra_views=args.extra_views, runner=runner(args))
+                     limit=args.limit, source=args.source, extra_views=args.extra_views,
+                     early_end=not args.full_length, runner=runner(args))
     summary = collect(job)
     c = summary["counts"]
     print(f"{args.out}: {c['configs_done']}/{c['configs']} configs, {c['pairs_done']} pairs, "

@@ -6,15 +6,18 @@ from pathlib import Path
 
 from vglb.errors import VglbError
 from vglb.jobs import BACKENDS, DEVICES, Runner
-from vglb.objects.catalogue import SPLITS, TASKS
+from vglb.objects.catalogue import SPLITS
+from vglb.tasks import task_names
 
 
-def add_task(p, choices=TASKS, **kwargs) -> None:
-    p.add_argument("--task", choices=choices, **({"required": True} if not kwargs else kwargs))
+def add_task(p, default: str | None = None) -> None:
+    """--task, required unless it has a default."""
+    p.add_argument("--task", choices=task_names(), default=default, required=default is None)
 
 
-def add_split(p, **kwargs) -> None:
-    p.add_argument("--split", choices=SPLITS, **({"required": True} if not kwargs else kwargs))
+def add_split(p, default: str | None = None) -> None:
+    """--split, required unless it has a default."""
+    p.add_argument("--split", choices=SPLITS, default=default, required=default is None)
 
 
 def add_runner(p, what: str = "processes") -> None:

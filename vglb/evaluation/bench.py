@@ -86,6 +86,9 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
     """Label-collection throughput: grasp rollouts per second per worker against the bare
     physics bound for the same physics steps, and the speed-up from 1 to 2 workers.
 
+    Early end: the same rollouts run to the end of their budget and ended early once they can
+    no longer succeed (what `vglb collect` does), side by side, with their labels compared.
+
     Per worker: n_configs train configs x n_behaviors behaviors, one rollout each, in this
     process, every servo command recorded; the bound replays those commands from the same
     start states with mj_step in a tight loop (the same physics, nothing else), and charges
@@ -135,6 +138,14 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
     bound = (bare_steps / bare_s) / (phys / rollouts)
     achieved = rollouts / wall
 
+    # Early end against full length: the same rollouts in this process, labels compared.
+    modes = {}
+    for early in (False, True):
+        t0 = time.perf_counter()
+        out = [label_config({"config": c.to_dict(), "behaviors": names, "repeats": 1, "source": "ground_truth",
+                             "observe": False, "extra_views": 0, "image_size": 128, "early_end": early})
+               for c in picks]
+        modes[early] = (time.perf_counter() - t0, [(p["successes"], p["reasons"]) for r in out for p in r["pairs"]])
     # One job per (config, behavior): small jobs keep two workers evenly loaded to the end.
     jobs = [{"config": c.to_dict(), "behaviors": [n], "repeats": 1, "source": "ground_truth", "observe": False,
              "extra_views": 0, "image_size": 128} for c in picks for n in names]
@@ -150,6 +161,8 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
         "bare_bound_rollouts_per_s": bound,
         "bare_bound_ratio": achieved / bound,
         "speedup_2_workers": walls[1] / walls[2],
+        "speedup_vs_full_length": modes[False][0] / modes[True][0],
+        "early_end_labels_equal": modes[False][1] == modes[True][1],
         "rollouts": rollouts,
         "physics_steps_per_rollout": phys / rollouts,
         "wall_pool_1_worker_s": walls[1],

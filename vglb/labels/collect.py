@@ -48,7 +48,8 @@ def label_config(job: dict) -> dict:
         outcomes = []
         for k in range(job["repeats"]):
             seed = rollout_seed(cfg.id, name, k)
-            r = run_rollout(env, make_behavior(cfg.task, name), cfg, seed, source=job["source"])
+            r = run_rollout(env, make_behavior(cfg.task, name), cfg, seed, source=job["source"],
+                            early_end=job.get("early_end", False))
             outcomes.append(r)
             if sum(not o.success for o in outcomes) >= EARLY_STOP_FAILURES:
                 break
@@ -145,7 +146,8 @@ def _write_shard(path: Path, obs: dict) -> None:
 class CollectJob:
     """What `vglb collect` does: every behavior (or `behaviors`) on the split's configs (or the
     first `limit`), `repeats` rollouts each, the object state from `source`, the paper's 5
-    views plus `extra_views` random ones observed per config at `image_size` px."""
+    views plus `extra_views` random ones observed per config at `image_size` px; `early_end`:
+    a rollout stops once it can no longer succeed (vglb.behaviors.rollout.run_rollout)."""
 
     task: str
     split: str
@@ -156,6 +158,7 @@ class CollectJob:
     extra_views: int = 0
     image_size: int = 128
     behaviors: tuple | None = None
+    early_end: bool = True
     runner: Runner = Runner()
 
     def __post_init__(self):
@@ -181,7 +184,7 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
     if job.limit is not None:
         configs = configs[:job.limit]
     manifest = ds.new_manifest(job.task, job.split, job.repeats, library, [c.id for c in configs], job.source,
-                               job.extra_views, job.image_size, EARLY_STOP_FAILURES)
+                               job.extra_views, job.image_size, EARLY_STOP_FAILURES, job.early_end)
     out = Path(job.out)
     ds.prepare_dir(out, manifest)
     if ds.is_finalised(out) and ds.intact(out):
@@ -207,7 +210,8 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
             if todo or c.id not in observed:
                 jobs.append({"config": c.to_dict(), "behaviors": todo, "repeats": job.repeats,
                              "source": job.source, "observe": c.id not in observed,
-                             "extra_views": job.extra_views, "image_size": job.image_size})
+                             "extra_views": job.extra_views, "image_size": job.image_size,
+                             "early_end": job.early_end})
         bar = _Progress(total_pairs=len(configs) * len(names), done_pairs=len(done), enabled=progress)
         try:
             for result in job.runner.map(label_config, jobs):

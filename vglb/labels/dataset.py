@@ -4,7 +4,7 @@ Layout of a dataset directory (schema version 2; version 1, without the last two
 columns, is still read):
 
     manifest.json      format "vglb-labels", schema_version, task, split, repeats,
-                       early_stop_failures, state_source, image_size, extra_views,
+                       early_stop_failures, state_source, image_size, extra_views, early_end,
                        behaviors [{name, params}], config_ids (the order of every table),
                        finalised (true once the files below are complete)
     configs.jsonl      one Config per line (vglb.objects.catalogue.Config.to_dict), in order
@@ -62,11 +62,13 @@ _TEMP = re.compile("|".join(re.escape(f".{n}.") + "[a-z0-9_]+" + re.escape(Path(
 _SHARD_TEMP = re.compile(r"\.[0-9a-f]+\.npz\.[a-z0-9_]+\.npz")
 
 
-def new_manifest(task, split, repeats, behaviors, config_ids, source, extra_views, image_size, early_stop) -> dict:
-    """`behaviors`: [{"name", "params"}] in label order."""
+def new_manifest(task, split, repeats, behaviors, config_ids, source, extra_views, image_size, early_stop,
+                 early_end: bool = False) -> dict:
+    """`behaviors`: [{"name", "params"}] in label order. `early_end`: rollouts stopped once they
+    could no longer succeed (the same labels; not part of the identity, so either mode resumes)."""
     return {"format": FORMAT, "schema_version": SCHEMA_VERSION, "task": task, "split": split,
             "repeats": repeats, "early_stop_failures": early_stop, "state_source": source,
-            "image_size": image_size, "extra_views": extra_views,
+            "image_size": image_size, "extra_views": extra_views, "early_end": bool(early_end),
             "behaviors": list(behaviors),
             "config_ids": list(config_ids), "finalised": False}
 

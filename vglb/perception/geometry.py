@@ -29,16 +29,66 @@ def unproject(depth: np.ndarray, K: np.ndarray, cam_to_world: np.ndarray, pixels
     return pts @ cam_to_world[:3, :3].T + cam_to_world[:3, 3]
 
 
+def _seen_points(views: list[dict]) -> np.ndarray:
+    pts = [unproject(v["depth"], v["K"], v["extrinsics"], v["mask"] == MASK_OBJECT) for v in views]
+    pts = np.concatenate(pts) if pts else np.zeros((0, 3))
+    if len(pts) < 10:
+        raise ObjectNotSeen("the object is not visible in the views: cannot estimate its box")
+    return pts
+
+
+def object_points(views: list[dict], trim: float = 0.5) -> np.ndarray:
+    """The object's pixels from every camera unprojected to one world point cloud, with the
+    points beyond `trim` percent from either end of any axis cut (stray edge pixels)."""
+    pts = _seen_points(views)
+    lo, hi = np.percentile(pts, trim, axis=0), np.percentile(pts, 100 - trim, axis=0)
+    return pts[np.all((pts >= lo) & (pts <= hi), axis=1)]
+
+
 def estimate_object_box(views: list[dict], table_z: float | None = None, trim: float = 0.5):
     """World-aligned box (lo, hi) of the object from the views' masks and depth: the object's
     pixels from every camera unprojected to one point cloud, with `trim` percent of points cut
     from each end per axis against stray edge pixels. The box's bottom is dropped to the table
     plane when given (the table hides it from every camera)."""
-    pts = [unproject(v["depth"], v["K"], v["extrinsics"], v["mask"] == MASK_OBJECT) for v in views]
-    pts = np.concatenate(pts) if pts else np.zeros((0, 3))
-    if len(pts) < 10:
-        raise ObjectNotSeen("the object is not visible in the views: cannot estimate its box")
+    pts = _seen_points(views)
     lo, hi = np.percentile(pts, trim, axis=0), np.percentile(pts, 100 - trim, axis=0)
     if table_z is not None:
         lo[2] = min(lo[2], table_z)
     return lo, hi
+
+
+def oriented_box(points: np.ndarray, table_z: float | None = None) -> tuple:
+    """(centre (3,), half extents (3,), yaw rad) of the smallest-area rectangle holding the
+    points' projection on the table plane (rotating calipers over their convex hull), with
+    the points' vertical range. Half extent 0 lies along yaw, the longer side, yaw in
+    [-pi/2, pi/2); the bottom drops to the table plane when given, as estimate_object_box's."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    pts = np.asarray(points, float)
+    xy = pts[:, :2]
+    best = (np.inf, 0.0)
+    try:
+        hull = xy[ConvexHull(xy).vertices]
+        edges = np.roll(hull, -1, axis=0) - hull
+        for a in np.arctan2(edges[:, 1], edges[:, 0]):
+            c, s = np.cos(a), np.sin(a)
+            r = hull @ np.array([[c, -s], [s, c]])  # coordinates along (a, a + 90 deg)
+            area = np.ptp(r[:, 0]) * np.ptp(r[:, 1])
+            if area < best[0] - 1e-12:
+                best = (area, a)
+    except QhullError:  # fewer than 3 points off one line: the world axes will do
+        pass
+    a = best[1]
+    c, s = np.cos(a), np.sin(a)
+    r = xy @ np.array([[c, -s], [s, c]])
+    lo, hi = r.min(0), r.max(0)
+    half, mid = (hi - lo) / 2, (hi + lo) / 2
+    if half[1] > half[0]:  # the longer side first
+        a, half = a + np.pi / 2, half[::-1]
+    yaw = (a + np.pi / 2) % np.pi - np.pi / 2
+    centre_xy = mid @ np.array([[c, s], [-s, c]])  # back to the world
+    z_lo, z_hi = pts[:, 2].min(), pts[:, 2].max()
+    if table_z is not None:
+        z_lo = min(z_lo, table_z)
+    return (np.array([centre_xy[0], centre_xy[1], (z_lo + z_hi) / 2]),
+            np.array([half[0], half[1], (z_hi - z_lo) / 2]), float(yaw))

@@ -91,7 +91,8 @@ class EpisodeMonitor:
     def __init__(self, probe: HandProbe):
         self.probe, self.record, self._lifted = probe, PhysicsRecord(), []
 
-    def update(self, data: mujoco.MjData, lifted: bool) -> None:
+    def update(self, data: mujoco.MjData, lifted: bool) -> dict:
+        """Read this step into the record; returns the reading."""
         r, rec = self.probe.read(data), self.record
         if max(r["finger_forces"]) > 0:
             rec.max_finger_gap = max(rec.max_finger_gap, r["gap"])
@@ -101,6 +102,7 @@ class EpisodeMonitor:
         if lifted:
             self._lifted.append(min(r["finger_forces"]))
             rec.grip_force_lifted = float(np.median(self._lifted))
+        return r
 
 
 # -- the standard probes of the hand (`vglb physics-facts`) ------------------------------------

@@ -14,7 +14,7 @@ from typing import Callable
 import gymnasium as gym
 
 from vglb.errors import VglbError
-from vglb.tasks.outcomes import GRASP_REASONS, PUSH_REASONS, EpisodeEnd, grasp_reason, push_reason
+from vglb.tasks.outcomes import GRASP_REASONS, PUSH_REASONS, EpisodeEnd, grasp_decided, grasp_reason, push_reason
 
 
 @dataclass(frozen=True)
@@ -28,6 +28,9 @@ class TaskSpec:
     closed_loop: bool             # behaviors re-read the object every step (the multiview source observes once)
     failure_reasons: tuple        # every reason judge can return
     judge: Callable[[EpisodeEnd], str]
+    # (fingers_empty, touching, lift) -> whether the episode can no longer succeed (None: never
+    # known before the end): label collection ends such episodes early, with the same labels
+    decided: Callable[[bool, bool, float], bool] | None = None
 
     def env_class(self):
         module, _, cls = self.entry_point.partition(":")
@@ -72,6 +75,7 @@ def cached_env(task: str, split: str, image_size: int = 128):
 
 
 register_task(TaskSpec("grasp", "vglb/Grasp-v0", "vglb.tasks.tabletop:GraspEnv", 150, "vglb.behaviors.grasp",
-                       eval_source="multiview", closed_loop=False, failure_reasons=GRASP_REASONS, judge=grasp_reason))
+                       eval_source="multiview", closed_loop=False, failure_reasons=GRASP_REASONS, judge=grasp_reason,
+                       decided=grasp_decided))
 register_task(TaskSpec("push", "vglb/Push-v0", "vglb.tasks.tabletop:PushEnv", 100, "vglb.behaviors.push",
                        eval_source="ground_truth", closed_loop=True, failure_reasons=PUSH_REASONS, judge=push_reason))

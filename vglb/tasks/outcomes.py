@@ -23,6 +23,15 @@ class EpisodeEnd:
     unreached: bool       # the behavior noted a target the arm could not bring the hand to
 
 
+DECIDED_STEPS = 5  # control steps (0.2 s) a decided state must last before an episode ends early
+
+
+def grasp_decided(fingers_empty: bool, touching: bool, lift: float) -> bool:
+    """Whether a grasp episode can no longer succeed: the fingers are closed on nothing (a
+    grasp controller never opens again) and the object is down (never lifted, or dropped)."""
+    return fingers_empty and not touching and lift < LIFTED
+
+
 def grasp_reason(end: EpisodeEnd) -> str:
     """Why a grasp (pick, lift, carry) failed, first cause first."""
     if end.success:

@@ -238,6 +238,10 @@ class TableTopEnv(gym.Env):
     def object_pos(self) -> np.ndarray:
         return self.data.xpos[self.obj_body]
 
+    def object_points(self) -> np.ndarray:
+        """The object's convex-hull vertices in the world, at its current pose."""
+        return self.obj_vertices @ self.data.xmat[self.obj_body].reshape(3, 3).T + self.data.xpos[self.obj_body]
+
     def object_box(self):
         """World-aligned bounding box (low, high) of the object at its current pose."""
         v = self.obj_vertices @ self.data.xmat[self.obj_body].reshape(3, 3).T
