@@ -37,3 +37,10 @@ def run(args) -> None:
           + " ".join(f"{o['per_category'][c]:5.2f}" for c in cats))
     print(f"  {'best fixed: ' + f['behavior']:34s} {f['success_rate']:5.2f}      "
           + " ".join(f"{f['per_category'][c]:5.2f}" for c in cats))
+    if "oracle_clean" in summary:  # schema 2: the hand's physics
+        o = summary["oracle_clean"]
+        print(f"  {'oracle, clean successes only':34s} {o['success_rate']:5.2f}      "
+              + " ".join(f"{o['per_category'][c]:5.2f}" for c in cats))
+        print(f"\n  artefact successes (object held wider than the 80 mm stroke): {summary['artefact_successes']} of "
+              f"{summary['successes']}; successes with a finger deeper than 1.5 mm in the object: "
+              f"{summary['successes_deeper_than_1_5mm']}; configs no clean success solves: {o['unsolved_configs']}")
