@@ -171,3 +171,21 @@ def test_every_registered_task_meets_its_spec(task):
             (True, False), (None, "physics_nan"), (0.0, 0.1), (0.0, 0.1), (True, False), (0.0, 0.1), (True, False)):
         reasons.add(spec.judge(EpisodeEnd(success, failure, lift, final, empty, moved, unreached)))
     assert reasons <= set(spec.failure_reasons) and "success" in reasons and len(reasons) >= 3
+
+
+def test_an_env_runs_at_another_physics_step_with_the_same_control_rate():
+    from vglb.errors import VglbError
+    from vglb.tasks import make_env
+
+    cfg = get_config("grasp", "test", 0)
+    steps = {}
+    for ts in (0.002, 0.001):
+        env = make_env("grasp", split="test", control="pose", render_views=False, timestep=ts)
+        env.reset(seed=0, options={"config": cfg})
+        t0 = env.data.time
+        env.step(np.array([0.4, 0.0, 0.7, 0, 1, 0, 0, 1.0]))
+        steps[ts] = (env.substeps, round((env.data.time - t0) / ts), env.model.opt.timestep)
+        env.close()
+    assert steps[0.002] == (20, 20, 0.002) and steps[0.001] == (40, 40, 0.001)  # one control step is 40 ms either way
+    with pytest.raises(VglbError, match="must divide"):
+        make_env("grasp", split="test", timestep=0.003)

@@ -7,7 +7,8 @@ NAME, HELP = "bench", "benchmarks (timings as ratios within one run)"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("what", choices=("sim", "collect", "selector"))
+    p.add_argument("what", choices=("sim", "collect", "selector", "timestep"),
+                   help="timestep: not a timing; how many outcomes change at half the physics step")
     p.add_argument("--json", action="store_true")
     p.add_argument("--steps", type=int, default=3000, help="sim: control steps to time")
 
@@ -15,7 +16,7 @@ def add_arguments(p) -> None:
 def run(args) -> None:
     check_int("--steps", args.steps, 150, 10**7)
     result = {"sim": lambda: bench.bench_sim(control_steps=args.steps), "collect": bench.bench_collect,
-              "selector": bench.bench_selector}[args.what]()
+              "selector": bench.bench_selector, "timestep": bench.bench_timestep}[args.what]()
     if args.json:
         print(json.dumps(result, indent=1))
     else:

@@ -230,3 +230,27 @@ def bench_selector(n_objects: int = 8, batch: int = 8, steps: int = 5, decisions
                      "parameters": int(sum(p.numel() for p in model.parameters())),
                      "config": {k: v for k, v in model.cfg.to_dict().items() if k != "n_behaviors"}}
     return out
+
+
+def bench_timestep(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> dict:
+    """Whether the physics step is fine enough (not a timing): the same seeded rollouts, one per
+    (config, behavior), at scene.TIMESTEP and at half of it (twice the substeps, the same 25 Hz
+    control), and the fraction of outcomes that change; grasp and push, train configs."""
+    out = {"timestep_s": scene.TIMESTEP, "substeps": scene.SUBSTEPS, "half_timestep_s": scene.TIMESTEP / 2,
+           "target_changed_at_most": 0.05}
+    rng = np.random.default_rng(seed)
+    for task in ("grasp", "push"):
+        configs = catalogue(task, "train")
+        picks = [configs[int(i)] for i in rng.choice(len(configs), n_configs, replace=False)]
+        names = behavior_names(task)
+        names = [names[int(i)] for i in np.linspace(0, len(names) - 1, n_behaviors).astype(int)]
+        runs = {}
+        for ts in (scene.TIMESTEP, scene.TIMESTEP / 2):
+            env = make_env(task, split="train", control="pose", render_views=False, timestep=ts)
+            runs[ts] = [run_rollout(env, make_behavior(task, n), c, rollout_seed(c.id, n, 0)).success
+                        for c in picks for n in names]
+            env.close()
+        full, half = np.array(runs[scene.TIMESTEP]), np.array(runs[scene.TIMESTEP / 2])
+        out[task] = {"rollouts": int(len(full)), "changed_fraction": float(np.mean(full != half)),
+                     "success_rate": float(full.mean()), "success_rate_half_timestep": float(half.mean())}
+    return out

@@ -65,8 +65,10 @@ def add_object(spec: mujoco.MjSpec, shape: ObjectShape, pos, quat, name: str = O
             geom.friction, geom.condim = list(part.friction), 6
 
 
-def build_model(shape: ObjectShape, pos, quat) -> mujoco.MjModel:
-    """Compile the scene with `shape` placed at pos / quat (wxyz)."""
+def build_model(shape: ObjectShape, pos, quat, timestep: float = TIMESTEP) -> mujoco.MjModel:
+    """Compile the scene with `shape` placed at pos / quat (wxyz); `timestep`: the physics step
+    (s; CONTROL_DT must be a whole number of them)."""
     spec = _base_spec().copy()
+    spec.option.timestep = timestep
     add_object(spec, shape, pos, quat)
     return spec.compile()

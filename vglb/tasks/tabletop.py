@@ -41,7 +41,9 @@ SUCCESS_DISTANCE = 0.05
 DELTA_SCALE = 0.05  # m per unit action, as the original's end-effector steps
 # The object is placed 2 mm above the table and simulated until it rests: at least 0.3 s,
 # then in 0.05 s chunks until it moves slower than 5 mm/s and 0.05 rad/s, at most 2 s.
-SETTLE_MIN_STEPS, SETTLE_CHUNK, SETTLE_MAX_STEPS = 150, 25, 1000
+# The physics step is scene.TIMESTEP unless an env is made with another (`timestep=`, for the
+# check that halving it changes few outcomes: `vglb bench timestep`).
+SETTLE_MIN_S, SETTLE_CHUNK_S, SETTLE_MAX_S = 0.3, 0.05, 2.0
 MAX_OBJECT_SPEED = 10.0  # m/s: faster means the physics blew up
 TOP_DOWN = top_down_rotation(0.0)
 # MuJoCo's divergence warnings (bad qpos, qvel: NaN or huge values; bad qacc).
@@ -77,7 +79,7 @@ class TableTopEnv(gym.Env):
 
     def __init__(self, split: str = "train", control: str = "delta", render_views: bool = True,
                  image_size: int = 128, n_views: int = 5, render_mode: str | None = None,
-                 video_size: tuple = (320, 240)):
+                 video_size: tuple = (320, 240), timestep: float = scene.TIMESTEP):
         if control not in ("delta", "pose"):
             raise VglbError(f"unknown control {control!r}; choose 'delta' or 'pose'")
         if render_mode not in (None, "rgb_array"):
@@ -85,6 +87,10 @@ class TableTopEnv(gym.Env):
         self.split, self.control, self.render_views = split, control, render_views
         self.image_size, self.n_views, self.render_mode = int(image_size), int(n_views), render_mode
         self.video_size = video_size
+        self.substeps = int(round(scene.CONTROL_DT / timestep))
+        if self.substeps < 1 or abs(self.substeps * timestep - scene.CONTROL_DT) > 1e-9:
+            raise VglbError(f"timestep must divide the {scene.CONTROL_DT} s control step, got {timestep}")
+        self.timestep = float(timestep)
         self._configs = catalogue(self.task, split)
         if control == "delta":
             self.action_space = spaces.Box(-1.0, 1.0, (4,), np.float32)
@@ -139,7 +145,7 @@ class TableTopEnv(gym.Env):
         key = cfg.shape_key()
         if key != self._shape_key:  # compile only when the geometry changes
             self.shape = cfg.shape()
-            self.model = scene.build_model(self.shape, (0, 0, 1), (1, 0, 0, 0))
+            self.model = scene.build_model(self.shape, (0, 0, 1), (1, 0, 0, 0), self.timestep)
             self.data = mujoco.MjData(self.model)
             self.controller = PandaController(self.model, self.data, scene.CONTROL_DT)
             self.obj_body = self.model.body(scene.OBJECT_BODY).id
@@ -168,12 +174,13 @@ class TableTopEnv(gym.Env):
         self.controller.reset()
         self._apply_gripper_rule()
         mujoco.mj_forward(self.model, d)
-        mujoco.mj_step(self.model, d, SETTLE_MIN_STEPS)
-        steps = SETTLE_MIN_STEPS
+        least, chunk, most = (int(round(s / self.timestep)) for s in (SETTLE_MIN_S, SETTLE_CHUNK_S, SETTLE_MAX_S))
+        mujoco.mj_step(self.model, d, least)
+        steps = least
         vel = d.qvel[self.obj_dofadr:self.obj_dofadr + 6]
-        while steps < SETTLE_MAX_STEPS and (vel[:3] @ vel[:3] > 0.005**2 or vel[3:] @ vel[3:] > 0.05**2):
-            mujoco.mj_step(self.model, d, SETTLE_CHUNK)
-            steps += SETTLE_CHUNK
+        while steps < most and (vel[:3] @ vel[:3] > 0.005**2 or vel[3:] @ vel[3:] > 0.05**2):
+            mujoco.mj_step(self.model, d, chunk)
+            steps += chunk
         mujoco.mj_forward(self.model, d)
         self.start_pos = self.object_pos().copy()
         self.goal = np.array(cfg.goal, float)
@@ -190,7 +197,7 @@ class TableTopEnv(gym.Env):
         if self.failure is None:
             self._act(action if np.isfinite(action.sum()) else np.nan_to_num(action))
             t0 = self.data.time
-            mujoco.mj_step(self.model, self.data, scene.SUBSTEPS)
+            mujoco.mj_step(self.model, self.data, self.substeps)
             self.failure = self._check_failure(t0)
         self.steps += 1
         if self.failure is not None and self.failure.startswith("physics"):
