@@ -139,6 +139,7 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
     achieved = rollouts / wall
 
     # Early end against full length: the same rollouts in this process, labels compared.
+    cached_env("grasp", "train", 128)  # built before either clock starts
     modes = {}
     for early in (False, True):
         t0 = time.perf_counter()
