@@ -101,11 +101,8 @@ def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = T
             Path(tmp).write_text(json.dumps(manifest))
     configs = job.configs() if configs is None else configs
     failed_file = out / NO_DEMO
-    if not failed_file.exists():
-        with atomic_path(failed_file) as tmp:
-            Path(tmp).write_text("[]")
     try:
-        failed = set(json.loads(failed_file.read_text()))
+        failed = set(json.loads(failed_file.read_text())) if failed_file.exists() else set()
     except (json.JSONDecodeError, UnicodeDecodeError, TypeError) as err:
         raise VglbError(f"{failed_file} is damaged ({err}); use a new --out or remove the directory") from err
     jobs = [{"config": c.to_dict(), "tries": job.tries} for c in configs

@@ -17,7 +17,7 @@ from typing import Callable
 import numpy as np
 
 from vglb.errors import VglbError
-from vglb.perception.geometry import estimate_object_box, object_points, oriented_box
+from vglb.perception.geometry import box_on_table, object_cloud, oriented_box
 from vglb.tasks import task_spec
 from vglb.world import TABLE_TOP
 
@@ -157,9 +157,8 @@ class StateSource:
         self._offset = self.rng.normal(0.0, self.noise, 3) if (self.rng is not None and self.noise > 0) else np.zeros(3)
         self._estimate = self._points = None
         if self.kind == "multiview":
-            views = env.observe_views(self.views)
-            self._estimate = estimate_object_box(views, table_z=TABLE_TOP)
-            self._points = object_points(views)
+            self._points, lo, hi = object_cloud(env.observe_views(self.views))  # unprojected once
+            self._estimate = box_on_table(lo, hi, TABLE_TOP)
         return self.state(env)
 
     def state(self, env) -> AbstractState:

@@ -48,8 +48,10 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
     src = StateSource(source, noise=noise, noise_rng=np.random.default_rng(seed), views=views)
     state = src.reset(env)
     visual = isinstance(behavior, VisualPolicy)
-    cams = list(views) if views is not None else cfg.camera_views()
-    cameras = (lambda size=None, count=None: env.observe_views(cams[:count], size=size)) if visual else None
+    cameras = None
+    if visual:
+        cams = list(views) if views is not None else cfg.camera_views()
+        cameras = lambda size=None, count=None: env.observe_views(cams[:count], size=size)  # noqa: E731
     behavior.reset(state, cameras) if visual else behavior.reset(state)
     start = env.object_pos().copy()
     start_z = start[2]

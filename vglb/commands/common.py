@@ -47,11 +47,7 @@ def output_file(path, suffixes: tuple = ()) -> Path:
         raise VglbError(f"--out {out} is a directory; give a file path")
     if suffixes and out.suffix.lower() not in suffixes:
         raise VglbError(f"--out must end in {' or '.join(suffixes)}, got {out.name!r}")
-    parent = out.parent
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise VglbError(f"--out {out}: {parent} is not a writable directory")
+    _check_writable(out, out.parent)
     return out
 
 
@@ -62,12 +58,16 @@ def output_dir(path) -> Path:
         raise VglbError("--out must name a directory")
     if out.exists() and not out.is_dir():
         raise VglbError(f"--out {out} exists and is not a directory")
-    parent = out
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK):
-        raise VglbError(f"--out {out}: {parent} is not a writable directory")
+    _check_writable(out, out)
     return out
+
+
+def _check_writable(out: Path, start: Path) -> None:
+    """The nearest existing directory at or above `start` must be one this process can write in."""
+    while not start.exists():
+        start = start.parent
+    if not start.is_dir() or not os.access(start, os.W_OK):
+        raise VglbError(f"--out {out}: {start} is not a writable directory")
 
 
 def name_value(spec: str, flag: str) -> tuple[str, str]:

@@ -53,8 +53,6 @@ def run(args) -> None:
         if name in selectors or name in BASELINES or name in policies:
             raise VglbError(f"--policy name {name!r} is taken")
         policies[name] = path
-    if args.spread is not None and args.limit is not None:
-        raise VglbError("give either --limit or --spread, not both")
     job = EvaluateJob(out=str(output_dir(args.out)), selectors=selectors, task=args.task, split=args.split,
                       labels=args.labels, train_labels=args.train_labels, policies=policies,
                       protocols=tuple(p for p in args.protocols.split(",") if p), n_views=args.views, limit=args.limit,

@@ -29,32 +29,32 @@ def unproject(depth: np.ndarray, K: np.ndarray, cam_to_world: np.ndarray, pixels
     return pts @ cam_to_world[:3, :3].T + cam_to_world[:3, 3]
 
 
-def _seen_points(views: list[dict]) -> np.ndarray:
+def object_cloud(views: list[dict], trim: float = 0.5) -> tuple:
+    """The object's pixels from every camera unprojected to one world point cloud: (the points
+    within the bounds, lo, hi), the bounds being the `trim` and 100 - `trim` percentiles per
+    axis (stray edge pixels lie outside them)."""
     pts = [unproject(v["depth"], v["K"], v["extrinsics"], v["mask"] == MASK_OBJECT) for v in views]
     pts = np.concatenate(pts) if pts else np.zeros((0, 3))
     if len(pts) < 10:
         raise ObjectNotSeen("the object is not visible in the views: cannot estimate its box")
-    return pts
-
-
-def object_points(views: list[dict], trim: float = 0.5) -> np.ndarray:
-    """The object's pixels from every camera unprojected to one world point cloud, with the
-    points beyond `trim` percent from either end of any axis cut (stray edge pixels)."""
-    pts = _seen_points(views)
     lo, hi = np.percentile(pts, trim, axis=0), np.percentile(pts, 100 - trim, axis=0)
-    return pts[np.all((pts >= lo) & (pts <= hi), axis=1)]
+    return pts[np.all((pts >= lo) & (pts <= hi), axis=1)], lo, hi
 
 
-def estimate_object_box(views: list[dict], table_z: float | None = None, trim: float = 0.5):
-    """World-aligned box (lo, hi) of the object from the views' masks and depth: the object's
-    pixels from every camera unprojected to one point cloud, with `trim` percent of points cut
-    from each end per axis against stray edge pixels. The box's bottom is dropped to the table
-    plane when given (the table hides it from every camera)."""
-    pts = _seen_points(views)
-    lo, hi = np.percentile(pts, trim, axis=0), np.percentile(pts, 100 - trim, axis=0)
+def box_on_table(lo: np.ndarray, hi: np.ndarray, table_z: float | None = None) -> tuple:
+    """The seen box with its bottom dropped to the table plane when given (the table hides
+    the object's underside from every camera)."""
+    lo = lo.copy()
     if table_z is not None:
         lo[2] = min(lo[2], table_z)
     return lo, hi
+
+
+def estimate_object_box(views: list[dict], table_z: float | None = None, trim: float = 0.5):
+    """World-aligned box (lo, hi) of the object from the views' masks and depth: the bounds of
+    object_cloud, the bottom on the table plane when given."""
+    _, lo, hi = object_cloud(views, trim)
+    return box_on_table(lo, hi, table_z)
 
 
 def oriented_box(points: np.ndarray, table_z: float | None = None) -> tuple:
