@@ -305,3 +305,34 @@ def test_start_killed_before_its_manifest_is_written_can_be_resumed(tmp_path):
     stray = tempfile.mkstemp(dir=out, prefix=".manifest.json.", suffix=".json")[1]
     assert run_collect(out, **tiny)["finalised"] and not os.path.exists(stray)
     assert _rows(out) == _rows(whole)
+
+
+def test_reuse_takes_unchanged_behaviors_and_runs_only_the_changed(reference, unfinished, tmp_path, monkeypatch, capsys):
+    import vglb.labels.collect as lc
+
+    calls = []
+    real = lc.run_rollout
+    monkeypatch.setattr(lc, "run_rollout", lambda env, b, *a, **kw: calls.append(b.name) or real(env, b, *a, **kw))
+    # Nothing changed: every pair and observation is taken, no rollout is run, the dataset is the same.
+    for src in (reference, unfinished):  # finalised (observations.h5) and mid-collection (shards)
+        out = tmp_path / f"from_{src.parent.name}"
+        run_collect(out, reuse=str(src))
+        assert calls == [] and "took 9 pairs and 3 observations" in capsys.readouterr().err
+        _same_as_reference(out, reference)
+    # One behavior retrained since (its parameters differ in the earlier collection): only it runs again.
+    old = _copy(reference, tmp_path / "old")
+    m = json.loads((old / "manifest.json").read_text())
+    m["behaviors"][2]["params"]["gamma"] = 45.0
+    (old / "manifest.json").write_text(json.dumps(m))
+    run_collect(tmp_path / "retrained", reuse=str(old))
+    assert set(calls) == {BEHAVIORS[2]} and "took 6 pairs and 3 observations" in capsys.readouterr().err
+    _same_as_reference(tmp_path / "retrained", reference)
+
+
+def test_reuse_refuses_a_collection_whose_labels_would_differ(reference, tmp_path):
+    with pytest.raises(VglbError, match="differs in: repeats"):
+        run_collect(tmp_path / "a", repeats=3, reuse=str(reference))
+    with pytest.raises(VglbError, match="the collection itself"):
+        run_collect(reference, reuse=str(reference))
+    with pytest.raises(VglbError, match="does not exist"):
+        run_collect(tmp_path / "b", reuse=str(tmp_path / "nowhere"))

@@ -19,12 +19,15 @@ def add_arguments(p) -> None:
     p.add_argument("--full-length", action="store_true",
                    help="run every rollout to the end of its budget (default: stop one that can no longer succeed; "
                         "the same labels)")
+    p.add_argument("--reuse", metavar="DIR",
+                   help="an earlier collection of the same world, task and split: take its pairs of the behaviors "
+                        "whose parameters are unchanged (and its observations) instead of running them again")
 
 
 def run(args) -> None:
     job = CollectJob(task=args.task, split=args.split, out=str(output_dir(args.out)), repeats=args.repeats,
                      limit=args.limit, source=args.source, extra_views=args.extra_views,
-                     early_end=not args.full_length, runner=runner(args))
+                     early_end=not args.full_length, reuse=args.reuse, runner=runner(args))
     summary = collect(job)
     c = summary["counts"]
     print(f"{args.out}: {c['configs_done']}/{c['configs']} configs, {c['pairs_done']} pairs, "

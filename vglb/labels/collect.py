@@ -10,6 +10,9 @@ When every config is done, the journal and observation shards are written out as
 dataset files (see vglb/labels/dataset.py for the format). One collection at a time holds a
 directory (a lock file); the same command also redoes what a damaged shard or dataset file
 lost (observing those configs again) and removes the temporary files of a killed write.
+After some behaviors are retrained, `reuse` takes the pairs of the unchanged ones (and the
+observations) from the earlier collection instead of running them again: by the seeds above,
+running them again in the same world would give the same labels.
 """
 from __future__ import annotations
 
@@ -119,6 +122,20 @@ class Journal:
             if result["obs"] is not None:
                 self.db.execute("INSERT INTO observed VALUES (?)", (result["config_id"],))
 
+    def copy_pairs(self, rows: list[dict]) -> None:
+        """Rows of another collection's labels (vglb.labels.dataset.load_labels), in one transaction."""
+        with self.db:
+            self.db.execute("BEGIN")
+            self.db.executemany(
+                "INSERT INTO pairs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                [(r["config_id"], r["behavior"], r["successes"], r["rollouts"], json.dumps(r["reasons"]),
+                  json.dumps(r["seeds"]), r["steps"], r["physics"], r["artefacts"]) for r in rows])
+
+    def mark_observed(self, config_ids: list[str]) -> None:
+        with self.db:
+            self.db.execute("BEGIN")
+            self.db.executemany("INSERT INTO observed VALUES (?)", [(i,) for i in config_ids])
+
     def forget_observed(self, config_ids: list[str], obs_dir: Path) -> None:
         """Drop the observations of config_ids (damaged shards): the next pass observes them again."""
         with self.db:
@@ -159,6 +176,7 @@ class CollectJob:
     image_size: int = 128
     behaviors: tuple | None = None
     early_end: bool = True
+    reuse: str | None = None
     runner: Runner = Runner()
 
     def __post_init__(self):
@@ -174,6 +192,8 @@ class CollectJob:
         check_int("image size", self.image_size, 16, 1024)
         if self.behaviors is not None:
             object.__setattr__(self, "behaviors", tuple(self.behaviors))
+        if self.reuse is not None and Path(self.reuse).resolve() == Path(self.out).resolve():
+            raise VglbError(f"--reuse {self.reuse} is the collection itself; give the earlier collection's directory")
 
 
 def collect(job: CollectJob, progress: bool = True) -> dict:
@@ -196,6 +216,9 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
         journal = Journal(out / ds.JOURNAL)
         obs_dir = out / ds.SHARDS
         obs_dir.mkdir(exist_ok=True)
+        if job.reuse is not None:
+            copied, seen = reuse_pairs(journal, obs_dir, Path(job.reuse), manifest)
+            print(f"vglb: took {copied} pairs and {seen} observations from {job.reuse}", file=sys.stderr)
         done, observed = journal.done_pairs(), journal.observed()
         bad = ds.damaged_shards(out, [c.id for c in configs if c.id in observed])
         if bad:  # finalise would fail on them every time: observe those configs again
@@ -222,6 +245,54 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
             journal.close()
         ds.finalise(out)
     return ds.info(out)
+
+
+# What must agree for another collection's pairs to be the ones this one would run.
+_REUSE_IDENTITY = ("world", "task", "split", "repeats", "early_stop_failures", "state_source")
+
+
+def reuse_pairs(journal: Journal, obs_dir: Path, src: Path, manifest: dict) -> tuple[int, int]:
+    """Copy into `journal` the pairs in `src` of the behaviors whose name and parameters are
+    unchanged, for configs of `manifest` not done yet, and (when the image size and views agree)
+    the observations of configs not yet observed. Returns (pairs, observations) copied."""
+    old, rows = ds.load_labels(src)
+    diff = [k for k in _REUSE_IDENTITY if old.get(k) != manifest.get(k)]
+    if diff or old["schema_version"] < 2:
+        raise VglbError(f"--reuse {src}: its labels are not the ones this collection would get (differs in: "
+                        f"{', '.join(diff) or 'schema_version, no per-rollout physics'})")
+    params = {b["name"]: b.get("params") for b in old["behaviors"]}
+    same = {b["name"] for b in json.loads(json.dumps(manifest["behaviors"])) if params.get(b["name"], ()) == b["params"]}
+    wanted = set(manifest["config_ids"])
+    done = journal.done_pairs()
+    take = [r for r in rows if r["behavior"] in same and r["config_id"] in wanted
+            and (r["config_id"], r["behavior"]) not in done]
+    journal.copy_pairs(take)
+    seen = 0
+    if old["image_size"] == manifest["image_size"] and old["extra_views"] == manifest["extra_views"]:
+        observed = journal.observed()
+        need = [i for i in old["config_ids"] if i in wanted and i not in observed]
+        if old.get("finalised"):
+            import h5py
+
+            with h5py.File(src / ds.OBSERVATIONS, "r") as h5:
+                index = {i: k for k, i in enumerate(old["config_ids"])}
+                for i in need:
+                    k = index[i]
+                    _write_shard(obs_dir / f"{i}.npz", {
+                        "box": h5["box"][k], "pose": h5["pose"][k], "goal": h5["goal"][k],
+                        "views": json.loads(h5["views"][k]),
+                        "arrays": {a: h5[a][k] for a in ("rgb", "depth", "mask", "K", "extrinsics")}})
+        else:  # still collecting: its shards, where they are intact
+            need = [i for i in need if i not in set(ds.damaged_shards(src, need))]
+            for i in need:
+                z = ds.read_shard(src / ds.SHARDS / f"{i}.npz")
+                _write_shard(obs_dir / f"{i}.npz", {"box": z["box"], "pose": z["pose"], "goal": z["goal"],
+                                                    "views": json.loads(str(z["views"])),
+                                                    "arrays": {a: z[a] for a in ("rgb", "depth", "mask", "K",
+                                                                                 "extrinsics")}})
+        journal.mark_observed(need)
+        seen = len(need)
+    return len(take), seen
 
 
 class _Progress:
