@@ -36,24 +36,28 @@ REFLEX_WINDOW = CONTROL_DT
 
 
 class CollisionReflex:
-    """The reflex's estimate: the robot's net contact force, averaged over REFLEX_WINDOW."""
+    """The reflex's estimate: the robot's net contact force, averaged over REFLEX_WINDOW.
+    Python floats, not numpy: this runs every physics step, where numpy's per-call overhead on
+    3-vectors would cost about a tenth of the rollout (the same IEEE arithmetic either way)."""
 
     def __init__(self, model: mujoco.MjModel):
-        self.window = np.zeros((max(1, int(round(REFLEX_WINDOW / model.opt.timestep))), 3))
+        self.n = max(1, int(round(REFLEX_WINDOW / model.opt.timestep)))
         self.reset()
 
     def reset(self) -> None:
         """A new episode: nothing felt yet."""
-        self.window[:] = 0.0
-        self.total, self.i = np.zeros(3), 0
+        self.window = [(0.0, 0.0, 0.0)] * self.n
+        self.total, self.i = (0.0, 0.0, 0.0), 0
 
     def feel(self, force) -> float:
         """Take this physics step's contact force (3,); the windowed mean's largest axis (N)."""
-        self.total += force - self.window[self.i]
-        self.window[self.i] = force
-        self.i = (self.i + 1) % len(self.window)
-        t = self.total
-        return max(abs(t[0]), abs(t[1]), abs(t[2])) / len(self.window)
+        x, y, z = force.tolist()
+        ox, oy, oz = self.window[self.i]
+        tx, ty, tz = self.total
+        tx, ty, tz = tx + (x - ox), ty + (y - oy), tz + (z - oz)
+        self.total, self.window[self.i] = (tx, ty, tz), (x, y, z)
+        self.i = (self.i + 1) % self.n
+        return max(abs(tx), abs(ty), abs(tz)) / self.n
 
 
 def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaController, reflex: CollisionReflex,

@@ -410,15 +410,23 @@ def top_down_rotation(yaw: float = 0.0) -> np.ndarray:
     return np.column_stack([x, y, z])
 
 
+def _cross(a, b) -> np.ndarray:
+    """np.cross of two 3-vectors, term for term (so the same floats), without its overhead
+    (4x faster: the push controller turns its wrist every step)."""
+    a0, a1, a2 = (float(v) for v in a)
+    b0, b1, b2 = (float(v) for v in b)
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def hand_rotation(d: np.ndarray, gamma_deg: float, eta_deg: float) -> np.ndarray:
     """TCP orientation (columns: hand x, finger-closing y, approach z) for approach azimuth d
     (unit, horizontal), elevation gamma and wrist yaw eta."""
     eta = np.deg2rad(eta_deg)
     y = np.array([-np.sin(eta), np.cos(eta), 0.0])
     z = np.array([0.0, 0.0, -1.0])
-    top = np.column_stack([np.cross(y, z), y, z])
+    top = np.column_stack([_cross(y, z), y, z])
     tilt = np.deg2rad(90.0 - gamma_deg)
-    axis = np.cross([0.0, 0.0, 1.0], d)
+    axis = _cross((0.0, 0.0, 1.0), d)
     quat = np.zeros(4)
     mujoco.mju_axisAngle2Quat(quat, axis / np.linalg.norm(axis), tilt)
     rot = np.zeros(9)
