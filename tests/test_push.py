@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from vglb.errors import VglbError
+from vglb.world import WORLD_VERSION
 
 
 def test_push_subsets_are_supplement_e2s():
@@ -22,7 +23,7 @@ def test_a_push_behavior_trained_briefly_beats_its_untrained_start():
 
     entry = cem("bowl", iterations=3, population=6, configs=4, measure=10, seed=0, log=lambda _: None)
     assert entry["success"]["learned"] > entry["success"]["untrained"], entry["success"]
-    assert entry["measured_on"] == 10 and set(entry["params"]) >= {"height", "speed", "yaw"}
+    assert entry["world"] == WORLD_VERSION and entry["measured_on"] == 10 and set(entry["params"]) >= {"height", "speed", "yaw"}
 
 
 def test_every_shipped_push_behavior_loads_and_beats_the_untrained_controller_on_its_subset():

@@ -29,6 +29,7 @@ from vglb.jobs import Runner
 from vglb.objects.catalogue import Config, catalogue
 from vglb.paths import atomic_path
 from vglb.tasks import cached_env
+from vglb.world import WORLD_VERSION
 
 ROTATED = (0, 45, 90, 135)
 SUBSETS = (["camera", "cap", "basket"] + [f"keyboard_{a}" for a in ROTATED]
@@ -110,7 +111,7 @@ def cem(subset: str, iterations: int = 8, population: int = 12, configs: int = 8
     measured = measured_configs(pool, measure, seed)
     learned = _score(params, measured, seed + 1)
     untrained = _score(default_params(), measured, seed + 1)
-    return {"subset": subset, "params": params, "cpu_seconds": round(time.perf_counter() - t0, 1),
+    return {"subset": subset, "world": WORLD_VERSION, "params": params, "cpu_seconds": round(time.perf_counter() - t0, 1),
             "measured_on": len(measured), "subset_configs": len(pool),
             "success": {"learned": round(learned[0], 4), "untrained": round(untrained[0], 4)},
             "final_distance": {"learned": round(learned[1], 4), "untrained": round(untrained[1], 4)},
