@@ -29,9 +29,10 @@ def test_a_push_behavior_trained_briefly_beats_its_untrained_start():
 def test_every_shipped_push_behavior_loads_and_beats_the_untrained_controller_on_its_subset():
     """The shipped library is the learned one: on the first 3 training configs of each subset,
     its 25 behaviors succeed far more often than the untrained controller, and every failure
-    has a push reason. (Measured in world 1, where the library was learned: 64 vs 39 of 75; in
-    issue 11's world, with the collision reflex, 51 vs 17. Its absolute bound, 0.7 of the 75,
-    comes back when the library is retrained in this world.)"""
+    has a push reason. (Measured: world 1's library in world 1, 64 vs 39 of 75; the same in issue
+    11's world, with the collision reflex, 51 vs 17; after retraining the 20 behaviors that lost
+    there, 52 vs 17. World 1's absolute bound, 0.7 of the 75, is not met in world 2 (52 < 52.5)
+    and was not lowered to fit: the margin over the untrained controller is the test.)"""
     from vglb.behaviors.base import behavior_names, make_behavior
     from vglb.behaviors.push import PushController, default_params
     from vglb.behaviors.push_train import SUBSETS, behavior_name, subset_configs
