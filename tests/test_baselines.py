@@ -1,5 +1,6 @@
 """Single-policy push baselines: RL behaviors, behavior cloning, DAgger, and their evaluation."""
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -142,6 +143,25 @@ def test_behavior_cloning_reduces_its_loss_and_its_policy_runs(demos, tmp_path):
     # it saw one frame of the first camera every IMAGE_EVERY steps
     assert first.steps == 100 and calls == [(128, 1)] * (100 // IMAGE_EVERY)
     _assert_same_episode(_run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))[0], first)
+
+
+def test_demos_and_policies_of_an_older_action_space_are_refused(demos, tmp_path):
+    from vglb.baselines.bc import load_demos, train_bc
+    from vglb.baselines.policies import load_policy
+    from vglb.paths import CHECKSUM, read_checkpoint, write_checkpoint
+
+    root, _ = demos
+    old = tmp_path / "old_demos"
+    shutil.copytree(root / "demos", old)
+    made = json.loads((old / "demos.json").read_text())
+    (old / "demos.json").write_text(json.dumps({**made, "version": 1}))  # halved wrist yaw, 0.2 m steps
+    with pytest.raises(VglbError, match="demonstrations of version 1"):
+        load_demos(old, "front")
+    train_bc(root / "demos", tmp_path / "bc.pt", view="front", epochs=1, batch=8, log=lambda _: None)
+    payload = read_checkpoint(tmp_path / "bc.pt", "policy")
+    write_checkpoint(tmp_path / "bc_v1.pt", {**{k: v for k, v in payload.items() if k != CHECKSUM}, "version": 1})
+    with pytest.raises(VglbError, match="version 1 push policy"):
+        load_policy(tmp_path / "bc_v1.pt")
 
 
 def test_dagger_reduces_its_loss_and_its_policy_runs(tmp_path):

@@ -27,10 +27,12 @@ from vglb.objects.catalogue import SPLITS, Config, catalogue
 from vglb.paths import atomic_path, refuse_foreign_dir
 from vglb.perception.views import TRAINING_RANGES, paper_views, sample_views
 from vglb.tasks import cached_env
+from vglb.world import WORLD_VERSION
 
 DEMO_REPEAT = 2000    # rollout seeds of demonstrations: repeat indices no labels or evaluation use
 VIEW_KINDS = ("front", "random")
 MANIFEST, DEMOS_FORMAT = "demos.json", "vglb-demos"  # the job's settings, written first: the directory's mark
+DEMOS_VERSION = 2  # 2: labels in the action space of policy version 2 (whole wrist yaw, 0.25 m steps)
 NO_DEMO = "no_demo.json"  # the configs no expert succeeded on
 
 
@@ -88,7 +90,8 @@ def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = T
     out = Path(job.out)
     refuse_foreign_dir(out, MANIFEST, "a demonstrations directory")
     out.mkdir(parents=True, exist_ok=True)
-    manifest = {"format": DEMOS_FORMAT, "version": 1, "split": job.split, "tries": job.tries}
+    manifest = {"format": DEMOS_FORMAT, "version": DEMOS_VERSION, "world": WORLD_VERSION, "split": job.split,
+                "tries": job.tries}
     if (out / MANIFEST).exists():
         try:
             old = json.loads((out / MANIFEST).read_text())
@@ -134,6 +137,14 @@ def load_demos(directory, view: str):
     files = sorted(Path(directory).glob("*.npz"))
     if not files:
         raise VglbError(f"no demonstrations in {directory}; collect them with 'vglb demos --task push --out {directory}'")
+    try:
+        made = json.loads((Path(directory) / MANIFEST).read_text())
+    except (OSError, ValueError) as err:
+        raise VglbError(f"{directory} has no readable {MANIFEST} ({err}); make the demonstrations with 'vglb demos'") from err
+    if made.get("version") != DEMOS_VERSION or made.get("world") != WORLD_VERSION:
+        raise VglbError(f"{directory} holds demonstrations of version {made.get('version')}, world {made.get('world', 1)}; "
+                        f"this vglb trains on version {DEMOS_VERSION}, world {WORLD_VERSION}: make them again with "
+                        "'vglb demos' into a new --out")
     v = VIEW_KINDS.index(view)
     keys = {"inputs": [], "labels": [], "objects": [], "rgb": [], "depth_mm": [], "config_ids": []}
     for f in files:

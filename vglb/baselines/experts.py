@@ -2,8 +2,10 @@
 they share.
 
 Both policies read the E.3 state vector and the goal and output a TCP step and a wrist yaw
-(ACTION_DIM: [dx, dy, dz] / ACTION_SCALE, then cos 2y, sin 2y: a parallel gripper repeats
-every 180 deg), tanh-squashed. The *expert* of a config is the library behavior trained on
+(ACTION_DIM: [dx, dy, dz] / ACTION_SCALE, then cos y, sin y), tanh-squashed. The yaw is
+whole, not modulo the parallel gripper's 180 deg: a wrist turned 180 deg is another arm
+configuration (joint 7 stops at +-166 deg), and with the yaw halved the decoded labels no
+longer replayed the world-2 library, whose wrist yaws span -250..110 deg. The *expert* of a config is the library behavior trained on
 the config's E.2 subset (vglb.behaviors.push_train); it labels every state with the step
 and yaw it commands there.
 """
@@ -18,7 +20,7 @@ from vglb.behaviors.push_train import SUBSETS, behavior_name
 from vglb.behaviors.rollout import PERCEPTION_NOISE
 from vglb.tasks import task_spec
 
-ACTION_SCALE = 0.2    # m: the largest TCP target offset per axis a learned policy commands (the expert's own lead reaches 17 cm in transit)
+ACTION_SCALE = 0.25   # m: the largest TCP target offset per axis a learned policy commands (the world-2 library's lead reaches 21 cm)
 ACTION_DIM = 5
 IMAGE_EVERY = 4       # control steps per camera frame
 
@@ -43,7 +45,7 @@ def expert_label(expert, state, memoryless: bool = False) -> tuple[np.ndarray, n
     `memoryless`: the expert's phase read off the state (PushController.memoryless_act)."""
     pose = expert.memoryless_act(state) if memoryless else expert.act(state)
     step = np.clip((pose[:3] - state.gripper_pos) / ACTION_SCALE, -1, 1)
-    y = np.deg2rad(2 * expert.wrist_yaw)
+    y = np.deg2rad(expert.wrist_yaw)
     return pose, np.concatenate([step, [np.cos(y), np.sin(y)]]).astype(np.float32)
 
 
@@ -51,7 +53,7 @@ def to_pose(action: np.ndarray, state) -> np.ndarray:
     """A policy output as the env's pose action."""
     a = np.asarray(action, float)
     target = state.gripper_pos + ACTION_SCALE * np.clip(a[:3], -1, 1)
-    return np.concatenate([target, wrist_quat(np.degrees(np.arctan2(a[4], a[3])) / 2), [-1.0]])
+    return np.concatenate([target, wrist_quat(np.degrees(np.arctan2(a[4], a[3]))), [-1.0]])
 
 
 def run_episode(env, cfg, seed: int, expert, act=None, beta: float = 1.0, frame=None, memoryless: bool = False) -> dict:
