@@ -5,9 +5,9 @@ Both policies read the E.3 state vector and the goal and output a TCP step and a
 (ACTION_DIM: [dx, dy, dz] / ACTION_SCALE, then cos y, sin y), tanh-squashed. The yaw is
 whole, not modulo the parallel gripper's 180 deg: a wrist turned 180 deg is another arm
 configuration (joint 7 stops at +-166 deg), and with the yaw halved the decoded labels no
-longer replayed the world-2 library, whose wrist yaws span -250..110 deg. The *expert* of a config is the library behavior trained on
-the config's E.2 subset (vglb.behaviors.push_train); it labels every state with the step
-and yaw it commands there.
+longer replayed the world-2 library, whose wrist yaws span -250..110 deg. The *expert* of
+a config is the library behavior trained on the config's E.2 subset
+(vglb.behaviors.push_train); it labels every state with the step and yaw it commands there.
 """
 from __future__ import annotations
 
