@@ -70,11 +70,13 @@ def test_top_grasp_on_a_flat_plate_fails_for_the_stated_reason(env):
 
 def test_a_rim_grasp_carries_an_upright_bowl_to_its_goal(env):
     """Held by its rim, a bowl hangs off-centre from the fingers and pivots as it is lifted; the
-    closed-loop carry steers the bowl's centre, not the hand, to the goal."""
+    closed-loop carry steers the bowl's centre, not the hand, to the goal. A side rim grasp: a
+    top-down pinch of the flared wall turns 70 N of squeeze into a 20-45 N net push on the hand,
+    and the collision reflex stops it (world 3)."""
     from vglb.sim.physics import MAX_GAP
 
     bowls = [c for c in catalogue("grasp", "train") if c.category == "bowl" and c.flip == "none"]
-    name = "g13_top_+y_el90_yaw0_d10"
+    name = "g26_side_+y_el63_yaw0_d10"
     for cfg in bowls[:3]:
         r = run_rollout(env, make_behavior("grasp", name), cfg, rollout_seed(cfg.id, name, 0))
         assert r.success and r.final_distance < 0.05 and r.physics["max_finger_gap"] <= MAX_GAP, r

@@ -57,10 +57,8 @@ def test_reports_unreachable_targets(grasp_env):
 def test_gripper_force_within_panda_limits(grasp_env):
     grasp_env.reset(options={"config": get_config("grasp", "test", 0)})
     m = grasp_env.model
-    act = m.actuator("act_gripper").id
-    # One force servo on the gap tendon (q1 + q2): each finger presses with its 70 N.
-    assert np.allclose(m.actuator_forcerange[act], [-70.0, 70.0])
-    assert m.actuator_trntype[act] == mujoco.mjtTrn.mjTRN_TENDON
+    # No gripper actuator: the hand's drive moves two stops on the gap (PandaController.drive_fingers).
+    assert m.nu == 7 and {m.tendon(i).name for i in range(m.ntendon)} == {"gap_max", "gap_min"}
     arm = [m.actuator(f"act_panda_joint{i}").id for i in range(1, 8)]
     assert np.allclose(m.actuator_forcerange[arm, 1], [87, 87, 87, 87, 12, 12, 12])
     assert m.opt.timestep * scene.SUBSTEPS == 0.04  # 25 Hz control

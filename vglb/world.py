@@ -11,8 +11,9 @@ import numpy as np
 # Which simulated world a rollout ran in, bumped whenever the world changes what a rollout does
 # (the hand, contacts, objects, controllers' execution): a label collection resumes only in its
 # own world. 1: before issue 11; 2: issue 11's Franka Hand, friction pairs, collision reflex and
-# objects as they are.
-WORLD_VERSION = 2
+# objects as they are; 3: the Franka Hand's drive (speed-limited, force-regulated, not
+# back-drivable) instead of a force servo on free fingers.
+WORLD_VERSION = 3
 
 TABLE_TOP = 0.4
 TABLE_CENTRE = np.array([0.35, 0.0])

@@ -62,10 +62,11 @@ class CollisionReflex:
 
 def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaController, reflex: CollisionReflex,
                      substeps: int, armed: bool = True) -> float | None:
-    """Run one control step of `substeps` physics steps. The servo targets the controller set
-    for this step are reached by linear interpolation from the last step's, physics step by
+    """Run one control step of `substeps` physics steps. The arm's servo targets the controller
+    set for this step are reached by linear interpolation from the last step's, physics step by
     physics step, as the Panda's 1 kHz motion generator interpolates (a target that jumped once
-    per control step would slam the fingers and arm into what they touch). The first time the
+    per control step would slam the arm into what it touches); the hand's drive runs every
+    physics step too. The first time the
     robot's windowed contact force passes COLLISION_FORCE on an axis (when `armed`) the arm stops
     where it is (ctrl.stop) for the rest of the step. Returns that force (N, the largest axis),
     or None when the reflex did not fire."""
@@ -76,6 +77,7 @@ def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaCont
     for k in range(substeps):
         if fired is None:
             data.ctrl[:] = start + step * (k + 1)
+        ctrl.drive_fingers()
         mujoco.mj_step(model, data)
         peak = reflex.feel(f[a:a + 3])
         if armed and fired is None and peak > COLLISION_FORCE:

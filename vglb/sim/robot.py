@@ -42,18 +42,24 @@ ARM_KP = np.array([4500, 4500, 3500, 3500, 2000, 2000, 2000], float)
 ARM_KV = np.array([450, 450, 350, 350, 200, 200, 200], float)
 # Franka Hand (Franka Emika's Panda datasheet): 70 N continuous grasp force (140 N peak), 80 mm
 # stroke (0.04 m per finger); 0.05 m/s per finger (frankx's Gripper caps the width rate at
-# 0.1 m/s: https://pantor.github.io/frankx/classfrankx_1_1_gripper.html). The two fingers are geared to one motor: here a tendon on the gap
-# (q1 + q2) carries one force servo, so each finger presses with the servo's force, and a stiff
-# joint equality keeps them mirrored as the gear does.
+# 0.1 m/s: https://pantor.github.io/frankx/classfrankx_1_1_gripper.html). The two fingers are
+# geared to one motor: a stiff joint equality keeps them mirrored as the gear does.
 GRIP_FORCE = 70.0
 FINGER_OPEN = 0.04
 STROKE = 2 * FINGER_OPEN
 FINGER_SPEED = 0.05  # m/s per finger
-# The servo's gain on the gap (N/m). A closed command aims CLOSE_PAST (m) past the fingers
-# touching each other, more than GRIP_FORCE / GRIP_KP: on anything between the fingers the
-# force saturates at GRIP_FORCE, whatever its width, as the Franka Hand's force-controlled grasp.
-GRIP_KP, GRIP_KV = 10000.0, 60.0
-CLOSE_PAST = 0.01
+# The drive (PandaController.drive_fingers), as libfranka's grasp(width, speed,
+# force) behaves: the fingers move at the hand's speed and, closed on something, hold it with
+# GRIP_FORCE. It is modelled as a spindle that nothing but the motor moves (our assumption: the
+# datasheet gives force and speed only): two stops on the gap q1 + q2 at the spindle's position,
+# one the fingers cannot open past, one they cannot close past; the motor moves the spindle at
+# most FINGER_SPEED per finger and, once the fingers press on something, moves it by
+# GRIP_GAIN per newton of grip error per physics step, about the inverse of the stiffest pad
+# contact (70 N sinks a pad about 0.05 mm: `vglb physics-facts`), so the force settles without overshoot. A force
+# servo on free fingers instead slammed them shut at up to 1.5 m/s whenever a pinch slipped.
+GAP_MAX, GAP_MIN = "gap_max", "gap_min"
+GRIP_GAIN = 8e-7  # m/N per physics step
+LIMIT_TENDON = int(mujoco.mjtConstraint.mjCNSTR_LIMIT_TENDON)
 # The hand's stops and coupling are stiff: MuJoCo's default constraint softness (solref 0.02 s)
 # let 70 N spread the fingers 1 cm past their limits. 4 ms is the stiffest a 2 ms step allows.
 STIFF_SOLREF = [0.004, 1.0]
@@ -204,20 +210,21 @@ def load_panda_spec(base_pos=(0.0, 0.0, 0.0)) -> mujoco.MjSpec:
             body.gravcomp = 1.0
         if body.mass == 0:  # frame-only links (link8, grasptarget): the URDF gives them inertia
             body.inertia, body.fullinertia = [0, 0, 0], [np.nan] * 6
-    gap = spec.add_tendon(name="finger_gap")
     for name in FINGER_JOINTS:
         joint = spec.joint(name)
-        joint.actfrcrange = [-GRIP_FORCE, GRIP_FORCE]  # the URDF's 20 N effort would cap the tendon's force
         joint.damping = [10.0, 0.0, 0.0]
         joint.solref_limit, joint.solimp_limit = STIFF_SOLREF, STIFF_SOLIMP
-        gap.wrap_joint(name, 1.0)
+    # The spindle's two stops on the gap (moved by PandaController.drive_fingers).
+    for name, limits in ((GAP_MAX, [-1.0, STROKE]), (GAP_MIN, [STROKE, 1.0])):
+        stop = spec.add_tendon(name=name)
+        for joint in FINGER_JOINTS:
+            stop.wrap_joint(joint, 1.0)
+        stop.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+        stop.range = limits
+        stop.solref_limit, stop.solimp_limit = STIFF_SOLREF, STIFF_SOLIMP
     # The URDF's mimic, imported as a joint equality: made as stiff as the gear it stands for.
     for eq in spec.equalities:
         eq.solref, eq.solimp = STIFF_SOLREF, STIFF_SOLIMP
-    grip = spec.add_actuator(name="act_gripper", target="finger_gap", trntype=mujoco.mjtTrn.mjTRN_TENDON)
-    grip.set_to_position(kp=GRIP_KP, kv=GRIP_KV)
-    grip.ctrlrange = [-CLOSE_PAST, STROKE]
-    grip.forcerange = [-GRIP_FORCE, GRIP_FORCE]
     # The net contact force on the whole robot (world frame), every physics step: what the
     # collision reflex watches (vglb.sim.physics.step_with_reflex).
     sensor = spec.add_sensor(name=CONTACT_SENSOR, type=mujoco.mjtSensor.mjSENS_CONTACT,
@@ -264,7 +271,9 @@ class PandaController:
         self.lo = model.jnt_range[jids, 0] + 1e-3
         self.hi = model.jnt_range[jids, 1] - 1e-3
         self.arm_act = _as_slice([model.actuator(f"act_{n}").id for n in ARM_JOINTS])
-        self.grip_act = model.actuator("act_gripper").id
+        self.gap_max, self.gap_min = model.tendon(GAP_MAX).id, model.tendon(GAP_MIN).id
+        self._spindle_step = 2 * FINGER_SPEED * model.opt.timestep  # m of gap per physics step
+        self.spindle = self.grip_goal = STROKE
         sensor = model.sensor(CONTACT_SENSOR).id
         self.contact_adr = slice(model.sensor_adr[sensor], model.sensor_adr[sensor] + 3)
         self.site = model.site("tcp").id
@@ -290,21 +299,52 @@ class PandaController:
         self.q_target = np.array(q, float)
         self._q_ik = self.q_target.copy()
         self.data.ctrl[self.arm_act] = q
-        self.data.ctrl[self.grip_act] = STROKE
+        self.grip_goal = STROKE
+        self.set_spindle(STROKE)
         # The servo targets in force at the end of the last control step: the next step's
         # targets are interpolated from them (vglb.sim.physics.step_with_reflex).
         self.applied = self.data.ctrl.copy()
         self.last_ik = None
 
     def stop(self) -> None:
-        """The collision reflex: hold the arm where it is now (the gripper keeps its target)."""
+        """The collision reflex: hold the arm where it is now (the gripper keeps its goal)."""
         self.q_target = self.data.qpos[self.qadr].copy()
         self.data.ctrl[self.arm_act] = self.q_target
 
     def hold_gripper(self, command: float) -> None:
-        """Put the gripper's servo target at `command` now (no ramp), as at a reset."""
-        self.data.ctrl[self.grip_act] = gripper_target(command)
+        """Put the gripper's goal at `command` and the spindle at the fingers (no motion), as
+        at a reset."""
+        self.grip_goal = gripper_target(command)
+        q = self.data.qpos[self.finger_qadr]
+        self.set_spindle(float(q[0] + q[1]))
         self.applied = self.data.ctrl.copy()
+
+    def set_spindle(self, gap: float) -> None:
+        """Move both stops to `gap` (m)."""
+        self.spindle = gap
+        self.model.tendon_range[self.gap_max, 1] = gap
+        self.model.tendon_range[self.gap_min, 0] = gap
+
+    def _stop_force(self, tendon: int) -> float:
+        """The force (N) one stop bore in the last physics step."""
+        d, n = self.data, self.data.nefc
+        rows = np.flatnonzero((d.efc_type[:n] == LIMIT_TENDON) & (d.efc_id[:n] == tendon))
+        return float(d.efc_force[rows].sum()) if rows.size else 0.0
+
+    def drive_fingers(self) -> None:
+        """One physics step of the hand's motor: the spindle moves toward the goal at the hand's
+        speed; closing, once the fingers press on something with more than half the grasp
+        force, it regulates that force to GRIP_FORCE (giving way, at the same speed at most,
+        to a pull of more). Run before every mj_step (vglb.sim.physics.step_with_reflex)."""
+        s, goal, top = self.spindle, self.grip_goal, self._spindle_step
+        if goal < s or goal == 0.0:
+            load = self._stop_force(self.gap_max)
+            step = -top if load < 0.5 * GRIP_FORCE else min(max(GRIP_GAIN * (load - GRIP_FORCE), -top), top)
+            s = min(max(s + step, goal), STROKE)
+        elif goal > s and self._stop_force(self.gap_min) < GRIP_FORCE:
+            s = min(s + top, goal)
+        if s != self.spindle:
+            self.set_spindle(s)
 
     def tcp_pose(self, data: mujoco.MjData | None = None):
         d = self.data if data is None else data
@@ -376,22 +416,16 @@ class PandaController:
         self.q_target = np.clip(ik.q, self.q_target - step, self.q_target + step)
         self.data.ctrl[self.arm_act] = self.q_target
         if gripper is not None:
-            # The gap servo's target moves at the Franka Hand's speed, not in one jump.
-            want = gripper_target(gripper)
-            now = self.data.ctrl[self.grip_act]
-            step = 2 * FINGER_SPEED * self.dt
-            self.data.ctrl[self.grip_act] = min(max(want, now - step), now + step)
+            self.grip_goal = gripper_target(gripper)
         self.last_ik = ik
         return ik
 
 
 def gripper_target(command: float) -> float:
-    """The gap servo's target (m) for a gripper command in [0, 1]: c opens the gap to c x 80 mm
-    (as Franka's move(width)); 0 is a force-controlled close, aimed CLOSE_PAST beyond shut (as
-    grasp(force=70 N)), so anything more than 7 mm wide between the fingers gets the full force
-    at any command below its width."""
-    c = min(max(float(command), 0.0), 1.0)
-    return c * STROKE if c > 0 else -CLOSE_PAST
+    """The gap (m) the hand's drive goes to for a gripper command in [0, 1]: c opens the gap to
+    c x 80 mm (as Franka's move(width)); 0 closes until the fingers hold something with
+    GRIP_FORCE, or shut (as grasp(force=70 N))."""
+    return min(max(float(command), 0.0), 1.0) * STROKE
 
 
 def _as_slice(indices) -> slice:
