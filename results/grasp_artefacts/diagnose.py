@@ -4,7 +4,8 @@ the deepest fingertip penetration and the fingers' speed.
 
     .venv/bin/python results/grasp_artefacts/diagnose.py data/labels/w2/grasp_test --n 30
 
-Writes sample.json beside this file and prints one line per rollout.
+Writes sample.json beside this file (or --out) and prints one line per rollout. Run in a later
+world, it replays the same episodes there.
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from vglb.objects.catalogue import Config
 from vglb.sim.physics import MAX_PENETRATION
 from vglb.sim.robot import FINGER_SPEED
 from vglb.tasks import cached_env
+from vglb.world import WORLD_VERSION
 
 
 def artefact_rollouts(labels: Path) -> list[dict]:
@@ -67,6 +69,7 @@ def main() -> None:
     ap.add_argument("labels", type=Path)
     ap.add_argument("--n", type=int, default=30)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=Path(__file__).with_name("sample.json"))
     args = ap.parse_args()
     items = artefact_rollouts(args.labels)
     pick = np.random.default_rng(args.seed).choice(len(items), min(args.n, len(items)), replace=False)
@@ -76,7 +79,7 @@ def main() -> None:
         row["labelled_penetration_mm"] = round(1e3 * items[int(i)]["labelled_penetration"], 2)
         rows.append(row)
         print(json.dumps(row))
-    summary = {"artefact_successes": len(items), "sample": len(rows), "seed": args.seed,
+    summary = {"world": WORLD_VERSION, "artefact_successes": len(items), "sample": len(rows), "seed": args.seed,
                "replayed_same_outcome": sum(r["reason"] == "success" for r in rows),
                "deeper_for_one_control_step_only": sum(r["steps_deeper"] == 1 for r in rows),
                "deepest_before_lift": sum(not r["deepest_while_lifted"] for r in rows),
@@ -85,8 +88,7 @@ def main() -> None:
                                                                 for r in rows),
                "finger_speed_limit_m_s": FINGER_SPEED}
     print(json.dumps(summary))
-    out = Path(__file__).with_name("sample.json")
-    out.write_text(json.dumps({"labels": str(args.labels), "summary": summary, "rollouts": rows}, indent=1) + "\n")
+    args.out.write_text(json.dumps({"labels": str(args.labels), "summary": summary, "rollouts": rows}, indent=1) + "\n")
 
 
 if __name__ == "__main__":
