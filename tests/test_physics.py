@@ -25,6 +25,28 @@ def test_the_fingers_reactions_on_a_fixed_block_cancel_in_the_robots_external_fo
     assert any(r["reflex"] for r in pressed) and all(r["finger_forces"] == [0.0, 0.0] for r in pressed)
 
 
+def test_when_the_held_block_vanishes_the_fingers_close_at_the_hands_speed_not_faster():
+    """The hand's drive (world 3): closed on a block with 70 N, then the block is taken away;
+    the fingers go on closing, never faster than the Franka Hand's 0.05 m/s per finger (a force
+    servo on free fingers slammed them shut at up to 1.5 m/s), until they meet."""
+    import mujoco
+
+    from vglb.sim.physics import PROBE_BLOCK, HandProbe, _run, _scene
+    from vglb.sim.robot import FINGER_SPEED, GRIP_FORCE
+
+    model, data, ctrl, tcp = _scene(PROBE_BLOCK)
+    held = _run(model, data, ctrl, HandProbe(model), 40, tcp, 0.0)[-1]
+    assert min(held["finger_forces"]) > 0.9 * GRIP_FORCE and abs(held["gap"] - PROBE_BLOCK) < 0.001, held
+    model.body_pos[model.body("object").id] += [0.0, 0.0, 1.0]  # the block is gone
+    mujoco.mj_forward(model, data)
+    speeds, gaps = [], []
+    for _ in range(50):
+        gaps.append(_run(model, data, ctrl, HandProbe(model), 1, tcp, 0.0)[-1]["gap"])
+        speeds.append(np.abs(data.qvel[ctrl.finger_qadr]).max())
+    assert max(speeds) <= 1.1 * FINGER_SPEED and min(speeds) < 0.01, max(speeds)
+    assert gaps[-1] < 0.002 and max(np.diff(gaps)) < 1e-6, gaps[-1]  # closing all the way, never back
+
+
 def test_pressing_the_hand_into_the_table_stops_at_the_collision_threshold_and_says_collision():
     """The reflex stops the arm when its windowed contact force passes 20 N, and the episode
     ends as a `collision`; after the stop the arm no longer presses."""

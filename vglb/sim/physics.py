@@ -66,10 +66,9 @@ def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaCont
     set for this step are reached by linear interpolation from the last step's, physics step by
     physics step, as the Panda's 1 kHz motion generator interpolates (a target that jumped once
     per control step would slam the arm into what it touches); the hand's drive runs every
-    physics step too. The first time the
-    robot's windowed contact force passes COLLISION_FORCE on an axis (when `armed`) the arm stops
-    where it is (ctrl.stop) for the rest of the step. Returns that force (N, the largest axis),
-    or None when the reflex did not fire."""
+    physics step too. The first time the robot's windowed contact force passes COLLISION_FORCE
+    on an axis (when `armed`) the arm stops where it is (ctrl.stop) for the rest of the step.
+    Returns that force (N, the largest axis), or None when the reflex did not fire."""
     f, fired = data.sensordata, None
     a = ctrl.contact_adr.start
     goal, start = data.ctrl.copy(), ctrl.applied

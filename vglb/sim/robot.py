@@ -48,15 +48,15 @@ GRIP_FORCE = 70.0
 FINGER_OPEN = 0.04
 STROKE = 2 * FINGER_OPEN
 FINGER_SPEED = 0.05  # m/s per finger
-# The drive (PandaController.drive_fingers), as libfranka's grasp(width, speed,
-# force) behaves: the fingers move at the hand's speed and, closed on something, hold it with
-# GRIP_FORCE. It is modelled as a spindle that nothing but the motor moves (our assumption: the
-# datasheet gives force and speed only): two stops on the gap q1 + q2 at the spindle's position,
-# one the fingers cannot open past, one they cannot close past; the motor moves the spindle at
-# most FINGER_SPEED per finger and, once the fingers press on something, moves it by
-# GRIP_GAIN per newton of grip error per physics step, about the inverse of the stiffest pad
-# contact (70 N sinks a pad about 0.05 mm: `vglb physics-facts`), so the force settles without overshoot. A force
-# servo on free fingers instead slammed them shut at up to 1.5 m/s whenever a pinch slipped.
+# The drive (PandaController.drive_fingers), as libfranka's grasp(width, speed, force) behaves:
+# the fingers move at the hand's speed and, closed on something, hold it with GRIP_FORCE. It is
+# modelled as a spindle that nothing but the motor moves (our assumption: the datasheet gives
+# force and speed only): two stops on the gap q1 + q2 at the spindle's position, one the fingers
+# cannot open past, one they cannot close past. The motor moves the spindle at most
+# FINGER_SPEED per finger and, once the fingers press on something, by GRIP_GAIN per newton of
+# grip error per physics step, about the inverse of the stiffest pad contact (70 N sinks a pad
+# about 0.05 mm: `vglb physics-facts`), so the force settles without overshoot. A force servo
+# on free fingers (worlds 1-2) slammed them shut at up to 1.5 m/s whenever a pinch slipped.
 GAP_MAX, GAP_MIN = "gap_max", "gap_min"
 GRIP_GAIN = 8e-7  # m/N per physics step
 LIMIT_TENDON = int(mujoco.mjtConstraint.mjCNSTR_LIMIT_TENDON)
