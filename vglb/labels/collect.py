@@ -271,28 +271,37 @@ def reuse_pairs(journal: Journal, obs_dir: Path, src: Path, manifest: dict) -> t
     if old["image_size"] == manifest["image_size"] and old["extra_views"] == manifest["extra_views"]:
         observed = journal.observed()
         need = [i for i in old["config_ids"] if i in wanted and i not in observed]
-        if old.get("finalised"):
-            import h5py
-
-            with h5py.File(src / ds.OBSERVATIONS, "r") as h5:
-                index = {i: k for k, i in enumerate(old["config_ids"])}
-                for i in need:
-                    k = index[i]
-                    _write_shard(obs_dir / f"{i}.npz", {
-                        "box": h5["box"][k], "pose": h5["pose"][k], "goal": h5["goal"][k],
-                        "views": json.loads(h5["views"][k]),
-                        "arrays": {a: h5[a][k] for a in ("rgb", "depth", "mask", "K", "extrinsics")}})
-        else:  # still collecting: its shards, where they are intact
-            need = [i for i in need if i not in set(ds.damaged_shards(src, need))]
-            for i in need:
-                z = ds.read_shard(src / ds.SHARDS / f"{i}.npz")
-                _write_shard(obs_dir / f"{i}.npz", {"box": z["box"], "pose": z["pose"], "goal": z["goal"],
-                                                    "views": json.loads(str(z["views"])),
-                                                    "arrays": {a: z[a] for a in ("rgb", "depth", "mask", "K",
-                                                                                 "extrinsics")}})
-        journal.mark_observed(need)
-        seen = len(need)
+        copied = []
+        for i, record in _old_observations(src, old, need):
+            _write_shard(obs_dir / f"{i}.npz", record)
+            copied.append(i)
+        journal.mark_observed(copied)
+        seen = len(copied)
     return len(take), seen
+
+
+_OBSERVED_ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")
+
+
+def _old_observations(src: Path, old: dict, need: list[str]):
+    """(config id, shard record) for each config of `need` that the collection at `src`
+    observed intact: from its observations.h5 once finalised, else from its shards."""
+    if old.get("finalised"):
+        import h5py
+
+        with h5py.File(src / ds.OBSERVATIONS, "r") as h5:
+            index = {i: k for k, i in enumerate(old["config_ids"])}
+            for i in need:
+                k = index[i]
+                yield i, {"box": h5["box"][k], "pose": h5["pose"][k], "goal": h5["goal"][k],
+                          "views": json.loads(h5["views"][k]), "arrays": {a: h5[a][k] for a in _OBSERVED_ARRAYS}}
+        return
+    damaged = set(ds.damaged_shards(src, need))
+    for i in need:
+        if i not in damaged:
+            z = ds.read_shard(src / ds.SHARDS / f"{i}.npz")
+            yield i, {"box": z["box"], "pose": z["pose"], "goal": z["goal"], "views": json.loads(str(z["views"])),
+                      "arrays": {a: z[a] for a in _OBSERVED_ARRAYS}}
 
 
 class _Progress:
