@@ -164,13 +164,14 @@ def test_top_grasps_keep_the_fingertips_above_the_table():
 
 
 # (controller index, grasp/train config index): for each controller, a config of the kind it is
-# for, taken from the full train labels of world 2 (5 of 5 rollouts succeed there; of those,
-# the config where fewest other controllers succeed, then the lowest index), i.e. the
-# controller's niche: top grasps at a yaw on toy cars and buses turned that way, rim grasps on
-# earphones, bowls and cameras, the tilted side grasps on cups, bowls and plates.
+# for, taken from the full train labels of world 3 (5 of 5 rollouts succeed there; of those,
+# the config where fewest other controllers succeed, then the lowest index; printed by
+# tests/designed_for.py), i.e. the controller's niche: top grasps at a yaw on toy cars and
+# buses turned that way, rim grasps on earphones, cameras and turned buses, the tilted side
+# grasps on cups and bowls.
 DESIGNED_FOR = [
-    (0, 248),  # g00_top_centre_el90_yaw-90_d10: can yaw 0, 2 controllers succeed there
-    (1, 386),  # g01_top_centre_el90_yaw-60_d10: car yaw 135, 2 controllers succeed there
+    (0, 389),  # g00_top_centre_el90_yaw-90_d10: car yaw 90, 2 controllers succeed there
+    (1, 390),  # g01_top_centre_el90_yaw-60_d10: car yaw 135, 2 controllers succeed there
     (2, 390),  # g02_top_centre_el90_yaw-30_d10: car yaw 135, 2 controllers succeed there
     (3, 435),  # g03_top_centre_el90_yaw0_d10: car yaw 0, 1 controllers succeed there
     (4, 464),  # g04_top_centre_el90_yaw30_d10: car yaw 45, 2 controllers succeed there
@@ -179,26 +180,26 @@ DESIGNED_FOR = [
     (7, 266),  # g07_top_centre_el90_yaw-60_d23: bus yaw 135, 4 controllers succeed there
     (8, 266),  # g08_top_centre_el90_yaw-30_d23: bus yaw 135, 4 controllers succeed there
     (9, 267),  # g09_top_centre_el90_yaw0_d23: bus yaw 0, 2 controllers succeed there
-    (10, 264),  # g10_top_centre_el90_yaw30_d23: bus yaw 45, 4 controllers succeed there
-    (11, 300),  # g11_top_centre_el90_yaw60_d23: bus yaw 45, 4 controllers succeed there
+    (10, 392),  # g10_top_centre_el90_yaw30_d23: car yaw 45, 3 controllers succeed there
+    (11, 392),  # g11_top_centre_el90_yaw60_d23: car yaw 45, 3 controllers succeed there
     (12, 0),  # g12_top_-y_el90_yaw90_d10: camera yaw 0, 3 controllers succeed there
     (13, 137),  # g13_top_+y_el90_yaw0_d10: earphone yaw 0, 2 controllers succeed there
-    (14, 182),  # g14_top_+x_el90_yaw90_d10: bowl yaw 0, 11 controllers succeed there
+    (14, 345),  # g14_top_+x_el90_yaw90_d10: bus yaw 90, 11 controllers succeed there
     (15, 0),  # g15_top_-y_el90_yaw90_d23: camera yaw 0, 3 controllers succeed there
     (16, 137),  # g16_top_+y_el90_yaw0_d23: earphone yaw 0, 2 controllers succeed there
     (17, 138),  # g17_top_+x_el90_yaw90_d23: earphone yaw 0, 5 controllers succeed there
     (18, 27),  # g18_side_-y_el81_yaw90_d23: camera yaw 0, 2 controllers succeed there
-    (19, 223),  # g19_side_+y_el81_yaw0_d23: cup yaw 0, 7 controllers succeed there
-    (20, 620),  # g20_side_+x_el81_yaw90_d23: plate yaw 0, 8 controllers succeed there
-    (21, 223),  # g21_side_+y_el72_yaw0_d23: cup yaw 0, 7 controllers succeed there
-    (22, 180),  # g22_side_+y_el63_yaw0_d23: bowl yaw 0, 9 controllers succeed there
-    (23, 223),  # g23_side_+y_el54_yaw0_d23: cup yaw 0, 7 controllers succeed there
-    (24, 196),  # g24_side_+y_el45_yaw0_d23: bowl yaw 0, 9 controllers succeed there
-    (25, 624),  # g25_side_+y_el81_yaw0_d10: plate yaw 0, 3 controllers succeed there
-    (26, 642),  # g26_side_+y_el63_yaw0_d10: plate yaw 0, 3 controllers succeed there
-    (27, 186),  # g27_side_+y_el54_yaw0_d10: bowl yaw 0, 5 controllers succeed there
-    (28, 209),  # g28_side_+y_el45_yaw0_d10: bowl yaw 0, 3 controllers succeed there
-    (29, 209),  # g29_side_+y_el45_yaw0_d04_in20: bowl yaw 0, 3 controllers succeed there
+    (19, 223),  # g19_side_+y_el81_yaw0_d23: cup yaw 0, 9 controllers succeed there
+    (20, 325),  # g20_side_+x_el81_yaw90_d23: bus yaw 90, 12 controllers succeed there
+    (21, 183),  # g21_side_+y_el72_yaw0_d23: bowl yaw 0, 8 controllers succeed there
+    (22, 180),  # g22_side_+y_el63_yaw0_d23: bowl yaw 0, 6 controllers succeed there
+    (23, 182),  # g23_side_+y_el54_yaw0_d23: bowl yaw 0, 7 controllers succeed there
+    (24, 192),  # g24_side_+y_el45_yaw0_d23: bowl yaw 0, 5 controllers succeed there
+    (25, 223),  # g25_side_+y_el81_yaw0_d10: cup yaw 0, 9 controllers succeed there
+    (26, 180),  # g26_side_+y_el63_yaw0_d10: bowl yaw 0, 6 controllers succeed there
+    (27, 186),  # g27_side_+y_el54_yaw0_d10: bowl yaw 0, 3 controllers succeed there
+    (28, 190),  # g28_side_+y_el45_yaw0_d10: bowl yaw 0, 3 controllers succeed there
+    (29, 209),  # g29_side_+y_el45_yaw0_d04_in20: bowl yaw 0, 2 controllers succeed there
 ]
 
 
