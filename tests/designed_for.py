@@ -9,16 +9,15 @@ from __future__ import annotations
 import sys
 from collections import Counter
 
-import pyarrow.parquet as pq
-
 from vglb.behaviors.base import behavior_names
+from vglb.labels.dataset import load_labels
 from vglb.objects.catalogue import catalogue
 
 
 def main(labels: str) -> None:
     configs = catalogue("grasp", "train")
     index = {c.id: i for i, c in enumerate(configs)}
-    rows = pq.read_table(f"{labels}/labels.parquet").to_pylist()
+    _, rows = load_labels(labels)
     always = {(r["config_id"], r["behavior"]) for r in rows if r["successes"] == r["rollouts"] == 5}
     solvers = Counter(r["config_id"] for r in rows if r["successes"] > 0)
     for k, name in enumerate(behavior_names("grasp")):

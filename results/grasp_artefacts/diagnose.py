@@ -14,10 +14,10 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pyarrow.parquet as pq
 
 import vglb.behaviors.rollout as rollout_module
 from vglb.behaviors.base import make_behavior
+from vglb.labels.dataset import load_labels, read_configs
 from vglb.objects.catalogue import Config
 from vglb.sim.physics import MAX_PENETRATION
 from vglb.sim.robot import FINGER_SPEED
@@ -27,11 +27,10 @@ from vglb.world import WORLD_VERSION
 
 def artefact_rollouts(labels: Path) -> list[dict]:
     """Every successful rollout of the labels deeper than MAX_PENETRATION, with its config."""
-    manifest = json.loads((labels / "manifest.json").read_text())
-    lines = [json.loads(s) for s in (labels / "configs.jsonl").read_text().splitlines()]
-    configs = dict(zip(manifest["config_ids"], lines))
+    manifest, rows = load_labels(labels)
+    configs = {c["id"]: c for c in read_configs(labels, manifest)}
     out = []
-    for row in pq.read_table(labels / "labels.parquet").to_pylist():
+    for row in rows:
         for phys, reason, seed in zip(json.loads(row["physics"]), row["reasons"], row["seeds"]):
             if reason == "success" and phys["max_penetration"] > MAX_PENETRATION:
                 out.append({"config": configs[row["config_id"]], "behavior": row["behavior"], "seed": seed,

@@ -77,7 +77,7 @@ def label_config(job: dict) -> dict:
 
 
 def _stack(views: list[dict]) -> dict:
-    return {k: np.stack([v[k] for v in views]) for k in ("rgb", "depth", "mask", "K", "extrinsics")}
+    return {k: np.stack([v[k] for v in views]) for k in ds.VIEW_ARRAYS}
 
 
 # -- the journal ---------------------------------------------------------------------------------
@@ -280,9 +280,6 @@ def reuse_pairs(journal: Journal, obs_dir: Path, src: Path, manifest: dict) -> t
     return len(take), seen
 
 
-_OBSERVED_ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")
-
-
 def _old_observations(src: Path, old: dict, need: list[str]):
     """(config id, shard record) for each config of `need` that the collection at `src`
     observed intact: from its observations.h5 once finalised, else from its shards."""
@@ -294,14 +291,14 @@ def _old_observations(src: Path, old: dict, need: list[str]):
             for i in need:
                 k = index[i]
                 yield i, {"box": h5["box"][k], "pose": h5["pose"][k], "goal": h5["goal"][k],
-                          "views": json.loads(h5["views"][k]), "arrays": {a: h5[a][k] for a in _OBSERVED_ARRAYS}}
+                          "views": json.loads(h5["views"][k]), "arrays": {a: h5[a][k] for a in ds.VIEW_ARRAYS}}
         return
     damaged = set(ds.damaged_shards(src, need))
     for i in need:
         if i not in damaged:
             z = ds.read_shard(src / ds.SHARDS / f"{i}.npz")
             yield i, {"box": z["box"], "pose": z["pose"], "goal": z["goal"], "views": json.loads(str(z["views"])),
-                      "arrays": {a: z[a] for a in _OBSERVED_ARRAYS}}
+                      "arrays": {a: z[a] for a in ds.VIEW_ARRAYS}}
 
 
 class _Progress:

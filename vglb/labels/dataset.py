@@ -56,7 +56,8 @@ SUCCESS_THRESHOLD = 0.8
 _IDENTITY = ("format", "schema_version", "world", "task", "split", "repeats", "early_stop_failures",
              "state_source", "image_size", "extra_views", "behaviors", "config_ids")
 # What an observation shard (shards/<config_id>.npz) and observations.h5 hold.
-SHARD_KEYS = ("rgb", "depth", "mask", "K", "extrinsics", "box", "pose", "goal", "views")
+VIEW_ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")  # per view, stacked over the views
+SHARD_KEYS = VIEW_ARRAYS + ("box", "pose", "goal", "views")
 # atomic_path's temporary files (.NAME.XXXXXXXX.SUFFIX) of the dataset's own files: left by a kill.
 _TEMP = re.compile("|".join(re.escape(f".{n}.") + "[a-z0-9_]+" + re.escape(Path(n).suffix)
                             for n in (MANIFEST, CONFIGS, LABELS, OBSERVATIONS)))

@@ -22,6 +22,7 @@ import torch.nn as nn
 import torch.nn.functional as F
 
 from vglb.errors import ObjectNotSeen, VglbError
+from vglb.labels.dataset import VIEW_ARRAYS
 from vglb.perception.geometry import MASK_OBJECT, estimate_object_box, unproject
 from vglb.perception.lift import SCENE_HI, SCENE_LO, Grid, crop, lift
 
@@ -73,9 +74,6 @@ def preset(name: str, n_behaviors: int, task: str = "grasp", **overrides) -> Sel
 
 def build_selector(cfg: SelectorConfig) -> "SelectorBase":
     return Selector2D(cfg) if cfg.encoder == "2d" else Selector(cfg)
-
-
-VIEW_ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")
 
 
 def views_sample(obs: list[dict], goal=None) -> dict:

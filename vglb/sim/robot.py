@@ -317,7 +317,6 @@ class PandaController:
         self.grip_goal = gripper_target(command)
         q = self.data.qpos[self.finger_qadr]
         self.set_spindle(float(q[0] + q[1]))
-        self.applied = self.data.ctrl.copy()
 
     def set_spindle(self, gap: float) -> None:
         """Move both stops to `gap` (m)."""
@@ -326,10 +325,16 @@ class PandaController:
         self.model.tendon_range[self.gap_min, 0] = gap
 
     def _stop_force(self, tendon: int) -> float:
-        """The force (N) one stop bore in the last physics step."""
-        d, n = self.data, self.data.nefc
-        rows = np.flatnonzero((d.efc_type[:n] == LIMIT_TENDON) & (d.efc_id[:n] == tendon))
-        return float(d.efc_force[rows].sum()) if rows.size else 0.0
+        """The force (N) one stop bore in the last physics step. Only the limit rows are read
+        (MuJoCo orders them after the equality and friction rows): this runs every physics step."""
+        d = self.data
+        lo = d.ne + d.nf
+        hi = lo + d.nl
+        force = 0.0
+        for k, (kind, which) in enumerate(zip(d.efc_type[lo:hi].tolist(), d.efc_id[lo:hi].tolist()), lo):
+            if kind == LIMIT_TENDON and which == tendon:
+                force += float(d.efc_force[k])
+        return force
 
     def drive_fingers(self) -> None:
         """One physics step of the hand's motor: the spindle moves toward the goal at the hand's
