@@ -33,18 +33,22 @@ def test_when_the_held_block_vanishes_the_fingers_close_at_the_hands_speed_not_f
 
     from vglb.sim.physics import PROBE_BLOCK, HandProbe, _run, _scene
     from vglb.sim.robot import FINGER_SPEED, GRIP_FORCE
+    from vglb.sim.scene import CONTROL_DT
 
     model, data, ctrl, tcp = _scene(PROBE_BLOCK)
     held = _run(model, data, ctrl, HandProbe(model), 40, tcp, 0.0)[-1]
     assert min(held["finger_forces"]) > 0.9 * GRIP_FORCE and abs(held["gap"] - PROBE_BLOCK) < 0.001, held
     model.body_pos[model.body("object").id] += [0.0, 0.0, 1.0]  # the block is gone
     mujoco.mj_forward(model, data)
-    speeds, gaps = [], []
+    speeds, gaps = [], [held["gap"]]
     for _ in range(50):
         gaps.append(_run(model, data, ctrl, HandProbe(model), 1, tcp, 0.0)[-1]["gap"])
         speeds.append(np.abs(data.qvel[ctrl.finger_qadr]).max())
     assert max(speeds) <= 1.1 * FINGER_SPEED and min(speeds) < 0.01, max(speeds)
-    assert gaps[-1] < 0.002 and max(np.diff(gaps)) < 1e-6, gaps[-1]  # closing all the way, never back
+    # the speed read at step ends misses a slam inside a step; the gap's drop per step does not
+    drops = -np.diff(gaps)
+    assert drops.max() <= 1.1 * 2 * FINGER_SPEED * CONTROL_DT, drops.max()
+    assert gaps[-1] < 0.002 and drops.min() > -1e-6, gaps[-1]  # closing all the way, never back
 
 
 def test_pressing_the_hand_into_the_table_stops_at_the_collision_threshold_and_says_collision():
