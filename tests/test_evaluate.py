@@ -108,6 +108,34 @@ def test_evaluate_resumes_after_an_interruption_with_the_same_records(setup, tmp
     assert records.read_text() == "\x00garbage\n" + text
 
 
+def test_user_meshes_are_collected_and_evaluated_like_catalogue_objects(setup, tmp_path):
+    import trimesh
+
+    from vglb.jobs import Runner
+    from vglb.labels.collect import CollectJob, collect
+    from vglb.labels.dataset import CONFIGS, LabelDataset
+    from vglb.objects.user_meshes import mesh_configs
+
+    trimesh.creation.box((0.05, 0.04, 0.03)).export(tmp_path / "box.obj")
+    configs, _ = mesh_configs("grasp", tmp_path, poses=2)
+    labels = tmp_path / "labels"
+    job = CollectJob("grasp", "test", str(labels), repeats=1, behaviors=BEHAVIORS, runner=Runner(workers=1),
+                     configs=configs)
+    collect(job, progress=False)
+    data = LabelDataset(labels)
+    assert data.config_ids == [c.id for c in configs] and data.success_rate.shape == (2, 3)
+    (labels / CONFIGS).unlink()
+    collect(job, progress=False)  # finalised: only its configs.jsonl is written again, from the given configs
+    assert (labels / CONFIGS).read_text().count('"custom"') == 2
+    res = run(tmp_path / "ev", {"selector_3d": setup / "sel.pt"}, labels=labels, protocols=("random",), n_views=2,
+              videos=0, configs=configs, objects="boxes")
+    assert res["objects"] == "boxes" and res["n_configs"] == 2
+    assert res["methods"]["oracle"]["success_rate"] == float(np.mean(data.success_rate.max(1) > 0))
+    assert set(res["methods"]["selector_3d"]["per_category"]) == {"custom"}
+    with pytest.raises(VglbError, match="not of grasp/train"):
+        CollectJob("grasp", "train", str(tmp_path / "x"), configs=configs)
+
+
 def test_wilson_interval():
     from vglb.evaluation.statistics import wilson
 

@@ -1,6 +1,8 @@
 from vglb.behaviors.base import STATE_SOURCES
-from vglb.commands.common import add_runner, add_split, add_task, output_dir, runner
+from vglb.commands.common import add_meshes, add_runner, add_task, mesh_configs_of, output_dir, runner
+from vglb.errors import VglbError
 from vglb.labels.collect import CollectJob, collect
+from vglb.objects.catalogue import SPLITS
 
 NAME, HELP = "collect", "run every behavior on every config of a split: the labels"
 D = CollectJob
@@ -8,10 +10,12 @@ D = CollectJob
 
 def add_arguments(p) -> None:
     add_task(p)
-    add_split(p)
+    p.add_argument("--split", choices=SPLITS, help="the catalogue's split (required without --meshes; with it, the "
+                                                    "split the configs are labelled as, default test)")
     p.add_argument("--out", required=True, help="dataset directory (run again to resume)")
     p.add_argument("--repeats", type=int, default=D.repeats)
     add_runner(p)
+    add_meshes(p)
     p.add_argument("--limit", type=int, help="only the first N configs of the split")
     p.add_argument("--source", choices=STATE_SOURCES, default=D.source,
                    help="where behaviors get the object state from")
@@ -25,7 +29,10 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> None:
-    job = CollectJob(task=args.task, split=args.split, out=str(output_dir(args.out)), repeats=args.repeats,
+    if args.split is None and args.meshes is None:
+        raise VglbError("give --split (the catalogue's train or test), or --meshes")
+    split = args.split or "test"
+    job = CollectJob(task=args.task, split=split, configs=mesh_configs_of(args, args.task, split), out=str(output_dir(args.out)), repeats=args.repeats,
                      limit=args.limit, source=args.source, extra_views=args.extra_views,
                      early_end=not args.full_length, reuse=args.reuse, runner=runner(args))
     summary = collect(job)

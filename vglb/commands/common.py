@@ -20,6 +20,43 @@ def add_split(p, default: str | None = None) -> None:
     p.add_argument("--split", choices=SPLITS, default=default, required=default is None)
 
 
+def add_meshes(p) -> None:
+    """--meshes and how to make objects of them (vglb.objects.user_meshes)."""
+    g = p.add_argument_group("user meshes (instead of the catalogue's configs)")
+    g.add_argument("--meshes", metavar="DIR|GLOB|FILE",
+                   help="mesh files (OBJ, STL, GLB, PLY, OFF) to make the configs of; unreadable ones are skipped")
+    g.add_argument("--size", type=float, help="the largest side of each mesh, m (instead of --scale)")
+    g.add_argument("--scale", type=float, help="scale of each mesh (default 1: its units are metres)")
+    g.add_argument("--mass", type=float, help="mass of each mesh, kg (default: its volume at --density)")
+    g.add_argument("--density", type=float, help="density, kg/m^3 (default 500)")
+    g.add_argument("--material", default="plastic", help="the meshes' material (sets friction)")
+    g.add_argument("--poses", type=int, default=1, help="configs per mesh, each a seeded pose, start and goal")
+    g.add_argument("--mesh-seed", type=int, default=0, help="seed of the poses, starts and goals")
+
+
+def mesh_configs_of(args, task: str, split: str) -> tuple | None:
+    """The configs of --meshes (None without it); each skipped mesh is said on stderr."""
+    import sys
+
+    from vglb.objects.user_meshes import mesh_configs
+
+    if args.meshes is None:
+        given = [f for f in ("size", "scale", "mass", "density") if getattr(args, f) is not None]
+        if given:
+            raise VglbError(f"--{given[0]} is for --meshes")
+        return None
+    configs, skipped = mesh_configs(task, args.meshes, split, size=args.size, scale=args.scale, mass=args.mass,
+                                    density=args.density, poses=args.poses, seed=args.mesh_seed,
+                                    material=args.material)
+    for path, why in skipped:
+        print(f"vglb: skipped {path}: {why}", file=sys.stderr)
+    if not configs:
+        raise VglbError(f"--meshes {args.meshes}: every mesh was skipped")
+    print(f"vglb: {len(configs)} configs of {len(configs) // args.poses} meshes"
+          + (f" ({len(skipped)} skipped)" if skipped else ""), file=sys.stderr)
+    return tuple(configs)
+
+
 def add_runner(p, what: str = "processes") -> None:
     """--backend, --workers, --address: where the command's many rollouts run (vglb.jobs.Runner)."""
     p.add_argument("--backend", choices=BACKENDS, default="local",

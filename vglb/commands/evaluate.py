@@ -2,7 +2,7 @@ import sys
 from pathlib import Path
 
 from vglb.behaviors.base import STATE_SOURCES
-from vglb.commands.common import add_runner, add_task, name_value, output_dir, runner
+from vglb.commands.common import add_meshes, add_runner, add_task, mesh_configs_of, name_value, output_dir, runner
 from vglb.errors import VglbError
 from vglb.evaluation.evaluate import BASELINES, EvaluateJob, evaluate
 from vglb.evaluation.protocols import spread_indices
@@ -34,6 +34,8 @@ def add_arguments(p) -> None:
                    help="where the behaviors get the object state from (default: the task's: multiview for grasp, "
                         "ground_truth for push: push behaviors are closed loop)")
     add_runner(p)
+    add_meshes(p)
+    p.add_argument("--objects", help="a name for the --meshes objects in results.json (default: their --meshes)")
     p.add_argument("--videos", type=int, default=D.videos, help="videos of this many successes and failures")
 
 
@@ -53,12 +55,18 @@ def run(args) -> None:
         if name in selectors or name in BASELINES or name in policies:
             raise VglbError(f"--policy name {name!r} is taken")
         policies[name] = path
+    configs = mesh_configs_of(args, args.task, args.split)
+    if configs is not None and args.spread is not None:
+        raise VglbError("--spread spaces configs through the catalogue's split; with --meshes use --limit")
+    if args.objects is not None and configs is None:
+        raise VglbError("--objects names --meshes objects")
     job = EvaluateJob(out=str(output_dir(args.out)), selectors=selectors, task=args.task, split=args.split,
                       labels=args.labels, train_labels=args.train_labels, policies=policies,
                       protocols=tuple(p for p in args.protocols.split(",") if p), n_views=args.views, limit=args.limit,
                       indices=None if args.spread is None else spread_indices(args.task, args.split, args.spread),
                       source=args.source, videos=args.videos, runner=runner(args),
-                      command="vglb " + " ".join(sys.argv[1:]))
+                      command="vglb " + " ".join(sys.argv[1:]), configs=configs,
+                      objects="catalogue" if configs is None else (args.objects or args.meshes))
     results = evaluate(job)
     print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
     for p, block in results["protocols"].items():

@@ -58,7 +58,7 @@ from vglb.evaluation.report import write_report
 from vglb.evaluation.summary import summarise
 from vglb.jobs import Runner
 from vglb.labels.dataset import LabelDataset
-from vglb.objects.catalogue import SPLITS, Config, catalogue
+from vglb.objects.catalogue import SPLITS, Config, catalogue, check_configs
 from vglb.paths import atomic_path, refuse_foreign_dir
 from vglb.selector.model import views_sample
 from vglb.selector.checkpoint import load_checkpoint
@@ -77,7 +77,9 @@ class EvaluateJob:
     required); `labels`: the split's label dataset (for the oracle and the offline metric);
     `train_labels`: the training split's, to choose the best fixed behavior on (default: the one
     the 3D selector's checkpoint recorded from its training labels); `indices`: configs of the
-    split to use (default all, or the first `limit`); `policies`: method name -> push policy
+    split to use (default all, or the first `limit`); `configs`: configs to use instead of the
+    split's (user meshes: vglb.objects.user_meshes), `indices` and `limit` then index them, and
+    `objects` names them in the results; `policies`: method name -> push policy
     checkpoint (vglb train-policy); `source`: default the task's (TaskSpec.eval_source)."""
 
     out: str
@@ -96,9 +98,13 @@ class EvaluateJob:
     image_size: int = 128
     runner: Runner = Runner()
     command: str | None = None
+    configs: tuple | None = None
+    objects: str = "catalogue"
 
     def __post_init__(self):
         spec = task_spec(self.task)
+        if self.configs is not None:
+            object.__setattr__(self, "configs", check_configs(self.configs, self.task, self.split))
         if self.split not in SPLITS:
             raise VglbError(f"unknown split {self.split!r}; choose one of: {', '.join(SPLITS)}")
         if "selector_3d" not in self.selectors:
@@ -222,7 +228,7 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
         best_fixed = max(names, key=lambda n: np.mean([r[n] for r in train_rates.values()]))
     else:
         best_fixed = loaded["selector_3d"][1]["train_args"].get("best_fixed")
-    configs = catalogue(task, job.split)
+    configs = catalogue(task, job.split) if job.configs is None else list(job.configs)
     indices = job.indices
     if indices is None:
         indices = range(len(configs) if job.limit is None else min(job.limit, len(configs)))
@@ -240,6 +246,8 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
                 "labels": str(job.labels) if job.labels else None,
                 "train_labels": str(job.train_labels) if job.train_labels else None,
                 "selectors": {k: _checkpoint_id(v) for k, v in sorted(job.selectors.items())}, "best_fixed": best_fixed}
+    if job.objects != "catalogue":  # only then: catalogue evaluations keep resuming
+        settings["objects"] = job.objects
     if task in FIXED or policies:  # only then: earlier grasp evaluations keep resuming
         settings.update(policies={k: _checkpoint_id(v) for k, v in sorted(policies.items())}, fixed=FIXED.get(task, {}))
     done = _prepare(out, settings)

@@ -50,7 +50,8 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
                                       "n_views": settings["n_views"]},
                            "front": {"views": [{"azimuth": 0.0, "elevation": 40.0, "distance": 0.65}]}}}
     views["protocols"] = {k: v for k, v in views["protocols"].items() if k in protocols}
-    results = {"task": settings["task"], "split": settings["split"], "n_configs": len(settings["config_ids"]),
+    results = {"task": settings["task"], "split": settings["split"], "objects": settings.get("objects", "catalogue"),
+               "n_configs": len(settings["config_ids"]),
                "state_source": settings["source"], "best_fixed_behavior": settings["best_fixed"],
                "methods": protocols[main]["methods"], "views": views, "protocols": protocols,
                "selectors": {k: {**settings["selectors"][k], "config": m[1]["config"],

@@ -31,7 +31,7 @@ from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import VglbError, check_int
 from vglb.jobs import Runner
 from vglb.labels import dataset as ds
-from vglb.objects.catalogue import SPLITS, Config, catalogue
+from vglb.objects.catalogue import SPLITS, Config, catalogue, check_configs
 from vglb.paths import atomic_path
 from vglb.perception.views import sample_views
 from vglb.tasks import cached_env, task_spec
@@ -162,7 +162,7 @@ def _write_shard(path: Path, obs: dict) -> None:
 @dataclass(frozen=True)
 class CollectJob:
     """What `vglb collect` does: every behavior (or `behaviors`) on the split's configs (or the
-    first `limit`), `repeats` rollouts each, the object state from `source`, the paper's 5
+    given `configs`, e.g. from vglb.objects.user_meshes; or the first `limit`), `repeats` rollouts each, the object state from `source`, the paper's 5
     views plus `extra_views` random ones observed per config at `image_size` px; `early_end`:
     a rollout stops once it can no longer succeed (vglb.behaviors.rollout.run_rollout)."""
 
@@ -178,9 +178,12 @@ class CollectJob:
     early_end: bool = True
     reuse: str | None = None
     runner: Runner = Runner()
+    configs: tuple | None = None
 
     def __post_init__(self):
         task_spec(self.task)
+        if self.configs is not None:
+            object.__setattr__(self, "configs", check_configs(self.configs, self.task, self.split))
         if self.split not in SPLITS:
             raise VglbError(f"unknown split {self.split!r}; choose one of: {', '.join(SPLITS)}")
         check_int("--repeats", self.repeats, 1, 20)
@@ -200,17 +203,17 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
     """Collect (or finish collecting) the labels of job.task/split into job.out; returns a summary."""
     names = behavior_names(job.task) if job.behaviors is None else list(job.behaviors)
     library = [{"name": n, "params": make_behavior(job.task, n).params()} for n in names]  # validates the names
-    configs = catalogue(job.task, job.split)
+    configs = catalogue(job.task, job.split) if job.configs is None else list(job.configs)
     if job.limit is not None:
         configs = configs[:job.limit]
     manifest = ds.new_manifest(job.task, job.split, job.repeats, library, [c.id for c in configs], job.source,
                                job.extra_views, job.image_size, EARLY_STOP_FAILURES, job.early_end)
     out = Path(job.out)
-    ds.prepare_dir(out, manifest)
+    ds.prepare_dir(out, manifest, configs)
     if ds.is_finalised(out) and ds.intact(out):
         return ds.info(out)
     with ds.collection_lock(out):  # one collection per directory at a time
-        ds.prepare_dir(out, manifest)  # again under the lock: another start may have come first
+        ds.prepare_dir(out, manifest, configs)  # again under the lock: another start may have come first
         ds.remove_temps(out)  # left by a run killed while writing a file
         ds.reopen(out)  # a finalised dataset with a damaged file: built again from the journal
         journal = Journal(out / ds.JOURNAL)

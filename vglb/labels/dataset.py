@@ -102,15 +102,16 @@ def read_manifest(path: Path) -> dict:
     return m
 
 
-def prepare_dir(out: Path, manifest: dict) -> None:
+def prepare_dir(out: Path, manifest: dict, configs: list | None = None) -> None:
     """Start a new collection in `out`, or check that `out` holds this same one (and rewrite its
-    configs.jsonl, which the catalogue determines, if that is missing or unreadable)."""
+    configs.jsonl, which the catalogue, or the given `configs`, determine, if that is missing or
+    unreadable)."""
     if out.exists() and not out.is_dir():
         raise VglbError(f"{out} exists and is not a directory")
     entries = {p.name for p in out.iterdir()} if out.is_dir() else set()
     entries = {n for n in entries if n != LOCK and not _TEMP.fullmatch(n)}  # a killed start's leftovers
     # A start killed between configs.jsonl and manifest.json left only the configs it wrote.
-    if entries and not (entries == {CONFIGS} and _read_text(out / CONFIGS) == _configs_text(manifest)):
+    if entries and not (entries == {CONFIGS} and _read_text(out / CONFIGS) == _configs_text(manifest, configs)):
         old = read_manifest(out)  # refuses foreign or corrupted directories
         diff = [k for k in _IDENTITY if old.get(k) != manifest.get(k)]
         if diff:
@@ -119,16 +120,16 @@ def prepare_dir(out: Path, manifest: dict) -> None:
         try:
             read_configs(out, old)
         except VglbError:
-            _atomic_text(out / CONFIGS, _configs_text(manifest))
-            print(f"vglb: rewrote {out / CONFIGS} from the catalogue (it was missing or unreadable)", file=sys.stderr)
+            _atomic_text(out / CONFIGS, _configs_text(manifest, configs))
+            print(f"vglb: rewrote {out / CONFIGS} (it was missing or unreadable)", file=sys.stderr)
         return
     out.mkdir(parents=True, exist_ok=True)
-    _atomic_text(out / CONFIGS, _configs_text(manifest))
+    _atomic_text(out / CONFIGS, _configs_text(manifest, configs))
     _atomic_text(out / MANIFEST, json.dumps(manifest, indent=1))
 
 
-def _configs_text(manifest: dict) -> str:
-    by_id = {c.id: c for c in catalogue(manifest["task"], manifest["split"])}
+def _configs_text(manifest: dict, configs: list | None = None) -> str:
+    by_id = {c.id: c for c in (catalogue(manifest["task"], manifest["split"]) if configs is None else configs)}
     return "".join(json.dumps(by_id[i].to_dict()) + "\n" for i in manifest["config_ids"])
 
 

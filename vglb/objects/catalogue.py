@@ -75,7 +75,7 @@ class Config:
     start_offset: tuple = (0.0, 0.0)  # xy from WORKSPACE_CENTRE, m
     goal: tuple = (0.5, 0.0, 0.6)      # world, m
     views: list = field(default_factory=lambda: [v.to_dict() for v in paper_views()])
-    mesh: dict | None = None  # user mesh: {"path", "scale", "mass"} (category "custom")
+    mesh: dict | None = None  # user mesh (category "custom"): see vglb.objects.user_meshes
     id: str = ""
 
     def __post_init__(self):
@@ -100,6 +100,8 @@ class Config:
     def _hash(self) -> str:
         d = asdict(self)
         d.pop("id")
+        if d["mesh"] and "sha1" in d["mesh"]:  # a user mesh is its content, wherever the file lies
+            d["mesh"] = {k: v for k, v in d["mesh"].items() if k not in ("path", "name")}
         return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
 
     def to_dict(self) -> dict:
@@ -115,12 +117,15 @@ class Config:
     def shape(self):
         """The object's shape: generated (or imported), scaled and coloured."""
         if self.category == "custom":
-            from vglb.objects.mesh_import import import_mesh
+            from vglb.objects.mesh_import import content_hash, import_mesh
 
             m = self.mesh or {}
             if "path" not in m:
                 raise VglbError("a custom config needs mesh={'path': ...}")
-            base = import_mesh(m["path"], scale=m.get("scale", 1.0), mass=m.get("mass"))
+            if "sha1" in m and content_hash(m["path"]) != m["sha1"]:
+                raise VglbError(f"mesh file {m['path']} has changed since config {self.id} was made from it")
+            base = import_mesh(m["path"], scale=m.get("scale", 1.0), mass=m.get("mass"), density=m.get("density"),
+                               material=m.get("material", "plastic"))
         else:
             base = _shape(self.category, self.shape_seed)
         return base.scaled(self.scale).recoloured(self.rgba)
@@ -213,8 +218,12 @@ def _test_flip(rng: np.random.Generator, category: str) -> str:
 
 
 def _resting_centre_height(category: str, seed: int, scale, flip: str) -> float:
-    """Height of the object's box centre above the table when resting in `flip`."""
-    v = _shape(category, seed).vertices * np.asarray(scale)
+    return resting_height(_shape(category, seed).vertices * np.asarray(scale), flip)
+
+
+def resting_height(v: np.ndarray, flip: str) -> float:
+    """Height of the origin of an object with vertices `v` (its box centre) above the table
+    when resting in `flip`."""
     w, x, y, z = FLIPS[flip]
     rot_z = np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])  # 3rd row of R
     return float(-(v @ rot_z).min())
@@ -242,6 +251,20 @@ def get_config(task: str, split: str, index: int) -> Config:
     if not 0 <= index < len(configs):
         raise VglbError(f"index {index} out of range: {task}/{split} has configs 0..{len(configs) - 1}")
     return configs[index]
+
+
+def check_configs(configs, task: str, split: str) -> tuple:
+    """Configs given instead of the catalogue's (user meshes), checked: at least one, each once,
+    all of this task and split."""
+    configs = tuple(configs)
+    if not configs:
+        raise VglbError("no configs to run (was every mesh skipped?)")
+    wrong = [c.id for c in configs if (c.task, c.split) != (task, split)]
+    if wrong:
+        raise VglbError(f"config {wrong[0]} is not of {task}/{split}")
+    if len({c.id for c in configs}) != len(configs):
+        raise VglbError("the same config is given twice")
+    return configs
 
 
 def counts(task: str, split: str) -> dict:

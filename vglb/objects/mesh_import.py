@@ -48,14 +48,24 @@ COACD_TIMEOUT_S = 300.0
 COACD_TARGET = "vglb.objects.mesh_import:coacd_parts"
 
 
+def content_hash(path) -> str:
+    """The mesh file's identity: a hash of its bytes."""
+    try:
+        return hashlib.sha1(Path(path).read_bytes()).hexdigest()[:16]
+    except OSError as err:
+        raise VglbError(f"cannot read mesh {path}: {err.strerror or err}") from None
+
+
 def import_mesh(path, scale=1.0, mass: float | None = None, density: float | None = None,
-                rgba=(0.6, 0.6, 0.6, 1.0), material: str = "plastic") -> ObjectShape:
+                rgba=(0.6, 0.6, 0.6, 1.0), material: str = "plastic",
+                timeout: float = COACD_TIMEOUT_S) -> ObjectShape:
     """Load, decompose into convex pieces, scale (scalar or per axis) and give a mass (kg).
 
     The mesh's units are taken as metres. Mass, if given, overrides density. `material` (one of
     vglb.objects.materials.MATERIALS) sets every piece's friction. The scaled
     object must be a table-top object: largest side within EXTENT_RANGE, mass within MASS_RANGE,
-    density at most DENSITY_MAX; anything else is a VglbError naming the value and the range."""
+    density at most DENSITY_MAX; anything else is a VglbError naming the value and the range.
+    A fresh decomposition running past `timeout` s is stopped (a VglbError)."""
     path = Path(path)
     s = _scale(scale)
     if mass is not None:
@@ -68,7 +78,7 @@ def import_mesh(path, scale=1.0, mass: float | None = None, density: float | Non
         if not 0 < density <= DENSITY_MAX:
             raise VglbError(f"density must be positive and at most {DENSITY_MAX:g} kg/m^3 (osmium), "
                             f"got {density:g} kg/m^3")
-    hulls = _decomposition(path, s)
+    hulls = _decomposition(path, s, timeout=timeout)
     hulls = [h * s for h in hulls]
     _check_size(path, np.concatenate(hulls), scale)
     volume = sum(_hull_volume(h) for h in hulls)
