@@ -128,8 +128,12 @@ def test_user_meshes_are_collected_and_evaluated_like_catalogue_objects(setup, t
     collect(job, progress=False)  # finalised: only its configs.jsonl is written again, from the given configs
     assert (labels / CONFIGS).read_text().count('"custom"') == 2
     res = run(tmp_path / "ev", {"selector_3d": setup / "sel.pt"}, labels=labels, protocols=("random",), n_views=2,
-              videos=0, configs=configs, objects="boxes")
+              videos=0, configs=configs, objects="boxes", abstain_below=0.5)
     assert res["objects"] == "boxes" and res["n_configs"] == 2
+    cal, sel = res["methods"]["selector_3d"]["calibration"], res["methods"]["selector_3d"]
+    assert cal["risk_coverage"][-1]["coverage"] == 1.0 and cal["risk_coverage"][-1]["success_rate"] == sel["success_rate"]
+    assert 0.0 <= cal["ece"] <= 1.0 and cal["abstain"]["below"] == 0.5 and 0.0 <= cal["abstain"]["coverage"] <= 1.0
+    assert "## Calibration" in (tmp_path / "ev" / "report.md").read_text()
     assert res["methods"]["oracle"]["success_rate"] == float(np.mean(data.success_rate.max(1) > 0))
     assert set(res["methods"]["selector_3d"]["per_category"]) == {"custom"}
     with pytest.raises(VglbError, match="not of grasp/train"):

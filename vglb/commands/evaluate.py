@@ -36,6 +36,8 @@ def add_arguments(p) -> None:
     add_runner(p)
     add_meshes(p)
     p.add_argument("--objects", help="a name for the --meshes objects in results.json (default: their --meshes)")
+    p.add_argument("--abstain-below", type=float, metavar="P",
+                   help="also report acting only where a selector's calibrated probability of success is >= P")
     p.add_argument("--videos", type=int, default=D.videos, help="videos of this many successes and failures")
 
 
@@ -66,7 +68,8 @@ def run(args) -> None:
                       indices=None if args.spread is None else spread_indices(args.task, args.split, args.spread),
                       source=args.source, videos=args.videos, runner=runner(args),
                       command="vglb " + " ".join(sys.argv[1:]), configs=configs,
-                      objects="catalogue" if configs is None else (args.objects or args.meshes))
+                      objects="catalogue" if configs is None else (args.objects or args.meshes),
+                      abstain_below=args.abstain_below)
     results = evaluate(job)
     print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
     for p, block in results["protocols"].items():

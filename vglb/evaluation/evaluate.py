@@ -52,7 +52,7 @@ from tqdm import tqdm
 from vglb.baselines.policies import ImitationPolicy, load_policy
 from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
 from vglb.behaviors.rollout import rollout_seed, run_rollout
-from vglb.errors import ObjectNotSeen, VglbError, check_int
+from vglb.errors import ObjectNotSeen, VglbError, check_float, check_int
 from vglb.evaluation.protocols import PROTOCOLS, protocol_views
 from vglb.evaluation.report import write_report
 from vglb.evaluation.summary import summarise
@@ -60,6 +60,7 @@ from vglb.jobs import Runner
 from vglb.labels.dataset import LabelDataset
 from vglb.objects.catalogue import SPLITS, Config, catalogue, check_configs
 from vglb.paths import atomic_path, refuse_foreign_dir
+from vglb.selector.calibration import sigmoid
 from vglb.selector.model import views_sample
 from vglb.selector.checkpoint import load_checkpoint
 from vglb.tasks import cached_env, task_spec
@@ -79,7 +80,8 @@ class EvaluateJob:
     the 3D selector's checkpoint recorded from its training labels); `indices`: configs of the
     split to use (default all, or the first `limit`); `configs`: configs to use instead of the
     split's (user meshes: vglb.objects.user_meshes), `indices` and `limit` then index them, and
-    `objects` names them in the results; `policies`: method name -> push policy
+    `objects` names them in the results; `abstain_below`: also report acting only where a
+    selector's calibrated probability of success is at least this; `policies`: method name -> push policy
     checkpoint (vglb train-policy); `source`: default the task's (TaskSpec.eval_source)."""
 
     out: str
@@ -100,11 +102,14 @@ class EvaluateJob:
     command: str | None = None
     configs: tuple | None = None
     objects: str = "catalogue"
+    abstain_below: float | None = None
 
     def __post_init__(self):
         spec = task_spec(self.task)
         if self.configs is not None:
             object.__setattr__(self, "configs", check_configs(self.configs, self.task, self.split))
+        if self.abstain_below is not None:
+            check_float("--abstain-below", self.abstain_below, 0.0, 1.0)
         if self.split not in SPLITS:
             raise VglbError(f"unknown split {self.split!r}; choose one of: {', '.join(SPLITS)}")
         if "selector_3d" not in self.selectors:
@@ -168,14 +173,19 @@ def evaluate_config(job: dict) -> dict:
         views = protocol_views(protocol, cfg.id, job["n_views"])
         env.reset(seed=0, options={"config": cfg})
         sample = views_sample(env.observe_views(views), goal=env.goal)  # the goal is the task's, known to the robot
-        choices, codes, decide_ms = {}, {}, {}
+        choices, codes, decide_ms, p_success = {}, {}, {}, {}
         for name, (model, meta) in selectors.items():
             t0 = time.perf_counter()
             try:
                 with torch.no_grad():
                     code = model.codes([sample])
-                    choices[name] = meta["behaviors"][int(model.scores(code).argmax())]
+                    scores = model.scores(code)[0]
+                    best = int(scores.argmax())
+                    choices[name] = meta["behaviors"][best]
                 codes[name] = [round(float(x), 5) for x in code[0]]
+                # calibrated on held-out training meshes when trained (temperature 1: the raw sigmoid)
+                t = meta["train_args"].get("calibration", {}).get("temperature", 1.0)
+                p_success[name] = round(float(sigmoid(float(scores[best]) / t)), 5)
             except ObjectNotSeen:  # the cameras do not see the object: nothing to select from
                 choices[name] = None
             decide_ms[name] = (time.perf_counter() - t0) * 1e3
@@ -200,6 +210,8 @@ def evaluate_config(job: dict) -> dict:
                 except ObjectNotSeen:  # multiview state: the object is not visible to these cameras
                     done[behavior] = {"success": False, "reason": "object_not_seen", "seed": seed, "steps": 0}
             methods[method] = {"behavior": behavior, **done[behavior]}
+            if method in p_success:
+                methods[method]["p_success"] = p_success[method]
             if rates is not None:
                 methods[method]["offline"] = rates.get(behavior)  # None: not labelled
         for method, loaded in policies.items():
@@ -265,7 +277,7 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
             bar.update(1)
     bar.close()
     records = _read_records(out)
-    results = summarise(records, settings, loaded, command=job.command)
+    results = summarise(records, settings, loaded, command=job.command, abstain_below=job.abstain_below)
     write_report(out, results, records, configs, videos=job.videos, image_size=job.image_size)
     with atomic_path(out / "results.json") as tmp:
         Path(tmp).write_text(json.dumps(results, indent=1))

@@ -213,6 +213,27 @@ def render_markdown(results: dict) -> str:
     for n in names:
         L.append(f"- {n}: " + ", ".join(f"{k} {v}" for k, v in main[n]["outcomes"].items()))
     L.append("")
+    calibrated = {n: main[n]["calibration"] for n in names if "calibration" in main[n]}
+    if calibrated:
+        L += [f"## Calibration (views `{results['views']['main_protocol']}`)", "",
+              "The selector's calibrated probability that its choice succeeds (temperature fitted on held-out "
+              "training meshes) against the executed outcome: expected calibration error (ECE), the reliability "
+              "bins, and the risk-coverage curve (acting only at or above a probability).", ""]
+        for n, c in calibrated.items():
+            L.append(f"- {n}: ECE {c['ece']:.3f}, mean probability {c['mean_probability']:.3f}, executed "
+                     f"{main[n]['success_rate']:.3f}"
+                     + (f"; abstaining below {c['abstain']['below']:g}: acts on {c['abstain']['coverage']:.2f} "
+                        f"of the configs, success there {c['abstain']['success_rate_acted']}" if "abstain" in c else ""))
+            L.append("  - reliability (bin: n, mean probability, success): " + "; ".join(
+                f"{b['lo']:.1f}-{b['hi']:.1f}: {b['n']}, {b['mean_probability']:.2f}, {b['success_rate']:.2f}"
+                for b in c["reliability"]))
+            curve = c["risk_coverage"]
+            picks = sorted({min(range(len(curve)), key=lambda i: abs(curve[i]["coverage"] - q))
+                            for q in (0.1, 0.25, 0.5, 0.75, 1.0)})
+            L.append("  - risk-coverage (coverage: success, at probability >=): " + "; ".join(
+                f"{curve[i]['coverage']:.2f}: {curve[i]['success_rate']:.2f} (>= {curve[i]['threshold']:.2f})"
+                for i in picks))
+        L.append("")
     if results.get("table3"):
         L += ["## Single view vs multi-view (supplement Table 3 protocol)", "",
               "| training views | testing views | method | success [95% CI] |", "|---|---|---|---|"]

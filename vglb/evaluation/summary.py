@@ -1,14 +1,29 @@
 """From evaluation records to results: per-method success with intervals, per category, outcomes,
-paired comparisons against the 3D selector, view invariance and supplement Table 3's cells."""
+calibration of the selectors' probabilities, paired comparisons against the 3D selector, view
+invariance and supplement Table 3's cells."""
 from __future__ import annotations
 
 import numpy as np
 
 from vglb.evaluation.statistics import code_invariance, mcnemar, wilson
 from vglb.perception.views import TRAINING_RANGES, UNSEEN_RANGES
+from vglb.selector.calibration import expected_calibration_error, reliability, risk_coverage
 
 
-def _method_summary(rows: list[dict], name: str, oracle_rate: float | None) -> dict:
+def _calibration(rows: list[dict], name: str, abstain_below: float | None) -> dict:
+    """How well the selector's calibrated probability of its choice predicts the executed outcome."""
+    p = [r["methods"][name]["p_success"] for r in rows]
+    y = [float(r["methods"][name]["success"]) for r in rows]
+    c = {"ece": round(expected_calibration_error(p, y), 4), "mean_probability": round(float(np.mean(p)), 4),
+         "reliability": reliability(p, y), "risk_coverage": risk_coverage(p, y)}
+    if abstain_below is not None:
+        acted = [h for q, h in zip(p, y) if q >= abstain_below]
+        c["abstain"] = {"below": abstain_below, "coverage": round(len(acted) / len(p), 4),
+                        "success_rate_acted": round(float(np.mean(acted)), 4) if acted else None}
+    return c
+
+
+def _method_summary(rows: list[dict], name: str, oracle_rate: float | None, abstain_below: float | None = None) -> dict:
     hits = [r["methods"][name]["success"] for r in rows]
     cats: dict = {}
     for r, h in zip(rows, hits):
@@ -26,13 +41,18 @@ def _method_summary(rows: list[dict], name: str, oracle_rate: float | None) -> d
     for r in rows:
         reasons[r["methods"][name]["reason"]] = reasons.get(r["methods"][name]["reason"], 0) + 1
     s["outcomes"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
+    if all("p_success" in r["methods"][name] for r in rows):
+        s["calibration"] = _calibration(rows, name, abstain_below)
     ms = [r["decision_ms"][name] for r in rows if name in r.get("decision_ms", {})]
     if ms:
         s["decision_ms_median"] = round(float(np.median(ms)), 2)
     return s
 
 
-def summarise(records: list[dict], settings: dict, loaded: dict, command: str | None = None) -> dict:
+def summarise(records: list[dict], settings: dict, loaded: dict, command: str | None = None,
+              abstain_below: float | None = None) -> dict:
+    """`abstain_below`: also say how often, and how well, each selector acts when it acts only
+    where its calibrated probability of success is at least this."""
     by_protocol: dict = {}
     for r in records:
         if r["config_id"] in settings["config_ids"] and r["protocol"] in settings["protocols"]:
@@ -41,7 +61,7 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
     for p, rows in by_protocol.items():
         names = list(rows[0]["methods"])
         oracle = float(np.mean([r["methods"]["oracle"]["success"] for r in rows])) if "oracle" in names else None
-        protocols[p] = {"n_configs": len(rows), "methods": {n: _method_summary(rows, n, oracle) for n in names},
+        protocols[p] = {"n_configs": len(rows), "methods": {n: _method_summary(rows, n, oracle, abstain_below) for n in names},
                         "paired_vs_selector_3d": {n: mcnemar(rows, "selector_3d", n) for n in names if n != "selector_3d"}}
     main = "random" if "random" in protocols else next(iter(protocols))
     views = {"n_views": settings["n_views"], "main_protocol": main,

@@ -25,6 +25,7 @@ from vglb.behaviors.base import behavior_names, make_behavior
 from vglb.errors import VglbError, check_float, check_int
 from vglb.jobs import torch_device
 from vglb.labels.dataset import LabelDataset, read_manifest
+from vglb.selector.calibration import expected_calibration_error, fit_temperature, sigmoid
 from vglb.selector.checkpoint import save_checkpoint
 from vglb.selector.model import VIEW_ARRAYS, SelectorBase, build_selector, preset, sample_box, turn_views
 from vglb.tasks import task_spec
@@ -218,6 +219,17 @@ def train(job: TrainJob, log=print) -> dict:
             break
     if best_state is not None:
         model.load_state_dict(best_state)
+    if len(val_idx):  # temperature on the held-out meshes' success rates, every behavior
+        logits = _logits(model, data, val_idx, np.random.default_rng(seed + 1), views, view_pool).numpy()
+        y = rates[val_idx].numpy()
+        t = fit_temperature(logits, y)
+        pick = np.arange(len(val_idx)), logits.argmax(1)
+        args["calibration"] = {
+            "temperature": t, "fitted_on": "validation configs (held-out training meshes): every behavior's rate",
+            "val_ece_chosen_before": expected_calibration_error(sigmoid(logits[pick]), y[pick]),
+            "val_ece_chosen_after": expected_calibration_error(sigmoid(logits[pick] / t), y[pick])}
+        log(json.dumps({"calibration": args["calibration"]}))
+        save_checkpoint(out, model, names, history, args, state_dict=best_state)
     return {"history": history, "train_configs": len(train_idx), "val_configs": len(val_idx), "model": model,
             "behaviors": names, "best_fixed": best_fixed}
 
@@ -240,12 +252,18 @@ def offline_test(model: SelectorBase, behaviors: list[str], data_dir, seed: int 
 
 
 @torch.no_grad()
+def _logits(model: SelectorBase, data, idx, rng, views, view_pool=None) -> torch.Tensor:
+    """The model's scores (logits) of every behavior it ranks, on the configs `idx`."""
+    model.eval()
+    with torch.no_grad():
+        return torch.cat([model([_sample(data[int(i)], rng, views, view_pool) for i in idx[b:b + 32]]).cpu()
+                          for b in range(0, len(idx), 32)])
+
+
 def evaluate_offline(model: SelectorBase, data, idx, rng, views, cols=None, view_pool=None) -> dict:
     """Validation loss and the labelled success rate of the behavior the selector picks."""
-    model.eval()
     cols = list(range(len(data.behaviors))) if cols is None else cols
-    logits = torch.cat([model([_sample(data[int(i)], rng, views, view_pool) for i in idx[b:b + 32]]).cpu()
-                        for b in range(0, len(idx), 32)])
+    logits = _logits(model, data, idx, rng, views, view_pool)
     labels = torch.as_tensor(data.labels[idx][:, cols])
     rates = torch.as_tensor(data.success_rate[idx][:, cols])
     return {"val_loss": float(F.binary_cross_entropy_with_logits(logits, labels)),
