@@ -2,6 +2,8 @@
 that fail skipped with their reason, and a changed file refused."""
 import shutil
 
+import numpy as np
+
 import pytest
 
 from vglb.errors import VglbError
@@ -67,3 +69,30 @@ def test_a_user_mesh_config_refuses_a_changed_file_and_bad_options(tmp_path):
         mesh_configs("grasp", tmp_path / "*.stl")
     with pytest.raises(VglbError, match="no such file"):
         mesh_configs("grasp", tmp_path / "missing")
+
+
+def test_size_ranges_are_drawn_per_mesh_and_the_external_test_meshes_are_never_trained_on(tmp_path):
+    from vglb.jobs import Runner
+    from vglb.labels.collect import CollectJob, collect
+    from vglb.objects.mesh_import import content_hash
+    from vglb.objects.user_meshes import PYBULLET_DATA_OBJECTS, is_external_test_mesh
+    from vglb.selector.train import TrainJob, train
+
+    for k in range(3):
+        _box(tmp_path / f"b{k}.obj", (0.05 + 0.01 * k, 0.04, 0.03))
+    sized = mesh_configs("grasp", tmp_path, size="0.06:0.22")[0]
+    sides = [c.shape().extents.max() for c in sized]
+    assert all(0.06 - 1e-9 <= x <= 0.22 + 1e-9 for x in sides) and len(set(np.round(sides, 6))) == 3
+    assert [c.id for c in mesh_configs("grasp", tmp_path, size="0.06:0.22")[0]] == [c.id for c in sized]
+    with pytest.raises(VglbError, match="--size must be"):
+        mesh_configs("grasp", tmp_path, size="0.2:0.1")
+
+    external = mesh_files("pybullet_data")
+    assert len(external) == len(PYBULLET_DATA_OBJECTS) == 29
+    assert is_external_test_mesh(content_hash(external[10])) and not is_external_test_mesh(content_hash(tmp_path / "b0.obj"))
+    cube = [p for p in external if p.name == "cube.obj" and p.parent.name != "toys"]
+    configs = mesh_configs("grasp", cube, size=0.06)[0]
+    collect(CollectJob("grasp", "test", str(tmp_path / "labels"), repeats=1, behaviors=("g09_top_centre_el90_yaw0_d23",),
+                       runner=Runner(workers=1), configs=configs), progress=False)
+    with pytest.raises(VglbError, match="test set only"):
+        train(TrainJob(tmp_path / "labels", tmp_path / "sel.pt", epochs=1, batch=1, seed=0), log=lambda _: None)

@@ -24,8 +24,9 @@ def add_meshes(p) -> None:
     """--meshes and how to make objects of them (vglb.objects.user_meshes)."""
     g = p.add_argument_group("user meshes (instead of the catalogue's configs)")
     g.add_argument("--meshes", metavar="DIR|GLOB|FILE",
-                   help="mesh files (OBJ, STL, GLB, PLY, OFF) to make the configs of; unreadable ones are skipped")
-    g.add_argument("--size", type=float, help="the largest side of each mesh, m (instead of --scale)")
+                   help="mesh files (OBJ, STL, GLB, PLY, OFF) to make the configs of (unreadable ones are skipped), "
+                        "or pybullet_data: the external real-object test set")
+    g.add_argument("--size", help="the largest side of each mesh, m, or LO:HI drawn per mesh (instead of --scale)")
     g.add_argument("--scale", type=float, help="scale of each mesh (default 1: its units are metres)")
     g.add_argument("--mass", type=float, help="mass of each mesh, kg (default: its volume at --density)")
     g.add_argument("--density", type=float, help="density, kg/m^3 (default 500)")

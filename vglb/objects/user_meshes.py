@@ -8,6 +8,7 @@ reason, never ending the run.
 """
 from __future__ import annotations
 
+import functools
 import glob
 from pathlib import Path
 
@@ -21,13 +22,46 @@ from vglb.objects.mesh_import import (COACD_TIMEOUT_S, EXTENT_RANGE, MESH_SUFFIX
                                       import_mesh)
 
 MAX_POSES = 100
+# The external real-object test set (`--meshes pybullet_data`): the object meshes that ship with
+# pybullet_data, one file per object (the visual mesh where there are several), and 12 of its
+# 1,000 procedural random objects (every 83rd). Never trained, tuned or selected on: `vglb train`
+# refuses labels of these meshes (is_external_test_mesh).
+EXTERNAL_TEST_SET = "pybullet_data"
+PYBULLET_DATA_OBJECTS = (
+    "duck.obj", "teddy2_VHACD_CHs.obj", "bunny.obj", "objects/mug.obj", "lego/lego.obj", "jenga/jenga.obj",
+    "domino/domino.obj", "torus/torus_textured.obj", "soccerball.obj", "sphere_smooth.obj", "cube.obj",
+    "toys/concave_box.obj", "toys/cylinder.obj", "toys/prism.obj", "toys/shape_sorter.obj",
+    "tray/tray_textured.obj", "stone.obj",
+) + tuple(f"random_urdfs/{i:03d}/{i:03d}.obj" for i in range(0, 1000, 83)[:12])
+
+
+def _pybullet_data_files() -> list[Path]:
+    import pybullet_data
+
+    root = Path(pybullet_data.getDataPath())
+    missing = [f for f in PYBULLET_DATA_OBJECTS if not (root / f).is_file()]
+    if missing:
+        raise VglbError(f"this pybullet_data ({root}) lacks {len(missing)} of the test meshes, e.g. {missing[0]}")
+    return [root / f for f in PYBULLET_DATA_OBJECTS]
+
+
+def is_external_test_mesh(sha1: str) -> bool:
+    """Whether a mesh (by content_hash) is one of the external real-object test set's."""
+    return sha1 in _external_hashes()
+
+
+@functools.lru_cache(maxsize=1)
+def _external_hashes() -> frozenset:
+    return frozenset(content_hash(p) for p in _pybullet_data_files())
 
 
 def mesh_files(spec) -> list[Path]:
     """The mesh files of `spec`: a directory (its mesh files, not recursive), a glob pattern
-    (`**` recurses) or one file, sorted by path."""
+    (`**` recurses), one file, or "pybullet_data" (the external test set, in its order)."""
     spec = str(spec)
     path = Path(spec)
+    if spec == EXTERNAL_TEST_SET and not path.exists():
+        return _pybullet_data_files()
     if path.is_dir():
         files = [p for p in path.iterdir() if p.is_file() and p.suffix.lower() in MESH_SUFFIXES]
     elif path.is_file():
@@ -44,11 +78,30 @@ def mesh_files(spec) -> list[Path]:
     return sorted(files)
 
 
+def _size_range(size) -> tuple | None:
+    """--size as (lo, hi): one number, or a range "LO:HI" / (lo, hi) drawn from per mesh."""
+    if size is None:
+        return None
+    if isinstance(size, str):
+        parts = size.split(":")
+        try:
+            size = tuple(float(x) for x in parts) if len(parts) == 2 else float(size)
+        except ValueError:
+            raise VglbError(f"--size must be a number or LO:HI (m), got {size!r}") from None
+    lo, hi = (size, size) if np.ndim(size) == 0 else tuple(size)
+    lo, hi = float(lo), float(hi)
+    if not EXTENT_RANGE[0] <= lo <= hi <= EXTENT_RANGE[1]:
+        raise VglbError(f"--size must be within {EXTENT_RANGE[0]:g} .. {EXTENT_RANGE[1]:g} m "
+                        f"(a table-top object's largest side), low before high; got {size!r}")
+    return lo, hi
+
+
 def mesh_configs(task: str, spec, split: str = "test", size: float | None = None, scale=None,
                  mass: float | None = None, density: float | None = None, poses: int = 1, seed: int = 0,
                  material: str = "plastic", timeout: float = COACD_TIMEOUT_S) -> tuple[list[Config], list]:
     """`poses` configs per mesh of `spec` (see mesh_files, or a list of paths): sized so its largest
-    side is `size` m, or scaled by `scale` (default 1: the file's units are metres); mass `mass`
+    side is `size` m (a number, or a range lo:hi drawn from per mesh), or scaled by `scale`
+    (default 1: the file's units are metres); mass `mass`
     kg or `density` kg/m^3 (default mesh_import.DEFAULT_DENSITY). Returns (configs, skipped), skipped
     a list of (path, reason) for each mesh left out."""
     if task not in TASKS:
@@ -57,9 +110,7 @@ def mesh_configs(task: str, spec, split: str = "test", size: float | None = None
         raise VglbError("give either --size or --scale, not both")
     if mass is not None and density is not None:
         raise VglbError("give either --mass or --density, not both")
-    if size is not None and not (EXTENT_RANGE[0] <= float(size) <= EXTENT_RANGE[1]):
-        raise VglbError(f"--size must be within {EXTENT_RANGE[0]:g} .. {EXTENT_RANGE[1]:g} m "
-                        f"(a table-top object's largest side), got {size!r}")
+    sizes = _size_range(size)
     if material not in MATERIALS:
         raise VglbError(f"unknown material {material!r}; choose one of: {', '.join(MATERIALS)}")
     check_int("--poses", poses, 1, MAX_POSES)
@@ -72,9 +123,10 @@ def mesh_configs(task: str, spec, split: str = "test", size: float | None = None
             if digest in seen:
                 raise VglbError(f"the same content as {seen[digest]}")
             s = 1.0 if scale is None else scale
-            if size is not None:
+            if sizes is not None:
                 verts, _ = _load(path)
-                s = float(size) / float((verts.max(0) - verts.min(0)).max())
+                want = np.random.default_rng([CATALOGUE_SEED, int(seed), int(digest[:8], 16)]).uniform(*sizes)
+                s = float(want) / float((verts.max(0) - verts.min(0)).max())
             shape = import_mesh(path, scale=s, mass=mass, density=density, material=material, timeout=timeout)
         except VglbError as err:
             skipped.append((str(path), str(err)))

@@ -25,6 +25,7 @@ from vglb.behaviors.base import behavior_names, make_behavior
 from vglb.errors import VglbError, check_float, check_int
 from vglb.jobs import torch_device
 from vglb.labels.dataset import LabelDataset, read_manifest
+from vglb.objects.user_meshes import EXTERNAL_TEST_SET, is_external_test_mesh
 from vglb.selector.calibration import expected_calibration_error, fit_temperature, sigmoid
 from vglb.selector.checkpoint import save_checkpoint
 from vglb.selector.model import VIEW_ARRAYS, SelectorBase, build_selector, preset, sample_box, turn_views
@@ -137,6 +138,11 @@ def train(job: TrainJob, log=print) -> dict:
     if missing or not names:
         raise VglbError(f"{data_dir} has no labels for behaviors {missing or '(none chosen)'}")
     cols = [data.behaviors.index(n) for n in names]
+    external = [c["id"] for c in data.configs if (c.get("mesh") or {}).get("sha1")
+                and is_external_test_mesh(c["mesh"]["sha1"])]
+    if external:
+        raise VglbError(f"{data_dir} labels {len(external)} configs of the external test meshes ({EXTERNAL_TEST_SET}): "
+                        "they are a test set only, never trained on")
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     train_idx, val_idx = split_by_mesh(data.configs, job.val_fraction, rng)
