@@ -131,6 +131,30 @@ def test_failures_end_the_episode_with_a_reason():
     assert not terminated and np.isfinite(obs["state"]).all()
 
 
+def test_recover_readies_a_failed_grasp_for_another_try_and_refuses_an_object_off_the_table():
+    from vglb.behaviors.base import make_behavior
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.sim.robot import FINGER_OPEN, HOME_Q
+    from vglb.tasks.tabletop import GraspEnv
+
+    env = GraspEnv(split="test", control="pose", render_views=False)
+    cfg = get_config("grasp", "test", 0)
+    first = run_rollout(env, make_behavior("grasp", "g24_side_+y_el45_yaw0_d23"), cfg, seed=0)
+    assert not first.success, first  # this side grasp fails on config 0; the scene is where it left it
+    assert env.recover()
+    c = env.controller
+    assert np.allclose(env.data.qpos[c.qadr], HOME_Q) and np.allclose(env.data.qpos[c.finger_qadr], FINGER_OPEN)
+    assert np.linalg.norm(env.data.qvel[env.obj_dofadr:env.obj_dofadr + 3]) < 0.005 and env.steps == 0
+    assert np.allclose(env.start_pos, env.object_pos()) and env.failure is None
+    second = run_rollout(env, make_behavior("grasp", "g09_top_centre_el90_yaw0_d23"), cfg, seed=1, reset=False)
+    assert second.steps > 0 and second.reason
+    env.reset(options={"config": cfg})
+    env.data.qpos[env.obj_qadr:env.obj_qadr + 3] = [2.0, 0.0, scene.TABLE_TOP + 0.1]
+    env.step(np.r_[env.data.site_xpos[c.site], 1.0, 0.0, 0.0, 0.0, 1.0])
+    assert env.failure == "object_left_table" and not env.recover()
+    env.close()
+
+
 def test_idle_episode_never_succeeds():
     """Goals are at least 10 cm from the start: doing nothing must fail (grasp and push)."""
     for env_id, task in (("vglb/Grasp-v0", "grasp"), ("vglb/Push-v0", "push")):

@@ -128,8 +128,17 @@ def test_user_meshes_are_collected_and_evaluated_like_catalogue_objects(setup, t
     collect(job, progress=False)  # finalised: only its configs.jsonl is written again, from the given configs
     assert (labels / CONFIGS).read_text().count('"custom"') == 2
     res = run(tmp_path / "ev", {"selector_3d": setup / "sel.pt"}, labels=labels, protocols=("random",), n_views=2,
-              videos=0, configs=configs, objects="boxes", abstain_below=0.5)
+              videos=0, configs=configs, objects="boxes", abstain_below=0.5, tries=3)
     assert res["objects"] == "boxes" and res["n_configs"] == 2
+    retry = res["methods"]["selector_3d"]["retry"]
+    assert list(retry) == ["1", "2", "3"] and retry["1"] == res["methods"]["selector_3d"]["success_rate"]
+    assert retry["1"] <= retry["2"] <= retry["3"] and res["methods"]["selector_3d"]["retry_replayed_same"] == 1.0
+    records = [json.loads(line) for line in (tmp_path / "ev" / "records.jsonl").read_text().splitlines()]
+    for r in records:
+        tries = r["methods"]["selector_3d"]["tries"]
+        assert tries[0]["behavior"] == r["methods"]["selector_3d"]["behavior"] and 1 <= len(tries) <= 3
+        assert len({t["behavior"] for t in tries}) == len(tries)  # never the same behavior twice
+        assert all(not t["success"] for t in tries[:-1])  # it stops at the first success
     cal, sel = res["methods"]["selector_3d"]["calibration"], res["methods"]["selector_3d"]
     assert cal["risk_coverage"][-1]["coverage"] == 1.0 and cal["risk_coverage"][-1]["success_rate"] == sel["success_rate"]
     assert 0.0 <= cal["ece"] <= 1.0 and cal["abstain"]["below"] == 0.5 and 0.0 <= cal["abstain"]["coverage"] <= 1.0
@@ -138,6 +147,19 @@ def test_user_meshes_are_collected_and_evaluated_like_catalogue_objects(setup, t
     assert set(res["methods"]["selector_3d"]["per_category"]) == {"custom"}
     with pytest.raises(VglbError, match="not of grasp/train"):
         CollectJob("grasp", "train", str(tmp_path / "x"), configs=configs)
+
+
+def test_a_config_whose_first_choice_fails_and_second_succeeds_is_a_two_try_success():
+    from vglb.evaluation.summary import _method_summary
+
+    def row(*outcomes):
+        tries = [{"behavior": f"b{i}", "success": o, "reason": "success" if o else "off_goal"}
+                 for i, o in enumerate(outcomes)]
+        return {"category": "cup", "methods": {"selector_3d": {**tries[0], "tries": tries}}}
+
+    rows = [row(False, True), row(True), row(False, False, False), row(False, False, True)]
+    s = _method_summary(rows, "selector_3d", None, tries=3)
+    assert s["success_rate"] == 0.25 and s["retry"] == {"1": 0.25, "2": 0.5, "3": 0.75}
 
 
 def test_wilson_interval():

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from vglb.behaviors.base import Behavior, StateSource, VisualPolicy
+from vglb.errors import VglbError
 from vglb.objects.catalogue import Config
 from vglb.sim.physics import EpisodeMonitor
 from vglb.tasks import task_spec
@@ -38,13 +39,17 @@ def rollout_seed(config_id: str, behavior: str, repeat: int) -> int:
 
 def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, source: str = "ground_truth",
                 noise: float = PERCEPTION_NOISE, max_steps: int | None = None, frames: list | None = None,
-                views=None, early_end: bool = False) -> Rollout:
+                views=None, early_end: bool = False, reset: bool = True) -> Rollout:
     """One episode of `behavior` on `cfg` in `env` (made with control="pose"). `views`: the
     cameras the multiview state source observes and a visual policy sees (default: the config's).
     `early_end`: stop once the task says the episode can no longer succeed (TaskSpec.decided,
     for DECIDED_STEPS steps in a row); the outcome and reason are those of the full episode
-    (tests/test_physics.py checks it on a sample), `steps` says how many were run."""
-    env.reset(seed=seed, options={"config": cfg})
+    (tests/test_physics.py checks it on a sample), `steps` says how many were run. `reset`
+    False: go on from the scene as it is (a retry, after env.recover())."""
+    if reset:
+        env.reset(seed=seed, options={"config": cfg})
+    elif env.config is None or env.config.id != cfg.id:
+        raise VglbError(f"a rollout that goes on from the scene needs config {cfg.id} in the env")
     src = StateSource(source, noise=noise, noise_rng=np.random.default_rng(seed), views=views)
     state = src.reset(env)
     visual = isinstance(behavior, VisualPolicy)

@@ -38,6 +38,8 @@ def add_arguments(p) -> None:
     p.add_argument("--objects", help="a name for the --meshes objects in results.json (default: their --meshes)")
     p.add_argument("--abstain-below", type=float, metavar="P",
                    help="also report acting only where a selector's calibrated probability of success is >= P")
+    p.add_argument("--tries", type=int, default=D.tries,
+                   help="after a failure the 3D selector tries again from where the object lies, up to N tries")
     p.add_argument("--videos", type=int, default=D.videos, help="videos of this many successes and failures")
 
 
@@ -69,7 +71,7 @@ def run(args) -> None:
                       source=args.source, videos=args.videos, runner=runner(args),
                       command="vglb " + " ".join(sys.argv[1:]), configs=configs,
                       objects="catalogue" if configs is None else (args.objects or args.meshes),
-                      abstain_below=args.abstain_below)
+                      abstain_below=args.abstain_below, tries=args.tries)
     results = evaluate(job)
     print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
     for p, block in results["protocols"].items():

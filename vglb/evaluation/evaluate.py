@@ -69,6 +69,7 @@ BASELINES = ("oracle", "best_fixed", "random")
 FIXED = {"push": {"abstract_3d": "p24_general"}}  # library behaviors that are a baseline on their own
 POLICY_TASKS = ("push",)  # tasks with single-policy baselines (vglb train-policy)
 EVAL_REPEAT = 1000  # rollout seeds of evaluations: repeat indices no label collection uses
+RETRY_REPEAT = 100  # try k's seeds: EVAL_REPEAT + k * RETRY_REPEAT + protocol
 RECORDS, SETTINGS = "records.jsonl", "evaluation.json"
 
 
@@ -81,7 +82,8 @@ class EvaluateJob:
     split to use (default all, or the first `limit`); `configs`: configs to use instead of the
     split's (user meshes: vglb.objects.user_meshes), `indices` and `limit` then index them, and
     `objects` names them in the results; `abstain_below`: also report acting only where a
-    selector's calibrated probability of success is at least this; `policies`: method name -> push policy
+    selector's calibrated probability of success is at least this; `tries`: after a failure the
+    3D selector tries again from where the object lies, up to this many tries; `policies`: method name -> push policy
     checkpoint (vglb train-policy); `source`: default the task's (TaskSpec.eval_source)."""
 
     out: str
@@ -103,11 +105,13 @@ class EvaluateJob:
     configs: tuple | None = None
     objects: str = "catalogue"
     abstain_below: float | None = None
+    tries: int = 1
 
     def __post_init__(self):
         spec = task_spec(self.task)
         if self.configs is not None:
             object.__setattr__(self, "configs", check_configs(self.configs, self.task, self.split))
+        check_int("--tries", self.tries, 1, 5)
         if self.abstain_below is not None:
             check_float("--abstain-below", self.abstain_below, 0.0, 1.0)
         if self.split not in SPLITS:
@@ -214,6 +218,9 @@ def evaluate_config(job: dict) -> dict:
                 methods[method]["p_success"] = p_success[method]
             if rates is not None:
                 methods[method]["offline"] = rates.get(behavior)  # None: not labelled
+        if job.get("tries", 1) > 1 and "selector_3d" in p_success:
+            methods["selector_3d"]["tries"] = _retries(env, cfg, selectors["selector_3d"], methods["selector_3d"],
+                                                       job, views, protocol)
         for method, loaded in policies.items():
             seed = rollout_seed(cfg.id, method, EVAL_REPEAT + PROTOCOLS.index(protocol))
             r = run_rollout(env, ImitationPolicy(loaded, method), cfg, seed, source=job["source"], views=views)
@@ -226,6 +233,41 @@ def evaluate_config(job: dict) -> dict:
 
 
 # -- the evaluation -------------------------------------------------------------------------------
+
+def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol: str) -> list[dict]:
+    """The selector's tries, up to job["tries"]: after a failure the scene is recovered (the hand
+    opens, the arm goes home, the object rests where it fell: TableTopEnv.recover), seen again
+    by the same cameras, and the selector chooses its best-scored behavior not yet tried there."""
+    tries = [{k: first[k] for k in ("behavior", "success", "reason")}]
+    if first["success"] or first["behavior"] is None:
+        return tries
+    model, meta = selector
+    # The scene after the first try: that rollout again (same seed; the simulation is deterministic).
+    r = run_rollout(env, make_behavior(cfg.task, first["behavior"]), cfg, first["seed"], source=job["source"],
+                    views=views)
+    tries[0]["replayed_same"] = (r.success, r.reason) == (first["success"], first["reason"])
+    tried = {first["behavior"]}
+    for k in range(1, job["tries"]):
+        if not env.recover():
+            tries.append({"behavior": None, "success": False, "reason": "no_retry"})
+            break
+        try:
+            with torch.no_grad():
+                scores = model.scores(model.codes([views_sample(env.observe_views(views), goal=env.goal)]))[0]
+            behavior = next(meta["behaviors"][int(i)] for i in torch.argsort(scores, descending=True)
+                            if meta["behaviors"][int(i)] not in tried)
+            seed = rollout_seed(cfg.id, behavior, EVAL_REPEAT + RETRY_REPEAT * k + PROTOCOLS.index(protocol))
+            r = run_rollout(env, make_behavior(cfg.task, behavior), cfg, seed, source=job["source"], views=views,
+                            reset=False)
+        except ObjectNotSeen:
+            tries.append({"behavior": None, "success": False, "reason": "object_not_seen"})
+            break
+        tries.append({"behavior": behavior, "success": r.success, "reason": r.reason, "seed": seed})
+        tried.add(behavior)
+        if r.success:
+            break
+    return tries
+
 
 def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
     """Run (or finish) an evaluation into job.out; returns the results (also OUT/results.json)."""
@@ -260,12 +302,14 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
                 "selectors": {k: _checkpoint_id(v) for k, v in sorted(job.selectors.items())}, "best_fixed": best_fixed}
     if job.objects != "catalogue":  # only then: catalogue evaluations keep resuming
         settings["objects"] = job.objects
+    if job.tries > 1:  # the same
+        settings["tries"] = job.tries
     if task in FIXED or policies:  # only then: earlier grasp evaluations keep resuming
         settings.update(policies={k: _checkpoint_id(v) for k, v in sorted(policies.items())}, fixed=FIXED.get(task, {}))
     done = _prepare(out, settings)
     jobs = [{"config": c.to_dict(), "selectors": selectors, "protocols": list(job.protocols), "n_views": job.n_views,
              "source": job.source, "image_size": job.image_size, "rates": rates[c.id] if rates else None,
-             "best_fixed": best_fixed, "policies": policies, "fixed": FIXED.get(task, {})}
+             "best_fixed": best_fixed, "policies": policies, "fixed": FIXED.get(task, {}), "tries": job.tries}
             for c in configs if c.id not in done]
     bar = tqdm(total=len(configs), initial=len(configs) - len(jobs), unit="config", disable=not progress,
                dynamic_ncols=True)

@@ -213,6 +213,18 @@ def render_markdown(results: dict) -> str:
     for n in names:
         L.append(f"- {n}: " + ", ".join(f"{k} {v}" for k, v in main[n]["outcomes"].items()))
     L.append("")
+    retried = {n: main[n] for n in names if "retry" in main[n]}
+    if retried:
+        L += [f"## Trying again (views `{results['views']['main_protocol']}`)", "",
+              "After a failure the scene is recovered (the hand opens, the arm goes home, the object rests where "
+              "it fell), seen again by the same cameras, and the selector chooses its best-scored behavior not yet "
+              "tried. Success within k tries:", ""]
+        for n, m in retried.items():
+            oracle = main.get("oracle", {}).get("success_rate")
+            L.append(f"- {n}: " + ", ".join(f"{k}: {v:.3f}" for k, v in m["retry"].items())
+                     + (f" (oracle, one try: {oracle:.3f})" if oracle is not None else "")
+                     + f"; first failures replayed to the same outcome: {m['retry_replayed_same']:.2f}")
+        L.append("")
     calibrated = {n: main[n]["calibration"] for n in names if "calibration" in main[n]}
     if calibrated:
         L += [f"## Calibration (views `{results['views']['main_protocol']}`)", "",

@@ -23,7 +23,8 @@ def _calibration(rows: list[dict], name: str, abstain_below: float | None) -> di
     return c
 
 
-def _method_summary(rows: list[dict], name: str, oracle_rate: float | None, abstain_below: float | None = None) -> dict:
+def _method_summary(rows: list[dict], name: str, oracle_rate: float | None, abstain_below: float | None = None,
+                    tries: int = 1) -> dict:
     hits = [r["methods"][name]["success"] for r in rows]
     cats: dict = {}
     for r, h in zip(rows, hits):
@@ -41,6 +42,11 @@ def _method_summary(rows: list[dict], name: str, oracle_rate: float | None, abst
     for r in rows:
         reasons[r["methods"][name]["reason"]] = reasons.get(r["methods"][name]["reason"], 0) + 1
     s["outcomes"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
+    if all("tries" in r["methods"][name] for r in rows):  # success within k tries
+        s["retry"] = {str(k): round(float(np.mean([any(t["success"] for t in r["methods"][name]["tries"][:k])
+                                                    for r in rows])), 4) for k in range(1, tries + 1)}
+        s["retry_replayed_same"] = round(float(np.mean([r["methods"][name]["tries"][0].get("replayed_same", True)
+                                                         for r in rows])), 4)
     if all("p_success" in r["methods"][name] for r in rows):
         s["calibration"] = _calibration(rows, name, abstain_below)
     ms = [r["decision_ms"][name] for r in rows if name in r.get("decision_ms", {})]
@@ -61,7 +67,8 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
     for p, rows in by_protocol.items():
         names = list(rows[0]["methods"])
         oracle = float(np.mean([r["methods"]["oracle"]["success"] for r in rows])) if "oracle" in names else None
-        protocols[p] = {"n_configs": len(rows), "methods": {n: _method_summary(rows, n, oracle, abstain_below) for n in names},
+        protocols[p] = {"n_configs": len(rows), "methods": {n: _method_summary(rows, n, oracle, abstain_below, settings.get("tries", 1))
+                                    for n in names},
                         "paired_vs_selector_3d": {n: mcnemar(rows, "selector_3d", n) for n in names if n != "selector_3d"}}
     main = "random" if "random" in protocols else next(iter(protocols))
     views = {"n_views": settings["n_views"], "main_protocol": main,

@@ -47,6 +47,7 @@ DELTA_SCALE = 0.05  # m per unit action, as the original's end-effector steps
 # The physics step is scene.TIMESTEP unless an env is made with another (`timestep=`, for the
 # check that halving it changes few outcomes: `vglb bench timestep`).
 SETTLE_MIN_S, SETTLE_CHUNK_S, SETTLE_MAX_S = 0.3, 0.05, 2.0
+OPEN_STEPS = 25  # control steps to open the hand fully (80 mm at 2 x 0.05 m/s: 0.8 s) before a retry
 MAX_OBJECT_SPEED = 10.0  # m/s: faster means the physics blew up
 TOP_DOWN = top_down_rotation(0.0)
 # MuJoCo's divergence warnings (bad qpos, qvel: NaN or huge values; bad qacc).
@@ -179,6 +180,12 @@ class TableTopEnv(gym.Env):
         d.qpos[self.obj_qadr + 3:self.obj_qadr + 7] = quat
         self.controller.reset()
         self._apply_gripper_rule()
+        self._settle()
+        self.goal = np.array(cfg.goal, float)
+
+    def _settle(self) -> None:
+        """Let the object come to rest (at most SETTLE_MAX_S); where it rests is the start."""
+        d = self.data
         mujoco.mj_forward(self.model, d)
         least, chunk, most = (int(round(s / self.timestep)) for s in (SETTLE_MIN_S, SETTLE_CHUNK_S, SETTLE_MAX_S))
         mujoco.mj_step(self.model, d, least)
@@ -189,7 +196,31 @@ class TableTopEnv(gym.Env):
             steps += chunk
         mujoco.mj_forward(self.model, d)
         self.start_pos = self.object_pos().copy()
-        self.goal = np.array(cfg.goal, float)
+
+    def recover(self) -> bool:
+        """After a failed attempt, ready the scene for another at the same goal: the hand opens
+        where it is (at the hand's speed, simulated; pushing's stays closed), the arm goes home (not simulated: the retreat
+        is taken to leave the object alone), and the object comes to rest where it fell. False,
+        with nothing changed, when no attempt can follow: the object left the table or the
+        physics diverged."""
+        if self.config is None:
+            raise RuntimeError("call reset() before recover()")
+        if self.failure is not None and (self.failure.startswith("physics") or self.failure == "object_left_table"):
+            return False
+        c, d = self.controller, self.data
+        self.reflex.reset()
+        for _ in range(OPEN_STEPS):
+            c.command(d.site_xpos[c.site].copy(), d.site_xmat[c.site].reshape(3, 3).copy(), self._gripper_command(1.0))
+            if step_with_reflex(self.model, d, c, self.reflex, self.substeps) is not None:
+                break  # the opening hand pressed on something: it stops, and the arm leaves
+        c.reset()
+        self._apply_gripper_rule()
+        self._settle()
+        self.steps, self.failure = 0, None
+        self.reflex.reset()
+        self.hand = self.probe.read(d)
+        self._last_obs = self._obs()
+        return True
 
     def _apply_gripper_rule(self) -> None:
         """Push keeps the gripper closed; grasp starts open."""
