@@ -40,6 +40,22 @@ def test_train_and_test_shapes_never_overlap(task):
     assert not {params(s) for s in train_shapes} & {params(s) for s in test_shapes}
 
 
+def test_train_xl_spans_every_category_in_any_prefix_with_new_meshes_in_every_pose():
+    from vglb.objects.catalogue import MESHES, XL_SHAPE_SEED_OFFSET, _xl_catalogue
+
+    xl = _xl_catalogue("grasp", 4)
+    categories = list(MESHES["train"])
+    assert [c.category for c in xl[:len(categories)]] == categories and len(xl) == 4 * len(categories)
+    assert all(c.split == "train-xl" and c.shape_seed >= XL_SHAPE_SEED_OFFSET for c in xl)
+    assert "plate" not in {c.category for c in _xl_catalogue("push", 1)}
+    yaws = [c.yaw for c in xl]
+    assert len({c.flip for c in xl}) >= 4 and len(set(yaws)) == len(xl) and np.ptp(yaws) > 300  # flipped, turned
+    others = {c.id for split in ("train", "test") for c in catalogue("grasp", split)}
+    shapes = {(c.category, c.shape_seed) for split in ("train", "test") for c in catalogue("grasp", split)}
+    assert not {c.id for c in xl} & others and not {(c.category, c.shape_seed) for c in xl} & shapes
+    assert [c.id for c in _xl_catalogue("grasp", 4)] == [c.id for c in xl]
+
+
 def test_augmentation_and_poses():
     for c in catalogue("push", "train"):
         s = np.array(c.scale)

@@ -133,6 +133,9 @@ def test_a_selector_over_a_subset_of_behaviors_loads_against_the_full_library(ti
     assert meta["behaviors"] == sub and model.keys.shape[0] == 2
     with pytest.raises(VglbError, match="no labels for behaviors"):
         train(TrainJob(tiny, tmp_path / "bad.pt", epochs=1, behaviors=["g99_nothing"]), log=lambda _: None)
+    few = train(TrainJob(tiny, tmp_path / "few.pt", epochs=1, batch=6, seed=0, behaviors=sub, limit=3),
+                log=lambda _: None)  # a learning curve's point: the first 3 configs only
+    assert few["train_configs"] + few["val_configs"] == 3
 
 
 def test_the_shipped_selectors_code_is_view_invariant():

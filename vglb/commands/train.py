@@ -35,6 +35,7 @@ def add_arguments(p) -> None:
     p.add_argument("--min-views", type=int, default=D.views[0])
     p.add_argument("--max-views", type=int, default=D.views[1])
     p.add_argument("--test-data", help="another label dataset to report the offline metric on")
+    p.add_argument("--limit", type=int, help="only the first N configs of --data (a point of a learning curve)")
     add_device(p)
 
 
@@ -46,7 +47,7 @@ def run(args) -> None:
                    soft_labels=args.soft_labels, config=args.config, encoder=args.encoder,
                    aux_occupancy=args.aux_occupancy, goal_frame=args.goal_frame, behaviors=args.behaviors,
                    view_pool=(FRONT_VIEW,) if front else None, turn_augment=args.turn_augment,
-                   test_data=args.test_data, device=args.device)
+                   test_data=args.test_data, device=args.device, limit=args.limit)
     result = train(job)
     print(f"wrote {out} ({result['train_configs']} training configs, {result['val_configs']} held out, "
           f"{len(result['behaviors'])} behaviors; best fixed on the training labels: {result['best_fixed']})")

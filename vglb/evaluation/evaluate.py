@@ -58,7 +58,7 @@ from vglb.evaluation.report import write_report
 from vglb.evaluation.summary import summarise
 from vglb.jobs import Runner
 from vglb.labels.dataset import LabelDataset
-from vglb.objects.catalogue import SPLITS, Config, catalogue, check_configs
+from vglb.objects.catalogue import SPLITS, TRAIN_SPLITS, Config, catalogue, check_configs
 from vglb.paths import atomic_path, refuse_foreign_dir
 from vglb.selector.calibration import sigmoid
 from vglb.selector.model import views_sample
@@ -277,7 +277,7 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
     selectors = {k: str(Path(v).resolve()) for k, v in job.selectors.items()}
     loaded = _selectors(selectors, task)  # fails early, clearly
     if job.train_labels:
-        train_rates = _label_rates(job.train_labels, task, "train", behavior_names(task))
+        train_rates = _label_rates(job.train_labels, task, TRAIN_SPLITS, behavior_names(task))
         names = list(next(iter(train_rates.values())))
         best_fixed = max(names, key=lambda n: np.mean([r[n] for r in train_rates.values()]))
     else:
@@ -336,8 +336,9 @@ def _checkpoint_id(path) -> dict:
 def _label_rates(labels, task: str, split: str, library: list[str]) -> dict:
     data = LabelDataset(labels)
     m = data.manifest
-    if (m["task"], m["split"]) != (task, split):
-        raise VglbError(f"{labels} labels {m['task']}/{m['split']}, not {task}/{split}")
+    splits = (split,) if isinstance(split, str) else tuple(split)
+    if m["task"] != task or m["split"] not in splits:
+        raise VglbError(f"{labels} labels {m['task']}/{m['split']}, not {task}/{' or '.join(splits)}")
     foreign = [n for n in data.behaviors if n not in library]
     if foreign:  # labels of a subset are fine (the oracle is then the best of that subset)
         raise VglbError(f"{labels} labels behaviors the {task} library does not have: {foreign[:3]}")

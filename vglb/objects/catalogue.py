@@ -1,5 +1,5 @@
 """The configuration catalogue of supplement D: which object, how scaled and coloured, in
-which pose, with which start offset, goal and camera views.
+which pose, with which start offset, goal and camera views; and our larger train-xl split.
 
 Push, train: 60 meshes x 5 copies in canonical pose + keyboards/buses/cars/knives (21 meshes)
 x 5 copies x yaw 45/90/135 = 615. Push, test: 40 other meshes x 5 copies, each flipped onto a
@@ -24,7 +24,10 @@ from vglb.perception.views import View, paper_views
 from vglb.world import WORKSPACE_CENTRE
 
 TASKS = ("grasp", "push")
-SPLITS = ("train", "test")
+# "train-xl" is ours, beside supplement D's two: XL_MESHES new meshes per category, each once in
+# a random pose (flipped and turned as the test split is), for training at scale.
+SPLITS = ("train", "test", "train-xl")
+TRAIN_SPLITS = ("train", "train-xl")
 CATALOGUE_SEED = 2021
 MESHES = {  # meshes per category and split (supplement D; plates are grasp-only, ours)
     "train": dict(camera=6, cap=3, basket=6, keyboard=3, earphone=3, bottle=6, bowl=6, cup=6, can=3,
@@ -40,6 +43,8 @@ TRAIN_YAWS = (45.0, 90.0, 135.0)
 ROTATED_AT_TRAIN = ("keyboard", "bus", "car", "knife")
 UPRIGHT_OR_UPSIDE_DOWN = ("car", "cup", "bowl", "plate")  # test flips of 0 or 180 deg only
 TEST_SHAPE_SEED_OFFSET = 1_000_000  # train seeds are 0.., test seeds start here: never shared
+XL_SHAPE_SEED_OFFSET = 2_000_000  # and train-xl's here
+XL_MESHES = 200
 # Start offsets around the workspace centre (the original: +-0.08 m in x, +-0.15 m in y).
 START_RANGE = np.array([0.08, 0.15])
 GOAL_RANGE = 0.15            # goal xy within this of the start
@@ -162,7 +167,7 @@ def random_colour(rng: np.random.Generator) -> tuple:
 
 
 def shape_seed(split: str, mesh_index: int) -> int:
-    return mesh_index + (TEST_SHAPE_SEED_OFFSET if split == "test" else 0)
+    return mesh_index + {"train": 0, "test": TEST_SHAPE_SEED_OFFSET, "train-xl": XL_SHAPE_SEED_OFFSET}[split]
 
 
 def catalogue(task: str, split: str) -> list[Config]:
@@ -176,6 +181,8 @@ def _catalogue(task: str, split: str) -> tuple:
         raise VglbError(f"unknown task {task!r}; choose one of: {', '.join(TASKS)}")
     if split not in SPLITS:
         raise VglbError(f"unknown split {split!r}; choose one of: {', '.join(SPLITS)}")
+    if split == "train-xl":
+        return _xl_catalogue(task)
     out = []
     for category, n_meshes in MESHES[split].items():
         if category == "plate" and task != "grasp":
@@ -202,6 +209,27 @@ def _catalogue(task: str, split: str) -> tuple:
                                       mesh_index=mesh_index, copy=copy, scale=scale, rgba=rgba, flip=flip,
                                       yaw=yaw, start_offset=offset,
                                       goal=sample_goal(task, offset, height, goal_rng)))
+    return tuple(out)
+
+
+def _xl_catalogue(task: str, n_meshes: int = XL_MESHES) -> tuple:
+    """train-xl: mesh i of every category in turn (so any prefix, `--limit N`, spans the
+    categories evenly), each once, scaled and coloured as supplement D's copies 1-4 and posed
+    as the test split (a random flip and yaw)."""
+    out = []
+    categories = [c for c in MESHES["train"] if c != "plate" or task == "grasp"]
+    for mesh_index in range(n_meshes):
+        for category in categories:
+            seed = shape_seed("train-xl", mesh_index)
+            obj_rng = _rng("train-xl", category, mesh_index)
+            scale, rgba = augment_scale(obj_rng), random_colour(obj_rng)
+            flip, yaw = _test_flip(obj_rng, category), float(obj_rng.uniform(0.0, 360.0))
+            offset = tuple(float(x) for x in obj_rng.uniform(-START_RANGE, START_RANGE))
+            goal_rng = _rng(task, "train-xl", category, mesh_index)
+            height = resting_height(generate(category, seed).vertices * np.asarray(scale), flip)
+            out.append(Config(task=task, split="train-xl", category=category, shape_seed=seed, mesh_index=mesh_index,
+                              copy=0, scale=scale, rgba=rgba, flip=flip, yaw=yaw, start_offset=offset,
+                              goal=sample_goal(task, offset, height, goal_rng)))
     return tuple(out)
 
 

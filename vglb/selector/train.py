@@ -68,7 +68,9 @@ class TrainJob:
     grasp library's top grasps, or a list of names); `views`: how many of a config's observed
     views a sample draws (min, max); `view_pool`: which of them it may draw from (default all);
     `turn_augment`: the fraction of samples seen with the world turned by a multiple of 30
-    degrees about the vertical, their labels turned with it (see yaw_relabelling)."""
+    degrees about the vertical, their labels turned with it (see yaw_relabelling); `limit`:
+    only the first N configs of the labels (a learning curve's point: train-xl's prefixes span
+    the categories evenly)."""
 
     data: str
     out: str
@@ -90,9 +92,12 @@ class TrainJob:
     turn_augment: float = 0.0
     test_data: str | None = None
     device: str = "auto"
+    limit: int | None = None
 
     def __post_init__(self):
         task_spec(self.task)
+        if self.limit is not None:
+            check_int("--limit", self.limit, 1)
         check_int("--epochs", self.epochs, 1)
         check_int("--batch", self.batch, 1, 4096)
         check_float("--lr", self.lr, 0.0, 10.0, lo_open=True)
@@ -145,14 +150,14 @@ def train(job: TrainJob, log=print) -> dict:
                         "they are a test set only, never trained on")
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    train_idx, val_idx = split_by_mesh(data.configs, job.val_fraction, rng)
+    train_idx, val_idx = split_by_mesh(data.configs[:job.limit], job.val_fraction, rng)
     cfg = preset(job.config, len(names), job.task, encoder=job.encoder, aux_occupancy=job.aux_occupancy,
                  goal_frame=job.goal_frame)
     model = build_selector(cfg).to(device)
     opt = torch.optim.Adam(model.parameters(), lr=job.lr)
     rates = torch.as_tensor(data.success_rate[:, cols])
     target = rates if soft_labels else torch.as_tensor(data.labels[:, cols])
-    best_fixed = names[int(rates.mean(0).argmax())]  # on all the training labels (a baseline's choice)
+    best_fixed = names[int(rates[:job.limit].mean(0).argmax())]  # on all the training labels used (a baseline's choice)
     library = [make_behavior(cfg.task, n) for n in names]
     turns = [(30.0 * k, *yaw_relabelling(library, 30.0 * k)) for k in range(1, 12)]
     if turn_augment and cfg.goal_frame:

@@ -33,7 +33,7 @@ from gymnasium import spaces
 from scipy.spatial import ConvexHull
 
 from vglb.errors import VglbError
-from vglb.objects.catalogue import FLIPS, Config, catalogue
+from vglb.objects.catalogue import FLIPS, SPLITS, Config, catalogue
 from vglb.sim import scene
 from vglb.perception.views import View
 from vglb.sim.camera import MultiViewRenderer
@@ -95,7 +95,8 @@ class TableTopEnv(gym.Env):
         if self.substeps < 1 or abs(self.substeps * timestep - scene.CONTROL_DT) > 1e-9:
             raise VglbError(f"timestep must divide the {scene.CONTROL_DT} s control step, got {timestep}")
         self.timestep = float(timestep)
-        self._configs = catalogue(self.task, split)
+        if split not in SPLITS:  # the split's catalogue is built on first use (train-xl's is large)
+            raise VglbError(f"unknown split {split!r}; choose one of: {', '.join(SPLITS)}")
         if control == "delta":
             self.action_space = spaces.Box(-1.0, 1.0, (4,), np.float32)
         else:
@@ -127,7 +128,8 @@ class TableTopEnv(gym.Env):
         options = options or {}
         cfg = options.get("config")
         if cfg is None:
-            cfg = self._configs[int(self.np_random.integers(len(self._configs)))]
+            configs = catalogue(self.task, self.split)  # cached per process
+            cfg = configs[int(self.np_random.integers(len(configs)))]
         elif isinstance(cfg, dict):
             cfg = Config.from_dict(cfg)
         if cfg.task != self.task:
