@@ -83,8 +83,9 @@ class EvaluateJob:
     split's (user meshes: vglb.objects.user_meshes), `indices` and `limit` then index them, and
     `objects` names them in the results; `abstain_below`: also report acting only where a
     selector's calibrated probability of success is at least this; `tries`: after a failure the
-    3D selector tries again from where the object lies, up to this many tries; `policies`: method name -> push policy
-    checkpoint (vglb train-policy); `source`: default the task's (TaskSpec.eval_source)."""
+    3D selector tries again from where the object lies, up to this many tries; `policies`:
+    method name -> push policy checkpoint (vglb train-policy); `source`: default the task's
+    (TaskSpec.eval_source)."""
 
     out: str
     selectors: dict

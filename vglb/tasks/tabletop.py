@@ -201,10 +201,10 @@ class TableTopEnv(gym.Env):
 
     def recover(self) -> bool:
         """After a failed attempt, ready the scene for another at the same goal: the hand opens
-        where it is (at the hand's speed, simulated; pushing's stays closed), the arm goes home (not simulated: the retreat
-        is taken to leave the object alone), and the object comes to rest where it fell. False,
-        with nothing changed, when no attempt can follow: the object left the table or the
-        physics diverged."""
+        where it is (at the hand's speed, simulated; pushing's stays closed), the arm goes home
+        (not simulated: the retreat is taken to leave the object alone), and the object comes to
+        rest where it fell. False, with nothing changed, when no attempt can follow: the object
+        left the table or the physics diverged."""
         if self.config is None:
             raise RuntimeError("call reset() before recover()")
         if self.failure is not None and (self.failure.startswith("physics") or self.failure == "object_left_table"):
