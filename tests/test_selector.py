@@ -138,6 +138,25 @@ def test_a_selector_over_a_subset_of_behaviors_loads_against_the_full_library(ti
     assert few["train_configs"] + few["val_configs"] == 3
 
 
+def test_a_key_only_addition_keeps_the_encoder_and_old_keys_and_the_choices_where_it_is_no_better(tiny, tmp_path):
+    from vglb.selector.checkpoint import load_checkpoint
+    from vglb.selector.train import TrainJob, add_keys, train
+
+    train(TrainJob(tiny, tmp_path / "three.pt", epochs=10, batch=6, lr=3e-3, seed=0, behaviors=BEHAVIORS[:3]),
+          log=lambda _: None)
+    grown = add_keys(tmp_path / "three.pt", tiny, tmp_path / "four.pt", log=lambda _: None)
+    assert grown["added"] == BEHAVIORS[3:] and grown["behaviors"] == BEHAVIORS
+    base, _ = load_checkpoint(tmp_path / "three.pt")
+    model, meta = load_checkpoint(tmp_path / "four.pt")
+    old, now = base.state_dict(), model.state_dict()
+    assert set(old) == set(now) and all(torch.equal(old[k], now[k]) for k in old if k != "keys")
+    assert torch.equal(now["keys"][:3], old["keys"]) and now["keys"].shape[0] == 4
+    assert meta["train_args"]["added_keys"]["behaviors"] == BEHAVIORS[3:]
+    assert grown["choice_kept_where_not_better"] == 1.0  # on its small set: no choice changed where no better
+    with pytest.raises(VglbError, match="does not already score"):
+        add_keys(tmp_path / "four.pt", tiny, tmp_path / "five.pt", log=lambda _: None)
+
+
 def test_the_shipped_selectors_code_is_view_invariant():
     """For fixed objects, the learned code's distance between two camera rigs is small against
     its distance between different objects (README reports the ratio on the test split)."""

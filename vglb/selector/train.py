@@ -28,7 +28,8 @@ from vglb.labels.dataset import LabelDataset, read_manifest
 from vglb.objects.user_meshes import EXTERNAL_TEST_SET, is_external_test_mesh
 from vglb.selector.calibration import expected_calibration_error, fit_temperature, sigmoid
 from vglb.selector.checkpoint import save_checkpoint
-from vglb.selector.model import VIEW_ARRAYS, SelectorBase, build_selector, preset, sample_box, turn_views
+from vglb.selector.model import (VIEW_ARRAYS, SelectorBase, SelectorConfig, build_selector, preset, sample_box,
+                                 turn_views)
 from vglb.tasks import task_spec
 
 def _sample(item: dict, rng: np.random.Generator, views: tuple, pool=None) -> dict:
@@ -143,11 +144,7 @@ def train(job: TrainJob, log=print) -> dict:
     if missing or not names:
         raise VglbError(f"{data_dir} has no labels for behaviors {missing or '(none chosen)'}")
     cols = [data.behaviors.index(n) for n in names]
-    external = [c["id"] for c in data.configs if (c.get("mesh") or {}).get("sha1")
-                and is_external_test_mesh(c["mesh"]["sha1"])]
-    if external:
-        raise VglbError(f"{data_dir} labels {len(external)} configs of the external test meshes ({EXTERNAL_TEST_SET}): "
-                        "they are a test set only, never trained on")
+    _refuse_external_test_meshes(data, data_dir)
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     train_idx, val_idx = split_by_mesh(data.configs[:job.limit], job.val_fraction, rng)
@@ -263,6 +260,14 @@ def offline_test(model: SelectorBase, behaviors: list[str], data_dir, seed: int 
 
 
 @torch.no_grad()
+def _refuse_external_test_meshes(data, data_dir) -> None:
+    external = [c["id"] for c in data.configs if (c.get("mesh") or {}).get("sha1")
+                and is_external_test_mesh(c["mesh"]["sha1"])]
+    if external:
+        raise VglbError(f"{data_dir} labels {len(external)} configs of the external test meshes ({EXTERNAL_TEST_SET}): "
+                        "they are a test set only, never trained on")
+
+
 def _logits(model: SelectorBase, data, idx, rng, views, view_pool=None) -> torch.Tensor:
     """The model's scores (logits) of every behavior it ranks, on the configs `idx`."""
     model.eval()
@@ -279,3 +284,81 @@ def evaluate_offline(model: SelectorBase, data, idx, rng, views, cols=None, view
     rates = torch.as_tensor(data.success_rate[idx][:, cols])
     return {"val_loss": float(F.binary_cross_entropy_with_logits(logits, labels)),
             "val_selected_success": float(rates[torch.arange(len(idx)), logits.argmax(1)].mean())}
+
+
+# -- growing a trained selector by keys --------------------------------------------------------------
+
+KEY_MARGIN = 0.5  # score units (logits): how clearly a new key wins or loses against the incumbent
+
+
+def add_keys(base_ckpt, data_dir, out, epochs: int = 200, draws: int = 4, lr: float = 0.05, seed: int = 0,
+             views: tuple = (2, 5), log=print) -> dict:
+    """A trained selector grown by the behaviors `data_dir` labels that it does not score: the
+    object codes of every config (`draws` random view draws each) come from its frozen encoder,
+    and only the new behaviors' keys are fitted on them (training's loss plus a margin loss
+    against the incumbent: win where the new behavior does better, lose elsewhere; Adam, full
+    batch). The encoder, the old keys and the temperature are carried over bit for bit; the
+    new keys are appended, so the old behaviors keep their places."""
+    from vglb.selector.checkpoint import load_checkpoint
+
+    t0 = time.perf_counter()
+    model, meta = load_checkpoint(base_ckpt)
+    data = LabelDataset(data_dir)
+    if data.manifest["task"] != model.cfg.task:
+        raise VglbError(f"{data_dir} labels {data.manifest['task']}, not {model.cfg.task}")
+    new = [n for n in data.behaviors if n not in meta["behaviors"]]
+    if not new:
+        raise VglbError(f"{data_dir} labels no behavior that {base_ckpt} does not already score")
+    _refuse_external_test_meshes(data, data_dir)
+    check_int("--epochs", epochs, 1)
+    check_int("draws", draws, 1, 100)
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    model.eval()
+    idx = np.arange(len(data))
+    with torch.no_grad():
+        codes = torch.cat([model.codes([_sample(data[int(i)], rng, views) for i in idx[b:b + 32]])
+                           for _ in range(draws) for b in range(0, len(idx), 32)])
+    cols = [data.behaviors.index(n) for n in new]
+    y = torch.as_tensor(data.labels[:, cols], dtype=torch.float32).repeat(draws, 1)
+    with torch.no_grad():  # the incumbent: what the selector chose before, and its score
+        incumbent_score, incumbent = model.scores(codes).max(1)
+    # Where the new behavior does better than the incumbent it should win, elsewhere lose: better
+    # means a higher labelled rate when the data labels the old behaviors too, else its own success.
+    rates = torch.as_tensor(data.success_rate, dtype=torch.float32).repeat(draws, 1)
+    if all(n in data.behaviors for n in meta["behaviors"]):
+        old_cols = torch.as_tensor([data.behaviors.index(n) for n in meta["behaviors"]])
+        better = rates[:, cols] > rates[torch.arange(len(rates)), old_cols[incumbent]][:, None]
+    else:
+        better = y > 0.5
+    sign = torch.where(better, 1.0, -1.0)
+    keys = torch.nn.Parameter(torch.randn(len(new), model.cfg.code) * 0.1)
+    opt = torch.optim.Adam([keys], lr=lr)
+    for _ in range(epochs):
+        s_new = codes @ F.normalize(keys, dim=1).T / model.cfg.temperature
+        rank = F.relu(KEY_MARGIN - sign * (s_new - incumbent_score[:, None])).mean()
+        loss = F.binary_cross_entropy_with_logits(s_new, y) + rank
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    with torch.no_grad():  # on its own codes: how often the choice stays where the new behavior is no better
+        s_new = codes @ F.normalize(keys, dim=1).T / model.cfg.temperature
+        changed = (s_new > incumbent_score[:, None]).any(1)
+        not_better = ~better.any(1)
+        kept = float((~changed[not_better]).float().mean()) if not_better.any() else 1.0
+        gained = float(changed[~not_better].float().mean()) if (~not_better).any() else 0.0
+    grown = build_selector(SelectorConfig(**{**model.cfg.to_dict(), "n_behaviors": model.cfg.n_behaviors + len(new)}))
+    state = {k: v.clone() for k, v in model.state_dict().items()}
+    state["keys"] = torch.cat([state["keys"], keys.detach()])
+    grown.load_state_dict(state)
+    seconds = time.perf_counter() - t0
+    args = {**meta["train_args"], "added_keys": {"from": str(base_ckpt), "behaviors": new, "data": str(data_dir),
+                                                 "epochs": epochs, "draws": draws, "lr": lr, "seed": seed,
+                                                 "final_loss": float(loss.detach()), "seconds": seconds,
+                                                 "choice_kept_where_not_better": kept,
+                                                 "chosen_where_better": gained}}
+    save_checkpoint(out, grown, list(meta["behaviors"]) + new, meta["history"], args)
+    log(json.dumps({"added_keys": new, "final_loss": float(loss.detach()), "seconds": round(seconds, 1),
+                    "choice_kept_where_not_better": kept, "chosen_where_better": gained}))
+    return {"model": grown, "behaviors": list(meta["behaviors"]) + new, "added": new, "seconds": seconds,
+            "choice_kept_where_not_better": kept, "chosen_where_better": gained}
