@@ -27,7 +27,7 @@ from vglb.jobs import torch_device
 from vglb.labels.dataset import LabelDataset, read_manifest
 from vglb.objects.user_meshes import EXTERNAL_TEST_SET, is_external_test_mesh
 from vglb.selector.calibration import expected_calibration_error, fit_temperature, sigmoid
-from vglb.selector.checkpoint import save_checkpoint
+from vglb.selector.checkpoint import load_checkpoint, save_checkpoint
 from vglb.selector.model import (VIEW_ARRAYS, SelectorBase, SelectorConfig, build_selector, preset, sample_box,
                                  turn_views)
 from vglb.tasks import task_spec
@@ -259,7 +259,6 @@ def offline_test(model: SelectorBase, behaviors: list[str], data_dir, seed: int 
             "configs": len(data)}
 
 
-@torch.no_grad()
 def _refuse_external_test_meshes(data, data_dir) -> None:
     external = [c["id"] for c in data.configs if (c.get("mesh") or {}).get("sha1")
                 and is_external_test_mesh(c["mesh"]["sha1"])]
@@ -276,6 +275,7 @@ def _logits(model: SelectorBase, data, idx, rng, views, view_pool=None) -> torch
                           for b in range(0, len(idx), 32)])
 
 
+@torch.no_grad()
 def evaluate_offline(model: SelectorBase, data, idx, rng, views, cols=None, view_pool=None) -> dict:
     """Validation loss and the labelled success rate of the behavior the selector picks."""
     cols = list(range(len(data.behaviors))) if cols is None else cols
@@ -299,8 +299,6 @@ def add_keys(base_ckpt, data_dir, out, epochs: int = 200, draws: int = 4, lr: fl
     against the incumbent: win where the new behavior does better, lose elsewhere; Adam, full
     batch). The encoder, the old keys and the temperature are carried over bit for bit; the
     new keys are appended, so the old behaviors keep their places."""
-    from vglb.selector.checkpoint import load_checkpoint
-
     t0 = time.perf_counter()
     model, meta = load_checkpoint(base_ckpt)
     data = LabelDataset(data_dir)
