@@ -162,8 +162,9 @@ def _write_shard(path: Path, obs: dict) -> None:
 @dataclass(frozen=True)
 class CollectJob:
     """What `vglb collect` does: every behavior (or `behaviors`) on the split's configs (or the
-    given `configs`, e.g. from vglb.objects.user_meshes; or the first `limit`), `repeats` rollouts each, the object state from `source`, the paper's 5
-    views plus `extra_views` random ones observed per config at `image_size` px; `early_end`:
+    given `configs`, e.g. from vglb.objects.user_meshes; or the first `limit`), `repeats`
+    rollouts each, the object state from `source`, the paper's 5 views plus `extra_views`
+    random ones observed per config at `image_size` px; `early_end`:
     a rollout stops once it can no longer succeed (vglb.behaviors.rollout.run_rollout)."""
 
     task: str
