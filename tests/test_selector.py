@@ -138,6 +138,16 @@ def test_a_selector_over_a_subset_of_behaviors_loads_against_the_full_library(ti
     assert few["train_configs"] + few["val_configs"] == 3
 
 
+def test_calibrating_needs_the_held_out_meshes_a_checkpoint_was_trained_with(trained, tmp_path):
+    from vglb.selector.train import calibrate
+
+    ckpt, result = trained
+    assert result["val_configs"] == 0  # 6 configs: fewer than the 10 meshes a validation split needs
+    with pytest.raises(VglbError, match="without held-out meshes"):
+        calibrate(ckpt, tmp_path / "cal.pt", log=lambda _: None)
+    assert not (tmp_path / "cal.pt").exists()
+
+
 def test_a_key_only_addition_keeps_the_encoder_and_old_keys_and_the_choices_where_it_is_no_better(tiny, tmp_path):
     from vglb.selector.checkpoint import load_checkpoint
     from vglb.selector.train import TrainJob, add_keys, train

@@ -2,7 +2,7 @@ import json
 
 from vglb.commands.common import add_device, add_task, output_file
 from vglb.selector.model import ENCODERS, PRESETS
-from vglb.selector.train import TrainJob, add_keys, offline_test, train
+from vglb.selector.train import TrainJob, add_keys, calibrate, offline_test, train
 
 NAME, HELP = "train", "train the visual selector on a label dataset"
 D = TrainJob
@@ -38,11 +38,18 @@ def add_arguments(p) -> None:
     p.add_argument("--limit", type=int, help="only the first N configs of --data (a point of a learning curve)")
     p.add_argument("--add-to", metavar="CKPT", help="grow this trained selector by the behaviors --data labels that it "
                                                     "does not score: only their keys are trained, all else is kept")
+    p.add_argument("--calibrate", metavar="CKPT", help="only fit the temperature of this selector (trained before "
+                                                       "calibration existed) on the held-out meshes of its --data")
     add_device(p)
 
 
 def run(args) -> None:
     out = output_file(args.out)
+    if args.calibrate:
+        c = calibrate(args.calibrate, out, args.data)
+        print(f"wrote {out}: {args.calibrate} with temperature {c['temperature']:.3f} (validation ECE of the chosen "
+              f"behavior {c['val_ece_chosen_before']:.3f} -> {c['val_ece_chosen_after']:.3f})")
+        return
     if args.add_to:
         result = add_keys(args.add_to, args.data, out, seed=args.seed)
         print(f"wrote {out}: {args.add_to} grown by {len(result['added'])} keys ({', '.join(result['added'])}) "

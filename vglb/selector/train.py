@@ -227,15 +227,8 @@ def train(job: TrainJob, log=print) -> dict:
             break
     if best_state is not None:
         model.load_state_dict(best_state)
-    if len(val_idx):  # temperature on the held-out meshes' success rates, every behavior
-        logits = _logits(model, data, val_idx, np.random.default_rng(seed + 1), views, view_pool).numpy()
-        y = rates[val_idx].numpy()
-        t = fit_temperature(logits, y)
-        pick = np.arange(len(val_idx)), logits.argmax(1)
-        args["calibration"] = {
-            "temperature": t, "fitted_on": "validation configs (held-out training meshes): every behavior's rate",
-            "val_ece_chosen_before": expected_calibration_error(sigmoid(logits[pick]), y[pick]),
-            "val_ece_chosen_after": expected_calibration_error(sigmoid(logits[pick] / t), y[pick])}
+    if len(val_idx):
+        args["calibration"] = _calibration(model, data, val_idx, cols, seed, views, view_pool)
         log(json.dumps({"calibration": args["calibration"]}))
         save_checkpoint(out, model, names, history, args, state_dict=best_state)
     return {"history": history, "train_configs": len(train_idx), "val_configs": len(val_idx), "model": model,
@@ -257,6 +250,41 @@ def offline_test(model: SelectorBase, behaviors: list[str], data_dir, seed: int 
     return {"selected_success": out["val_selected_success"], "loss": out["val_loss"],
             "oracle": float(rates.max(1).mean()), "best_fixed_on_these_labels": float(rates.mean(0).max()),
             "configs": len(data)}
+
+
+def _calibration(model, data, val_idx, cols, seed: int, views, view_pool) -> dict:
+    """The temperature on the held-out meshes' success rates, every behavior (the validation
+    views of training: seed + 1), and the chosen behavior's ECE there before and after."""
+    logits = _logits(model, data, val_idx, np.random.default_rng(seed + 1), views, view_pool).numpy()
+    y = data.success_rate[val_idx][:, cols]
+    t = fit_temperature(logits, y)
+    pick = np.arange(len(val_idx)), logits.argmax(1)
+    return {"temperature": t, "fitted_on": "validation configs (held-out training meshes): every behavior's rate",
+            "val_configs": len(val_idx),
+            "val_ece_chosen_before": expected_calibration_error(sigmoid(logits[pick]), y[pick]),
+            "val_ece_chosen_after": expected_calibration_error(sigmoid(logits[pick] / t), y[pick])}
+
+
+def calibrate(ckpt, out, data_dir=None, log=print) -> dict:
+    """Fit the temperature of a selector trained before calibration existed: the same held-out
+    meshes its training split off (recomputed from its recorded data, seed and fraction), the
+    model unchanged; written to `out` with train_args.calibration added."""
+    model, meta = load_checkpoint(ckpt)
+    args = meta["train_args"]
+    data = LabelDataset(data_dir or args["data"])
+    missing = [n for n in meta["behaviors"] if n not in data.behaviors]
+    if missing:
+        raise VglbError(f"{data.path} has no labels for {missing[0]}: give the labels {ckpt} was trained on")
+    seed, job = args["seed"], args.get("job", {})
+    _, val_idx = split_by_mesh(data.configs[:job.get("limit")], args["val_fraction"], np.random.default_rng(seed))
+    if not len(val_idx):
+        raise VglbError(f"{ckpt} was trained without held-out meshes: nothing to calibrate on")
+    cols = [data.behaviors.index(n) for n in meta["behaviors"]]
+    view_pool = tuple(args["view_pool"]) if args.get("view_pool") else None
+    calibration = _calibration(model, data, val_idx, cols, seed, tuple(args["views"]), view_pool)
+    save_checkpoint(out, model, meta["behaviors"], meta["history"], {**args, "calibration": calibration})
+    log(json.dumps({"calibration": calibration}))
+    return calibration
 
 
 def _refuse_external_test_meshes(data, data_dir) -> None:
