@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from vglb.behaviors.base import AbstractState, StateSource, behavior_names, make_behavior
-from vglb.behaviors.grasp import TABLE2, TOP_GRASPS
+from vglb.behaviors.grasp import ORIENTED, TABLE2, TOP_GRASPS
 from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import VglbError
 from vglb.objects.catalogue import catalogue, get_config
@@ -17,9 +17,11 @@ def env():
     e.close()
 
 
-def test_library_is_table2():
+def test_library_is_table2_then_ours():
     names = behavior_names("grasp")
-    assert len(names) == 30 == len(set(names)) == len(TABLE2)
+    assert len(names) == 30 + len(ORIENTED) == len(set(names)) and len(TABLE2) == 30
+    assert all(n.startswith(f"g{i:02d}_") for i, n in enumerate(names))
+    assert all("obox" not in n for n in names[:30]) and all("obox" in n for n in names[30:])
     # Table 2's repeated first row is read as the first of the depth -0.023 block.
     assert TABLE2[6] == ((0, 0, 1), (0, 0, -0.023), 90, -90) and TABLE2[0] != TABLE2[6]
     assert len(set(TABLE2)) == 30
@@ -148,6 +150,45 @@ def test_an_edge_grasp_takes_the_rim_not_the_handle_above_it():
     no_points = AbstractState(*[getattr(s, f) for f in ("object_pos", "object_quat", "box_lo", "box_hi", "gripper_pos",
                                                         "gripper_rot", "finger_widths", "goal")])
     assert make_behavior("grasp", "g13_top_+y_el90_yaw0_d10").plan(no_points)[0][2] == pytest.approx(0.56 - 0.010)
+
+
+def _box_state(yaw_deg: float, size=(0.24, 0.10, 0.06), centre=(0.5, 0.05)):
+    """A box's surface points on the table, turned by yaw_deg, as ground truth gives them."""
+    a = np.deg2rad(yaw_deg)
+    turn = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    hx, hy, h = size[0] / 2, size[1] / 2, size[2]
+    grid = [[x, y, z] for x in np.linspace(-hx, hx, 13) for y in np.linspace(-hy, hy, 7) for z in (0.0, h)]
+    pts = np.array(grid)
+    pts[:, :2] = pts[:, :2] @ turn.T + centre
+    pts[:, 2] += 0.4
+    lo, hi = pts.min(0), pts.max(0)
+    return AbstractState((lo + hi) / 2, np.array([1.0, 0, 0, 0]), lo, hi, np.array([0.5, 0.0, 0.7]), np.eye(3),
+                         np.zeros(2), np.array([0.5, 0.0, 0.6]), pts)
+
+
+@pytest.mark.parametrize("yaw", [0.0, 35.0, -70.0])
+def test_oriented_box_grasps_turn_with_the_object(yaw):
+    """The oriented grasps act on the object as it lies: on a 24 x 10 cm box turned by any yaw
+    the far-end pinch sits at the end of the long side and closes along it, the long-side pinch
+    at the side's middle and the centre grasp across the narrow side; Table 2's world-aligned
+    +x edge grasp does not follow the turn."""
+    s = _box_state(yaw)
+    a = np.deg2rad(yaw)
+    u, v = np.array([np.cos(a), np.sin(a), 0.0]), np.array([-np.sin(a), np.cos(a), 0.0])
+    top = 0.4 + 0.06
+    for name, where, closes in (("g31_obox_top_+u_el90_yaw90_d23", 0.12 * u, u),
+                                ("g34_obox_top_+v_el90_yaw0_d23", 0.05 * v, v),
+                                ("g35_obox_top_centre_el90_yaw0_d23", 0 * u, v)):
+        g, approach, rot = make_behavior("grasp", name).plan(s)
+        assert g[:2] == pytest.approx(np.array([0.5, 0.05]) + where[:2], abs=1e-6), name
+        assert g[2] == pytest.approx(top - 0.023, abs=1e-6) and approach == pytest.approx([0, 0, -1], abs=1e-9)
+        assert abs(rot[:, 1] @ closes) == pytest.approx(1.0, abs=1e-6), name  # the fingers close along it
+    g, _, _ = make_behavior("grasp", "g32_obox_top_-u_el90_yaw90_d23").plan(s)
+    assert g[:2] == pytest.approx(np.array([0.5, 0.05]) - 0.12 * u[:2], abs=1e-6)
+    g, _, _ = make_behavior("grasp", "g17_top_+x_el90_yaw90_d23").plan(s)
+    assert g[0] == pytest.approx(s.box_hi[0], abs=1e-6)  # the world box's +x side, wherever the end is
+    assert make_behavior("grasp", "g35_obox_top_centre_el90_yaw0_d23").turned(30.0) == "g35_obox_top_centre_el90_yaw0_d23"
+    assert make_behavior("grasp", "g31_obox_top_+u_el90_yaw90_d23").turned(30.0) is None
 
 
 def test_top_grasps_keep_the_fingertips_above_the_table():

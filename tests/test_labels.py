@@ -170,8 +170,8 @@ def test_cli_lists_behaviors_and_dataset_info(reference):
     out = subprocess.run([sys.executable, "-m", "vglb.cli", "behaviors", "--task", "grasp", "--json"],
                          capture_output=True, text=True, check=True)
     lib = json.loads(out.stdout)["behaviors"]
-    assert len(lib) == 30 and len({b["name"] for b in lib}) == 30
-    assert sum(b["params"]["top_grasp"] for b in lib) == 18
+    assert len(lib) == 36 and len({b["name"] for b in lib}) == 36
+    assert sum(b["params"]["top_grasp"] for b in lib[:30]) == 18 and all(b["params"]["top_grasp"] for b in lib[30:])
     out = subprocess.run([sys.executable, "-m", "vglb.cli", "dataset", "info", str(reference), "--json"],
                          capture_output=True, text=True, check=True)
     assert json.loads(out.stdout) == json.loads(json.dumps(info(reference)))
@@ -336,3 +336,18 @@ def test_reuse_refuses_a_collection_whose_labels_would_differ(reference, tmp_pat
         run_collect(reference, reuse=str(reference))
     with pytest.raises(VglbError, match="does not exist"):
         run_collect(tmp_path / "b", reuse=str(tmp_path / "nowhere"))
+
+
+def test_collect_behaviors_option_names_a_subset_or_table2():
+    from vglb.behaviors.base import behavior_names
+    from vglb.commands.collect import behaviors_of
+
+    assert behaviors_of("grasp", None) is None  # the whole library
+    t2 = behaviors_of("grasp", "table2")
+    assert len(t2) == 30 and t2 == tuple(behavior_names("grasp")[:30])
+    assert behaviors_of("grasp", "g31_obox_top_+u_el90_yaw90_d23, g35_obox_top_centre_el90_yaw0_d23") == (
+        "g31_obox_top_+u_el90_yaw90_d23", "g35_obox_top_centre_el90_yaw0_d23")
+    with pytest.raises(VglbError, match="table2"):
+        behaviors_of("push", "table2")
+    with pytest.raises(VglbError, match="no behavior"):
+        behaviors_of("grasp", " , ")

@@ -25,6 +25,14 @@ carry keeps the offset seen when the fingers closed.
 Table 2 lists the first top grasp (yaw -90, depth -0.010) twice; the second copy opens the
 block of six at depth -0.023 whose other five yaws follow it, so we take it as the plainly
 intended ([0, 0, 1], [0, 0, -0.023], 90, -90).
+
+Ours, beyond Table 2 (ORIENTED, g30 on): the same parameters read in the frame of the object's
+oriented box (AbstractState.oriented_box: u along its longer side, yaw in [-90, 90) degrees so
+u points away from the robot, v across) instead of the world's axes. Table 2's edge grasps miss
+the rim of a turned object, and its wrist yaws come in 30-degree steps; these pinch the wall at
+the ends and long sides of the box as the object lies, and close across its narrow side at the
+centre. Appended after the 30, so labels and selectors of Table 2's library stay valid (and a
+trained selector grows by their keys alone: `vglb train --add-to`).
 """
 from __future__ import annotations
 
@@ -59,6 +67,15 @@ TABLE2 = [
     ((0, 1, 1), (0, -0.02, -0.004), 45, 0),
 ]
 TOP_GRASPS = 18  # the first 18 rows: gripper pointing straight down
+# (alpha, beta, gamma, eta) in the oriented box's frame (x: u, y: v); beta's xy turns with it.
+ORIENTED = [
+    ((1, 0, 1), (0, 0, -0.010), 90, 90),   # pinch across the wall at the far end
+    ((1, 0, 1), (0, 0, -0.023), 90, 90),
+    ((-1, 0, 1), (0, 0, -0.023), 90, 90),  # the near end
+    ((0, 1, 1), (0, 0, -0.010), 90, 0),    # across the wall of a long side
+    ((0, 1, 1), (0, 0, -0.023), 90, 0),
+    ((0, 0, 1), (0, 0, -0.023), 90, 0),    # at the centre, across the narrow side
+]
 
 PREGRASP_BACKOFF = 0.08
 LIFT_HEIGHT = 0.08
@@ -71,10 +88,18 @@ ARRIVED = 0.01  # m: the hand is at a waypoint
 TIMEOUT = {"approach": 45, "descend": 20, "close": 22, "lift": 15, "carry": 40}  # control steps
 
 
+def _row(index: int) -> tuple:
+    """(alpha, beta, gamma, eta, oriented) of behavior `index`: Table 2's, then ORIENTED."""
+    if index < len(TABLE2):
+        return (*TABLE2[index], False)
+    return (*ORIENTED[index - len(TABLE2)], True)
+
+
 def grasp_name(index: int) -> str:
-    alpha, beta, gamma, eta = TABLE2[index]
-    where = "centre" if alpha[:2] == (0, 0) else {(0, -1): "-y", (0, 1): "+y", (1, 0): "+x"}[alpha[:2]]
-    kind = "top" if gamma == 90 else "side"
+    alpha, beta, gamma, eta, oriented = _row(index)
+    axes = ("u", "v") if oriented else ("x", "y")
+    where = "centre" if alpha[:2] == (0, 0) else ("+" if sum(alpha[:2]) > 0 else "-") + axes[alpha[0] == 0]
+    kind = ("obox_" if oriented else "") + ("top" if gamma == 90 else "side")
     depth = f"d{round(-beta[2] * 1000):02d}"
     extra = "_in20" if beta[1] else ""
     return f"g{index:02d}_{kind}_{where}_el{gamma}_yaw{eta}_{depth}{extra}"
@@ -89,18 +114,25 @@ class GraspController(Behavior):
 
     def __init__(self, index: int):
         self.index = index
-        self.alpha, self.beta, self.gamma, self.eta = (np.array(TABLE2[index][0], float),
-                                                       np.array(TABLE2[index][1], float),
-                                                       float(TABLE2[index][2]), float(TABLE2[index][3]))
+        alpha, beta, gamma, eta, self.oriented = _row(index)
+        self.alpha, self.beta, self.gamma, self.eta = (np.array(alpha, float), np.array(beta, float),
+                                                       float(gamma), float(eta))
         self.name = grasp_name(index)
 
     def params(self) -> dict:
-        return {"alpha": self.alpha.tolist(), "beta": self.beta.tolist(), "gamma": self.gamma,
-                "eta": self.eta, "top_grasp": self.index < TOP_GRASPS}
+        p = {"alpha": self.alpha.tolist(), "beta": self.beta.tolist(), "gamma": self.gamma,
+             "eta": self.eta, "top_grasp": self.index < TOP_GRASPS or (self.oriented and self.gamma == 90)}
+        if self.oriented:  # Table 2's rows keep their parameters as stored with earlier labels
+            p["frame"] = "oriented_box"
+        return p
 
     def turned(self, degrees: float) -> str | None:
         """Only grasps at the box centre (alpha x, y = 0) turn with the object: the same grasp
-        with the wrist yaw turned by `degrees` (a parallel gripper repeats every 180 degrees)."""
+        with the wrist yaw turned by `degrees` (a parallel gripper repeats every 180 degrees).
+        The oriented centre grasp turns with the box itself; the oriented edge grasps would too,
+        but which end is u's flips when the box's yaw wraps, so they are left unknown."""
+        if self.oriented:
+            return self.name if not (self.alpha[0] or self.alpha[1]) else None
         if self.alpha[0] or self.alpha[1]:
             return None
         want = _wrap180(self.eta - degrees)
@@ -111,8 +143,17 @@ class GraspController(Behavior):
 
     def plan(self, state: AbstractState):
         """Grasp point, approach direction (unit, toward the object) and hand rotation."""
-        offset = self.alpha * state.half_extents + self.beta
-        g = state.box_centre + offset
+        eta = self.eta
+        if self.oriented:
+            centre, half, yaw = state.oriented_box
+            c, s = np.cos(yaw), np.sin(yaw)
+            turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            offset = turn @ (self.alpha * half + self.beta)
+            g = centre + offset
+            eta = self.eta + np.rad2deg(yaw)
+        else:
+            offset = self.alpha * state.half_extents + self.beta
+            g = state.box_centre + offset
         if (self.alpha[0] or self.alpha[1]) and state.object_points is not None:
             pts = state.object_points
             near = pts[np.linalg.norm(pts[:, :2] - g[:2], axis=1) < EDGE_BAND]
@@ -124,7 +165,7 @@ class GraspController(Behavior):
         d = np.array([0.0, 1.0, 0.0]) if np.linalg.norm(dxy) < 1e-6 else np.append(dxy / np.linalg.norm(dxy), 0.0)
         gam = np.deg2rad(self.gamma)
         approach = -(np.cos(gam) * d + np.array([0.0, 0.0, np.sin(gam)]))
-        return g, approach, hand_rotation(d, self.gamma, self.eta)
+        return g, approach, hand_rotation(d, self.gamma, eta)
 
     def reset(self, state: AbstractState) -> None:
         self.grasp_point, self.approach, rot = self.plan(state)
@@ -182,5 +223,5 @@ class GraspController(Behavior):
         return np.concatenate([self.cmd, self.quat, [grip]])
 
 
-for _i in range(len(TABLE2)):
+for _i in range(len(TABLE2) + len(ORIENTED)):
     register("grasp", grasp_name(_i), lambda i=_i: GraspController(i))

@@ -23,18 +23,38 @@ def add_arguments(p) -> None:
     p.add_argument("--full-length", action="store_true",
                    help="run every rollout to the end of its budget (default: stop one that can no longer succeed; "
                         "the same labels)")
+    p.add_argument("--behaviors", metavar="NAMES|table2",
+                   help="only these behaviors (comma-separated), or table2: the paper's 30 grasps without the ones "
+                        "added since (a collection started before them resumes so); default the whole library")
     p.add_argument("--reuse", metavar="DIR",
                    help="an earlier collection of the same world, task and split: take its pairs of the behaviors "
                         "whose parameters are unchanged (and its observations) instead of running them again")
+
+
+def behaviors_of(task: str, spec: str | None) -> tuple | None:
+    """The behaviors --behaviors names (None: the whole library)."""
+    if spec is None:
+        return None
+    if spec == "table2":
+        if task != "grasp":
+            raise VglbError("--behaviors table2 is the grasp library's first 30 (the paper's Table 2)")
+        from vglb.behaviors.grasp import TABLE2, grasp_name
+        return tuple(grasp_name(i) for i in range(len(TABLE2)))
+    names = tuple(n.strip() for n in spec.split(",") if n.strip())
+    if not names:
+        raise VglbError("--behaviors names no behavior")
+    return names
 
 
 def run(args) -> None:
     if args.split is None and args.meshes is None:
         raise VglbError("give --split (the catalogue's train or test), or --meshes")
     split = args.split or "test"
-    job = CollectJob(task=args.task, split=split, configs=mesh_configs_of(args, args.task, split), out=str(output_dir(args.out)), repeats=args.repeats,
+    job = CollectJob(task=args.task, split=split, configs=mesh_configs_of(args, args.task, split),
+                     out=str(output_dir(args.out)), repeats=args.repeats,
                      limit=args.limit, source=args.source, extra_views=args.extra_views,
-                     early_end=not args.full_length, reuse=args.reuse, runner=runner(args))
+                     early_end=not args.full_length, reuse=args.reuse,
+                     behaviors=behaviors_of(args.task, args.behaviors), runner=runner(args))
     summary = collect(job)
     c = summary["counts"]
     print(f"{args.out}: {c['configs_done']}/{c['configs']} configs, {c['pairs_done']} pairs, "

@@ -200,7 +200,9 @@ def evaluate_config(job: dict) -> dict:
             choices["best_fixed"] = job["best_fixed"]
         choices.update(job["fixed"])
         rng = np.random.default_rng([int(cfg.id, 16) % 2**32, 7, PROTOCOLS.index(protocol)])
-        choices["random"] = library[int(rng.integers(len(library)))]
+        # from the behaviors the 3D selector chooses among (a library grown since does not change it)
+        pool = selectors["selector_3d"][1]["behaviors"]
+        choices["random"] = pool[int(rng.integers(len(pool)))]
         done, methods = {}, {}
         for method, behavior in choices.items():
             if behavior is None:
