@@ -60,8 +60,10 @@ def test_evaluate_executes_every_method_and_resumes(setup, tmp_path):
     for name, m in res["methods"].items():
         assert m["n_configs"] == 2 and m["ci95"][0] <= m["success_rate"] <= m["ci95"][1]
         assert sum(c["n_configs"] for c in m["per_category"].values()) == 2 and sum(m["outcomes"].values()) == 2
-        # offline: the labelled rate of the choice (random draws from all 30, only 3 are labelled here)
-        assert ("offline_success" in m) == (name != "random")
+        # offline: the labelled rate of the choice (random draws from the selector's 3 behaviors, all labelled)
+        assert "offline_success" in m
+    records = [json.loads(line) for line in (out / RECORDS).read_text().splitlines()]
+    assert all(r["methods"]["random"]["behavior"] in BEHAVIORS for r in records)
     assert res["best_fixed_behavior"] in BEHAVIORS and set(res["protocols"]) == {"random", "front"}
     assert res["table3"]["selector:train_multi_test_single"]["protocol"] == "front"
     on_disk = json.loads((out / "results.json").read_text())

@@ -150,7 +150,7 @@ def test_calibrating_needs_the_held_out_meshes_a_checkpoint_was_trained_with(tra
 
 def test_a_key_only_addition_keeps_the_encoder_and_old_keys_and_the_choices_where_it_is_no_better(tiny, tmp_path):
     from vglb.selector.checkpoint import load_checkpoint
-    from vglb.selector.train import TrainJob, add_keys, train
+    from vglb.selector.train import TrainJob, add_keys, growth_test, train
 
     train(TrainJob(tiny, tmp_path / "three.pt", epochs=10, batch=6, lr=3e-3, seed=0, behaviors=BEHAVIORS[:3]),
           log=lambda _: None)
@@ -163,6 +163,11 @@ def test_a_key_only_addition_keeps_the_encoder_and_old_keys_and_the_choices_wher
     assert torch.equal(now["keys"][:3], old["keys"]) and now["keys"].shape[0] == 4
     assert meta["train_args"]["added_keys"]["behaviors"] == BEHAVIORS[3:]
     assert grown["choice_kept_where_not_better"] == 1.0  # on its small set: no choice changed where no better
+    g = growth_test(tmp_path / "three.pt", tmp_path / "four.pt", tiny)  # the same labels, fresh view draws
+    assert g["added"] == BEHAVIORS[3:] and g["configs"] == g["configs_where_added_not_better"] + g["configs_where_added_better"]
+    assert g["oracle_grown"] >= g["oracle_base_behaviors"] and 0.0 <= g["choice_kept_where_added_not_better"] <= 1.0
+    with pytest.raises(VglbError, match="not .* grown by keys"):
+        growth_test(tmp_path / "four.pt", tmp_path / "three.pt", tiny)
     with pytest.raises(VglbError, match="does not already score"):
         add_keys(tmp_path / "four.pt", tiny, tmp_path / "five.pt", log=lambda _: None)
 
@@ -200,9 +205,11 @@ def test_turning_the_world_turns_the_lifted_points_and_the_centre_grasp_labels()
     names = behavior_names("grasp")
     library = [make_behavior("grasp", n) for n in names]
     src, known = yaw_relabelling(library, 90.0)
-    assert known.sum() == 12 and names[src[names.index("g06_top_centre_el90_yaw-90_d23")]].startswith("g09")
+    assert known[:30].sum() == 12 and names[src[names.index("g06_top_centre_el90_yaw-90_d23")]].startswith("g09")
     back, _ = yaw_relabelling(library, -90.0)
-    assert all(src[back[j]] == j for j in range(30) if known[j])
+    assert all(src[back[j]] == j for j in range(len(names)) if known[j])
+    g35 = names.index("g35_obox_top_centre_el90_yaw0_d23")  # the oriented centre grasp turns with the object
+    assert known[g35] and src[g35] == g35 and not known[names.index("g31_obox_top_+u_el90_yaw90_d23")]
     assert not known[names.index("g24_side_+y_el45_yaw0_d23")]
 
 

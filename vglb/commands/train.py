@@ -2,7 +2,7 @@ import json
 
 from vglb.commands.common import add_device, add_task, output_file
 from vglb.selector.model import ENCODERS, PRESETS
-from vglb.selector.train import TrainJob, add_keys, calibrate, offline_test, train
+from vglb.selector.train import TrainJob, add_keys, calibrate, growth_test, offline_test, train
 
 NAME, HELP = "train", "train the visual selector on a label dataset"
 D = TrainJob
@@ -34,7 +34,8 @@ def add_arguments(p) -> None:
                    help="lift into the goal's frame (x from the object to the goal), e.g. for pushing (3d encoder)")
     p.add_argument("--min-views", type=int, default=D.views[0])
     p.add_argument("--max-views", type=int, default=D.views[1])
-    p.add_argument("--test-data", help="another label dataset to report the offline metric on")
+    p.add_argument("--test-data", help="another label dataset to report the offline metric on (with --add-to: the "
+                                       "grown selector against the one it grew from)")
     p.add_argument("--limit", type=int, help="only the first N configs of --data (a point of a learning curve)")
     p.add_argument("--add-to", metavar="CKPT", help="grow this trained selector by the behaviors --data labels that it "
                                                     "does not score: only their keys are trained, all else is kept")
@@ -54,6 +55,8 @@ def run(args) -> None:
         result = add_keys(args.add_to, args.data, out, seed=args.seed)
         print(f"wrote {out}: {args.add_to} grown by {len(result['added'])} keys ({', '.join(result['added'])}) "
               f"in {result['seconds']:.0f} s")
+        if args.test_data:
+            print(json.dumps({"growth_test": growth_test(args.add_to, out, args.test_data, seed=args.seed)}))
         return
     front = args.train_views == "front"
     job = TrainJob(data=args.data, out=str(out), task=args.task, epochs=args.epochs, batch=args.batch, lr=args.lr,

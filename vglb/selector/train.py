@@ -314,6 +314,41 @@ def evaluate_offline(model: SelectorBase, data, idx, rng, views, cols=None, view
             "val_selected_success": float(rates[torch.arange(len(idx)), logits.argmax(1)].mean())}
 
 
+@torch.no_grad()
+def growth_test(base_ckpt, grown_ckpt, data_dir, seed: int = 0, views: tuple = (2, 5)) -> dict:
+    """A grown selector against the one it grew from, offline on another label dataset (the
+    test split) labelling every behavior of the grown one, the same views for both: each one's
+    labelled success, and where no added behavior's label beats the base's choice, how often the
+    grown selector keeps that choice (the claim: old choices survive growth); where one does,
+    how often it switches to an added behavior."""
+    base, base_meta = load_checkpoint(base_ckpt)
+    grown, grown_meta = load_checkpoint(grown_ckpt)
+    added = [n for n in grown_meta["behaviors"] if n not in base_meta["behaviors"]]
+    if grown_meta["behaviors"][:len(base_meta["behaviors"])] != base_meta["behaviors"] or not added:
+        raise VglbError(f"{grown_ckpt} is not {base_ckpt} grown by keys (vglb train --add-to)")
+    data = LabelDataset(data_dir)
+    missing = [n for n in grown_meta["behaviors"] if n not in data.behaviors]
+    if missing:
+        raise VglbError(f"{data_dir} has no labels for behaviors the grown selector scores: {missing[:3]}")
+    samples = [_sample(data[i], np.random.default_rng([seed, i]), views) for i in range(len(data))]
+    rates = data.success_rate[:, [data.behaviors.index(n) for n in grown_meta["behaviors"]]]
+    base.eval(), grown.eval()
+    pick_base = torch.cat([base(samples[b:b + 32]) for b in range(0, len(samples), 32)]).argmax(1).numpy()
+    pick_grown = torch.cat([grown(samples[b:b + 32]) for b in range(0, len(samples), 32)]).argmax(1).numpy()
+    rows = np.arange(len(samples))
+    n_old = len(base_meta["behaviors"])
+    better = (rates[:, n_old:] > rates[rows, pick_base][:, None]).any(1)
+    return {"configs": len(samples), "added": added,
+            "base_selected_success": float(rates[rows, pick_base].mean()),
+            "grown_selected_success": float(rates[rows, pick_grown].mean()),
+            "oracle_base_behaviors": float(rates[:, :n_old].max(1).mean()), "oracle_grown": float(rates.max(1).mean()),
+            "configs_where_added_not_better": int((~better).sum()),
+            "choice_kept_where_added_not_better": float((pick_grown[~better] == pick_base[~better]).mean())
+            if (~better).any() else 1.0,
+            "configs_where_added_better": int(better.sum()),
+            "switched_to_added_where_better": float((pick_grown[better] >= n_old).mean()) if better.any() else 0.0}
+
+
 # -- growing a trained selector by keys --------------------------------------------------------------
 
 KEY_MARGIN = 0.5  # score units (logits): how clearly a new key wins or loses against the incumbent
