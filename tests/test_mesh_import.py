@@ -191,7 +191,7 @@ def test_child_decomposition_equals_in_process(tmp_path):
     b.apply_translation((0.04, 0, 0.07))
     path = tmp_path / "ell.obj"
     trimesh.util.concatenate([a, b]).export(path)
-    v, f = mesh_import._load(path)
+    v, f = mesh_import.load_mesh(path)
     child = mesh_import._run_isolated(path, v, f)
     here = mesh_import.coacd_parts(v, f)
     assert len(child) == len(here) >= 2

@@ -256,3 +256,25 @@ def test_the_goal_frame_undoes_a_turn_of_the_whole_scene(tiny):
         assert torch.allclose(model.codes([sample]), model.codes([turned]), atol=1e-5)
     with pytest.raises(VglbError, match="needs the task's goal"):
         goal_frame_sample({k: v for k, v in sample.items() if k != "goal"})
+
+
+def test_training_calibrates_on_held_out_meshes_as_calibrate_does_afterwards(tiny, tmp_path, monkeypatch):
+    """train() fits the temperature on its held-out meshes (here one of the tiny set's two: the
+    10-mesh minimum is lowered); `vglb train --calibrate` on the saved checkpoint finds the same
+    held-out configs and the same temperature."""
+    from vglb.selector import train as train_module
+    from vglb.selector.checkpoint import load_checkpoint
+    from vglb.selector.train import TrainJob, calibrate, train
+
+    monkeypatch.setattr(train_module, "MIN_MESHES_FOR_VALIDATION", 2)
+
+    result = train(TrainJob(tiny, tmp_path / "sel.pt", epochs=3, batch=6, seed=0, val_fraction=0.5,
+                            behaviors=BEHAVIORS[:3]), log=lambda _: None)
+    assert result["val_configs"] > 0 and result["train_configs"] > 0
+    _, meta = load_checkpoint(tmp_path / "sel.pt")
+    c = meta["train_args"]["calibration"]
+    assert c["temperature"] > 0 and c["val_configs"] == result["val_configs"]
+    assert 0.0 <= c["val_ece_chosen_after"] <= 1.0 and 0.0 <= c["val_ece_chosen_before"] <= 1.0
+    again = calibrate(tmp_path / "sel.pt", tmp_path / "again.pt", tiny, log=lambda _: None)
+    assert again["temperature"] == pytest.approx(c["temperature"], rel=1e-6)
+    assert again["val_configs"] == c["val_configs"]

@@ -166,7 +166,7 @@ def _decomposition(path: Path, scale=None, target=COACD_TARGET,
     if cached.exists():
         with np.load(cached) as z:
             return [z[k] for k in sorted(z.files, key=lambda k: int(k[1:]))]
-    verts, faces = _load(path)
+    verts, faces = load_mesh(path)
     if scale is not None:
         _check_size(path, verts * np.broadcast_to(np.asarray(scale, float), (3,)), scale)
     hulls = _run_isolated(path, verts, faces, target, timeout)
@@ -245,7 +245,8 @@ def _run_isolated(path: Path, vertices: np.ndarray, faces: np.ndarray, target=CO
             return [z[k] for k in sorted(z.files, key=lambda k: int(k[1:]))]
 
 
-def _load(path: Path):
+def load_mesh(path: Path):
+    """(vertices, faces) of a mesh file, as trimesh reads it; a VglbError for what is not a mesh."""
     import trimesh
 
     # Read twice: unprocessed, to see the file's own vertices (processing silently drops NaN and

@@ -18,8 +18,8 @@ from vglb.errors import VglbError, check_int
 from vglb.objects.catalogue import (CATALOGUE_SEED, FLIPS, START_RANGE, TASKS, Config, random_colour,
                                     resting_height, sample_goal)
 from vglb.objects.materials import MATERIALS
-from vglb.objects.mesh_import import (COACD_TIMEOUT_S, EXTENT_RANGE, MESH_SUFFIXES, _load, content_hash,
-                                      import_mesh)
+from vglb.objects.mesh_import import (COACD_TIMEOUT_S, EXTENT_RANGE, MESH_SUFFIXES, content_hash, import_mesh,
+                                      load_mesh)
 
 MAX_POSES = 100
 # The external real-object test set (`--meshes pybullet_data`): the object meshes that ship with
@@ -124,7 +124,7 @@ def mesh_configs(task: str, spec, split: str = "test", size: float | None = None
                 raise VglbError(f"the same content as {seen[digest]}")
             s = 1.0 if scale is None else scale
             if sizes is not None:
-                verts, _ = _load(path)
+                verts, _ = load_mesh(path)
                 want = np.random.default_rng([CATALOGUE_SEED, int(seed), int(digest[:8], 16)]).uniform(*sizes)
                 s = float(want) / float((verts.max(0) - verts.min(0)).max())
             shape = import_mesh(path, scale=s, mass=mass, density=density, material=material, timeout=timeout)
