@@ -1,6 +1,6 @@
-"""The main job (`make demo`): unseen test objects, observed from random cameras, a behavior
-chosen for each by the shipped (pretrained) selector and executed in the simulator; the
-evaluation report with rollout videos, and pictures of what the cameras saw.
+"""The main job (`make demo`), for each task: unseen test objects, observed from random
+cameras, a behavior chosen for each by the task's shipped (pretrained) selector and executed in
+the simulator; the evaluation report with rollout videos, and pictures of what the cameras saw.
 
 No labels are read: the demo shows the selector (and, beside it, the best fixed behavior on
 the training labels and a random one) on objects it never saw. The full measured table is
@@ -24,20 +24,22 @@ from vglb.selector.checkpoint import pretrained_selector
 from vglb.tasks import make_env
 
 
-def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, workers: int | None = None) -> dict:
+def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, workers: int | None = None,
+             task: str = "grasp") -> dict:
     out = Path(out)
-    configs = catalogue("grasp", "test")
+    configs = catalogue(task, "test")
     if not 1 <= n_objects <= len(configs):
         raise VglbError(f"--objects must be 1..{len(configs)}, got {n_objects}")
     out.mkdir(parents=True, exist_ok=True)
     indices = sorted(int(i) for i in np.random.default_rng(seed).choice(len(configs), n_objects, replace=False))
-    selector = Path(selector) if selector else pretrained_selector("grasp")
+    selector = Path(selector) if selector else pretrained_selector(task)
     run_dir = out / f"evaluation_seed{seed}"
     shutil.rmtree(run_dir, ignore_errors=True)  # a demo starts afresh (the selector may have changed)
     results = evaluate(EvaluateJob(out=str(run_dir), selectors={"selector_3d": str(selector)}, indices=indices,
-                                   protocols=("random",), videos=2, runner=Runner(workers=workers),
-                                   command=f"vglb demo --out {out} --seed {seed}"), progress=False)
-    env = make_env("grasp", split="test", render_views=False)
+                                   protocols=("random",), videos=2, runner=Runner(workers=workers), task=task,
+                                   command=f"vglb demo --task {task} --out {out.parent} --seed {seed}"),
+                       progress=False)
+    env = make_env(task, split="test", render_views=False)
     pictures = []
     for i in indices[:3]:  # what the selector's cameras saw
         cfg = configs[i]
@@ -46,7 +48,7 @@ def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, worker
                           views_sheet(env.observe_views(protocol_views("random", cfg.id, 3))))
         pictures.append(pic.name)
     env.close()
-    summary = {"seed": seed, "selector": str(selector), "configs": [configs[i].id for i in indices],
+    summary = {"task": task, "seed": seed, "selector": str(selector), "configs": [configs[i].id for i in indices],
                "report": str((run_dir / "report.md").relative_to(out)), "pictures": pictures,
                "success": {n: m["success_rate"] for n, m in results["methods"].items()},
                "videos": [str(Path(run_dir.name) / v["video"]) for v in results["videos"]]}
