@@ -27,6 +27,11 @@ def _sleep(vertices, faces):
     time.sleep(60)
 
 
+def _spin(vertices, faces):
+    while True:
+        pass
+
+
 def _box_obj(path, size=(0.1, 0.1, 0.1)):
     import trimesh
 
@@ -176,8 +181,14 @@ def test_decomposition_child_error_and_timeout(tmp_path):
     with pytest.raises(VglbError, match=r"CoACD crashed \(exit code 1\) on m\.obj "
                                         r"\(RuntimeError: no manifold here\)"):
         mesh_import._run_isolated("m.obj", v, f, target=_raise)
+    # The limit is CPU time: a busy child is stopped once it has used it, whatever else runs ...
     t = time.monotonic()
-    with pytest.raises(VglbError, match=r"CoACD ran past its 1 s limit on m\.obj and was stopped"):
+    with pytest.raises(VglbError, match=r"CoACD ran past its 1 CPU-s limit on m\.obj and was stopped"):
+        mesh_import._run_isolated("m.obj", v, f, target=_spin, timeout=1)
+    assert time.monotonic() - t < 15
+    # ... and one that waits without computing, by the wall-clock backstop (3 x 1 s + 5 s).
+    t = time.monotonic()
+    with pytest.raises(VglbError, match=r"CoACD ran past 8 s of wall time on m\.obj and was stopped"):
         mesh_import._run_isolated("m.obj", v, f, target=_sleep, timeout=1)
     assert time.monotonic() - t < 20
 

@@ -41,8 +41,9 @@ MASS_RANGE = (0.001, 3.0)  # kg
 # Densest element (osmium). The convex pieces never undercount a mesh's volume, so no real
 # object gets a higher density from mass / volume: above it the mass or scale is a mistake.
 DENSITY_MAX = 22_600.0  # kg/m^3
-# The longest a decomposition may take before its child process is stopped. Household meshes of
-# up to ~100k triangles take seconds to a minute; a mesh that takes 5 minutes needs simplifying.
+# The most CPU time a decomposition may use before its child process is stopped (CPU, not wall
+# time: the same meshes are skipped on a busy machine as on an idle one). Household meshes of up
+# to ~100k triangles take seconds to a minute; a mesh that takes 5 minutes needs simplifying.
 COACD_TIMEOUT_S = 300.0
 # What the child process runs: "module:function", called as function(vertices, faces) -> hulls.
 COACD_TARGET = "vglb.objects.mesh_import:coacd_parts"
@@ -65,7 +66,7 @@ def import_mesh(path, scale=1.0, mass: float | None = None, density: float | Non
     vglb.objects.materials.MATERIALS) sets every piece's friction. The scaled
     object must be a table-top object: largest side within EXTENT_RANGE, mass within MASS_RANGE,
     density at most DENSITY_MAX; anything else is a VglbError naming the value and the range.
-    A fresh decomposition running past `timeout` s is stopped (a VglbError)."""
+    A fresh decomposition using more than `timeout` CPU seconds is stopped (a VglbError)."""
     path = Path(path)
     s = _scale(scale)
     if mass is not None:
@@ -190,12 +191,22 @@ def coacd_parts(vertices: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
 
 
 # The child: import the target by name, read the mesh, write the pieces. sys.path is the
-# parent's, so a target defined anywhere the parent can import (a test module) is found. Its own
-# alarm, a little after the parent's limit, ends it even if the parent was killed meanwhile.
+# parent's, so a target defined anywhere the parent can import (a test module) is found. The
+# limit is on its CPU time (RLIMIT_CPU: SIGXCPU), so whether a mesh is skipped does not depend on
+# what else the machine runs; the parent's wall-clock backstop (WALL_BACKSTOP x the limit) ends a
+# child that waits without computing, and the child's own alarm a little after it ends one whose
+# parent was killed meanwhile.
+WALL_BACKSTOP = 3.0
 _CHILD = """
-import importlib, json, signal, sys
+import importlib, json, math, signal, sys
+limit = float(sys.argv[5])
+try:
+    import resource
+    resource.setrlimit(resource.RLIMIT_CPU, (math.ceil(limit), math.ceil(limit) + 5))
+except (ImportError, ValueError, OSError):
+    pass
 if hasattr(signal, "alarm"):
-    signal.alarm(int(float(sys.argv[5])) + 10)
+    signal.alarm(int(float(sys.argv[6])) + 10)
 sys.path[:] = json.loads(sys.argv[4])
 import numpy as np
 module, _, name = sys.argv[1].partition(":")
@@ -215,18 +226,24 @@ def _run_isolated(path: Path, vertices: np.ndarray, faces: np.ndarray, target=CO
 
     `target` is "module:function" or a module-level function (a spawned child cannot see a
     monkeypatched attribute, so the function to run is named here). The child exiting on a signal
-    or with an error, or running past `timeout` seconds, is a VglbError naming `path`."""
+    or with an error, or using more than `timeout` CPU seconds (or WALL_BACKSTOP x `timeout` of
+    wall time), is a VglbError naming `path`."""
     if callable(target):
         target = f"{target.__module__}:{target.__qualname__}"
     with tempfile.TemporaryDirectory(prefix="vglb-coacd-") as tmp:
         src, dst = Path(tmp) / "mesh.npz", Path(tmp) / "hulls.npz"
         np.savez(src, vertices=np.asarray(vertices, float), faces=np.asarray(faces, np.int64))
-        cmd = [sys.executable, "-c", _CHILD, target, str(src), str(dst), json.dumps(sys.path), str(timeout)]
+        wall = WALL_BACKSTOP * timeout + 5
+        cmd = [sys.executable, "-c", _CHILD, target, str(src), str(dst), json.dumps(sys.path), str(timeout),
+               str(wall)]
         try:
-            done = subprocess.run(cmd, capture_output=True, text=True, errors="replace", timeout=timeout)
+            done = subprocess.run(cmd, capture_output=True, text=True, errors="replace", timeout=wall)
         except subprocess.TimeoutExpired:
-            raise VglbError(f"CoACD ran past its {timeout:g} s limit on {path} and was stopped; "
+            raise VglbError(f"CoACD ran past {wall:g} s of wall time on {path} and was stopped; "
                             f"simplify the mesh (fewer triangles) or repair it") from None
+        if hasattr(signal, "SIGXCPU") and done.returncode == -signal.SIGXCPU:
+            raise VglbError(f"CoACD ran past its {timeout:g} CPU-s limit on {path} and was stopped; "
+                            f"simplify the mesh (fewer triangles) or repair it")
         if done.returncode != 0:
             rc = done.returncode
             if rc < 0:
