@@ -193,6 +193,19 @@ def test_decomposition_child_error_and_timeout(tmp_path):
     assert time.monotonic() - t < 20
 
 
+def test_a_mesh_over_the_cpu_limit_is_remembered_not_decomposed_again(tmp_path, fresh_cache):
+    path = _box_obj(tmp_path / "slow.obj")
+    with pytest.raises(mesh_import.DecompositionTooLong, match="1 CPU-s limit"):
+        mesh_import._decomposition(path, target=_spin, timeout=1)
+    t = time.monotonic()
+    with pytest.raises(mesh_import.DecompositionTooLong, match="remembered from an earlier run"):
+        mesh_import._decomposition(path, target=_spin, timeout=1)
+    assert time.monotonic() - t < 0.5  # no child ran
+    # A larger limit tries again; the real decomposition, once it succeeds, is cached as always.
+    assert len(mesh_import._decomposition(path, timeout=10)) == 1
+    assert len(list(fresh_cache.glob("meshes/*.npz"))) == 1
+
+
 def test_child_decomposition_equals_in_process(tmp_path):
     """Isolation changes nothing: the child's pieces are CoACD's, bit for bit."""
     import trimesh

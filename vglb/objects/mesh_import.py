@@ -167,10 +167,25 @@ def _decomposition(path: Path, scale=None, target=COACD_TARGET,
     if cached.exists():
         with np.load(cached) as z:
             return [z[k] for k in sorted(z.files, key=lambda k: int(k[1:]))]
+    # A mesh that used up a CPU limit at least this large is not decomposed again (minutes each
+    # time: the pybullet_data test set's lego brick is read by every collection and evaluation).
+    over = cache_dir("meshes") / f"{key}.over_limit.json"
+    if over.exists():
+        try:
+            known = json.loads(over.read_text())
+        except (OSError, ValueError):
+            known = {}
+        if known.get("cpu_limit_s", 0) >= timeout:
+            raise DecompositionTooLong(f"{known['message']} (remembered from an earlier run: remove {over} to try again)")
     verts, faces = load_mesh(path)
     if scale is not None:
         _check_size(path, verts * np.broadcast_to(np.asarray(scale, float), (3,)), scale)
-    hulls = _run_isolated(path, verts, faces, target, timeout)
+    try:
+        hulls = _run_isolated(path, verts, faces, target, timeout)
+    except DecompositionTooLong as err:
+        with atomic_path(over) as tmp:
+            Path(tmp).write_text(json.dumps({"cpu_limit_s": timeout, "message": str(err)}))
+        raise
     hulls = [np.asarray(h, float) for h in hulls if len(h) >= 4]
     if not hulls:
         raise VglbError(f"convex decomposition of {path} produced no solid piece")
@@ -197,6 +212,11 @@ def coacd_parts(vertices: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
 # child that waits without computing, and the child's own alarm a little after it ends one whose
 # parent was killed meanwhile.
 WALL_BACKSTOP = 3.0
+
+
+class DecompositionTooLong(VglbError):
+    """CoACD used up its CPU limit on a mesh (the same mesh does so again: remembered)."""
+
 _CHILD = """
 import importlib, json, math, signal, sys
 limit = float(sys.argv[5])
@@ -242,7 +262,7 @@ def _run_isolated(path: Path, vertices: np.ndarray, faces: np.ndarray, target=CO
             raise VglbError(f"CoACD ran past {wall:g} s of wall time on {path} and was stopped; "
                             f"simplify the mesh (fewer triangles) or repair it") from None
         if hasattr(signal, "SIGXCPU") and done.returncode == -signal.SIGXCPU:
-            raise VglbError(f"CoACD ran past its {timeout:g} CPU-s limit on {path} and was stopped; "
+            raise DecompositionTooLong(f"CoACD ran past its {timeout:g} CPU-s limit on {path} and was stopped; "
                             f"simplify the mesh (fewer triangles) or repair it")
         if done.returncode != 0:
             rc = done.returncode
