@@ -187,7 +187,8 @@ def test_oriented_box_grasps_turn_with_the_object(yaw):
     assert g[:2] == pytest.approx(np.array([0.5, 0.05]) - 0.12 * u[:2], abs=1e-6)
     g, _, _ = make_behavior("grasp", "g17_top_+x_el90_yaw90_d23").plan(s)
     assert g[0] == pytest.approx(s.box_hi[0], abs=1e-6)  # the world box's +x side, wherever the end is
-    assert make_behavior("grasp", "g35_obox_top_centre_el90_yaw0_d23").turned(30.0) == "g35_obox_top_centre_el90_yaw0_d23"
+    centre = "g35_obox_top_centre_el90_yaw0_d23"
+    assert make_behavior("grasp", centre).turned(30.0) == centre
     assert make_behavior("grasp", "g31_obox_top_+u_el90_yaw90_d23").turned(30.0) is None
 
 

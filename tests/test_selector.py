@@ -164,7 +164,8 @@ def test_a_key_only_addition_keeps_the_encoder_and_old_keys_and_the_choices_wher
     assert meta["train_args"]["added_keys"]["behaviors"] == BEHAVIORS[3:]
     assert grown["choice_kept_where_not_better"] == 1.0  # on its small set: no choice changed where no better
     g = growth_test(tmp_path / "three.pt", tmp_path / "four.pt", tiny)  # the same labels, fresh view draws
-    assert g["added"] == BEHAVIORS[3:] and g["configs"] == g["configs_where_added_not_better"] + g["configs_where_added_better"]
+    assert g["added"] == BEHAVIORS[3:]
+    assert g["configs"] == g["configs_where_added_not_better"] + g["configs_where_added_better"]
     assert g["oracle_grown"] >= g["oracle_base_behaviors"] and 0.0 <= g["choice_kept_where_added_not_better"] <= 1.0
     with pytest.raises(VglbError, match="not .* grown by keys"):
         growth_test(tmp_path / "four.pt", tmp_path / "three.pt", tiny)
@@ -278,3 +279,14 @@ def test_training_calibrates_on_held_out_meshes_as_calibrate_does_afterwards(tin
     again = calibrate(tmp_path / "sel.pt", tmp_path / "again.pt", tiny, log=lambda _: None)
     assert again["temperature"] == pytest.approx(c["temperature"], rel=1e-6)
     assert again["val_configs"] == c["val_configs"]
+
+
+def test_validation_holds_out_user_meshes_by_content():
+    """User meshes share category "custom" and shape seed 0: their content tells them apart."""
+    from vglb.selector.train import split_by_mesh
+
+    configs = [{"category": "custom", "shape_seed": 0, "mesh": {"sha1": f"{m:016x}"}} for m in range(20) for _ in (0, 1)]
+    train, val = split_by_mesh(configs, 0.1, np.random.default_rng(0))
+    assert len(val) == 4 and len(train) == 36  # 2 of the 20 meshes, both configs of each
+    held = {configs[i]["mesh"]["sha1"] for i in val}
+    assert len(held) == 2 and not held & {configs[i]["mesh"]["sha1"] for i in train}

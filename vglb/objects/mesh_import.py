@@ -176,7 +176,8 @@ def _decomposition(path: Path, scale=None, target=COACD_TARGET,
         except (OSError, ValueError):
             known = {}
         if known.get("cpu_limit_s", 0) >= timeout:
-            raise DecompositionTooLong(f"{known['message']} (remembered from an earlier run: remove {over} to try again)")
+            said = known.get("message", f"CoACD used up its CPU limit on {path}")
+            raise DecompositionTooLong(f"{said} (remembered from an earlier run: remove {over} to try again)")
     verts, faces = load_mesh(path)
     if scale is not None:
         _check_size(path, verts * np.broadcast_to(np.asarray(scale, float), (3,)), scale)

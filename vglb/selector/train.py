@@ -57,12 +57,16 @@ MIN_MESHES_FOR_VALIDATION = 10  # fewer: every mesh is trained on, none held out
 
 
 def split_by_mesh(configs: list[dict], fraction: float, rng: np.random.Generator) -> tuple:
-    """(train indices, validation indices): a `fraction` of the meshes, all their configs held out."""
-    meshes = sorted({(c["category"], c["shape_seed"]) for c in configs})
+    """(train indices, validation indices): a `fraction` of the meshes, all their configs held out.
+    A mesh is its category and shape seed, and for a user mesh (`vglb collect --meshes`) its content."""
+    def mesh(c: dict) -> tuple:
+        return c["category"], c["shape_seed"], (c.get("mesh") or {}).get("sha1") or ""
+
+    meshes = sorted({mesh(c) for c in configs})
     n_val = int(round(len(meshes) * fraction)) if len(meshes) >= MIN_MESHES_FOR_VALIDATION else 0
     held = {meshes[i] for i in rng.permutation(len(meshes))[:n_val]}
-    val = np.array([i for i, c in enumerate(configs) if (c["category"], c["shape_seed"]) in held], int)
-    train = np.array([i for i, c in enumerate(configs) if (c["category"], c["shape_seed"]) not in held], int)
+    val = np.array([i for i, c in enumerate(configs) if mesh(c) in held], int)
+    train = np.array([i for i, c in enumerate(configs) if mesh(c) not in held], int)
     return train, val
 
 
