@@ -57,18 +57,22 @@ def test_negative_scale_is_refused(tmp_path):
     assert "custom" in ok.stdout and (tmp_path / "x.png").exists()
 
 
-def test_demo_runs_the_shipped_selector_end_to_end(tmp_path):
-    vglb("demo", "--out", str(tmp_path), "--objects", "3")
-    summary = json.loads((tmp_path / "demo.json").read_text())
-    assert len(summary["configs"]) == 3 and set(summary["success"]) == {"selector_3d", "best_fixed", "random"}
-    report = (tmp_path / summary["report"]).read_text()
-    assert "| selector_3d |" in report and "executed" in report
-    assert summary["videos"] and summary["pictures"]
-    for v in summary["videos"]:
-        frames = iio.imread(tmp_path / v, index=None)
-        assert len(frames) > 20 and frames.shape[1:] == (240, 320, 3)
-    results = json.loads((tmp_path / summary["report"]).with_name("results.json").read_text())
-    assert results["split"] == "test" and results["methods"]["selector_3d"]["n_configs"] == 3
+def test_demo_runs_each_tasks_shipped_selector_end_to_end(tmp_path):
+    vglb("demo", "--out", str(tmp_path), "--objects", "2")
+    for task in ("grasp", "push"):
+        out = tmp_path / task
+        summary = json.loads((out / "demo.json").read_text())
+        assert summary["task"] == task and summary["selector"].endswith(f"selector_{task}.pt")
+        assert len(summary["configs"]) == 2 and {"selector_3d", "best_fixed", "random"} <= set(summary["success"])
+        report = (out / summary["report"]).read_text()
+        assert "| selector_3d |" in report and "executed" in report
+        assert summary["videos"] and summary["pictures"]
+        for v in summary["videos"]:
+            frames = iio.imread(out / v, index=None)
+            assert len(frames) > 20 and frames.shape[1:] == (240, 320, 3)
+        results = json.loads((out / summary["report"]).with_name("results.json").read_text())
+        assert results["task"] == task and results["split"] == "test"
+        assert results["methods"]["selector_3d"]["n_configs"] == 2
 
 
 def test_bench_sim_reports_the_figures():

@@ -182,13 +182,3 @@ def test_tsne_separates_clusters():
     spread = max(np.linalg.norm(a - a.mean(0), axis=1).mean(), np.linalg.norm(b - b.mean(0), axis=1).mean())
     assert np.linalg.norm(a.mean(0) - b.mean(0)) > 3 * spread
 
-
-@pytest.mark.parametrize("task", ["grasp", "push"])
-def test_the_demo_runs_each_tasks_shipped_selector(task, tmp_path):
-    from vglb.evaluation.demo import run_demo
-
-    summary = run_demo(tmp_path / task, n_objects=1, task=task, workers=1)
-    assert summary["task"] == task and summary["selector"].endswith(f"selector_{task}.pt")
-    assert (tmp_path / task / summary["report"]).is_file() and len(summary["configs"]) == 1
-    assert {"selector_3d", "best_fixed", "random"} <= set(summary["success"])
-    assert json.loads((tmp_path / task / "demo.json").read_text())["task"] == task
