@@ -131,10 +131,10 @@ class GraspController(Behavior):
         with the wrist yaw turned by `degrees` (a parallel gripper repeats every 180 degrees).
         The oriented centre grasp turns with the box itself; the oriented edge grasps would too,
         but which end is u's flips when the box's yaw wraps, so they are left unknown."""
-        if self.oriented:
-            return self.name if not (self.alpha[0] or self.alpha[1]) else None
         if self.alpha[0] or self.alpha[1]:
             return None
+        if self.oriented:
+            return self.name
         want = _wrap180(self.eta - degrees)
         for i, (alpha, beta, gamma, eta) in enumerate(TABLE2):
             if (alpha, beta, gamma) == TABLE2[self.index][:3] and abs(_wrap180(eta - want)) < 1e-6:

@@ -45,8 +45,13 @@ DENSITY_MAX = 22_600.0  # kg/m^3
 # time: the same meshes are skipped on a busy machine as on an idle one). Household meshes of up
 # to ~100k triangles take seconds to a minute; a mesh that takes 5 minutes needs simplifying.
 COACD_TIMEOUT_S = 300.0
+
 # What the child process runs: "module:function", called as function(vertices, faces) -> hulls.
 COACD_TARGET = "vglb.objects.mesh_import:coacd_parts"
+
+
+class DecompositionTooLong(VglbError):
+    """CoACD used up its CPU limit on a mesh (the same mesh does so again: remembered)."""
 
 
 def content_hash(path) -> str:
@@ -213,10 +218,6 @@ def coacd_parts(vertices: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
 # child that waits without computing, and the child's own alarm a little after it ends one whose
 # parent was killed meanwhile.
 WALL_BACKSTOP = 3.0
-
-
-class DecompositionTooLong(VglbError):
-    """CoACD used up its CPU limit on a mesh (the same mesh does so again: remembered)."""
 
 _CHILD = """
 import importlib, json, math, signal, sys

@@ -62,11 +62,12 @@ def split_by_mesh(configs: list[dict], fraction: float, rng: np.random.Generator
     def mesh(c: dict) -> tuple:
         return c["category"], c["shape_seed"], (c.get("mesh") or {}).get("sha1") or ""
 
-    meshes = sorted({mesh(c) for c in configs})
+    keys = [mesh(c) for c in configs]
+    meshes = sorted(set(keys))
     n_val = int(round(len(meshes) * fraction)) if len(meshes) >= MIN_MESHES_FOR_VALIDATION else 0
     held = {meshes[i] for i in rng.permutation(len(meshes))[:n_val]}
-    val = np.array([i for i, c in enumerate(configs) if mesh(c) in held], int)
-    train = np.array([i for i, c in enumerate(configs) if mesh(c) not in held], int)
+    val = np.array([i for i, k in enumerate(keys) if k in held], int)
+    train = np.array([i for i, k in enumerate(keys) if k not in held], int)
     return train, val
 
 
@@ -339,9 +340,12 @@ def growth_test(base_ckpt, grown_ckpt, data_dir, seed: int = 0, views: tuple = (
         raise VglbError(f"{data_dir} has no labels for behaviors the grown selector scores: {missing[:3]}")
     samples = [_sample(data[i], np.random.default_rng([seed, i]), views) for i in range(len(data))]
     rates = data.success_rate[:, [data.behaviors.index(n) for n in grown_meta["behaviors"]]]
-    base.eval(), grown.eval()
-    pick_base = torch.cat([base(samples[b:b + 32]) for b in range(0, len(samples), 32)]).argmax(1).numpy()
-    pick_grown = torch.cat([grown(samples[b:b + 32]) for b in range(0, len(samples), 32)]).argmax(1).numpy()
+
+    def picks(model) -> np.ndarray:  # both models see the same samples
+        model.eval()
+        return torch.cat([model(samples[b:b + 32]) for b in range(0, len(samples), 32)]).argmax(1).numpy()
+
+    pick_base, pick_grown = picks(base), picks(grown)
     rows = np.arange(len(samples))
     n_old = len(base_meta["behaviors"])
     better = (rates[:, n_old:] > rates[rows, pick_base][:, None]).any(1)
