@@ -122,63 +122,16 @@ def _wrap180(deg: float) -> float:
     return (deg + 90.0) % 180.0 - 90.0
 
 
-class GraspController(Behavior):
+class PlannedGrasp(Behavior):
+    """The grasp phase machine (approach, descend, close, lift, carry to the goal and hold),
+    closed loop on the abstract state; a subclass's plan() says where and how the hand takes
+    the object."""
+
     task = "grasp"
-
-    def __init__(self, index: int):
-        self.index = index
-        alpha, beta, gamma, eta, self.oriented = _row(index)
-        self.alpha, self.beta, self.gamma, self.eta = (np.array(alpha, float), np.array(beta, float),
-                                                       float(gamma), float(eta))
-        self.name = grasp_name(index)
-
-    def params(self) -> dict:
-        p = {"alpha": self.alpha.tolist(), "beta": self.beta.tolist(), "gamma": self.gamma,
-             "eta": self.eta, "top_grasp": self.index < TOP_GRASPS or (self.oriented and self.gamma == 90)}
-        if self.oriented:  # Table 2's rows keep their parameters as stored with earlier labels
-            p["frame"] = "oriented_box"
-        return p
-
-    def turned(self, degrees: float) -> str | None:
-        """Only grasps at the box centre (alpha x, y = 0) turn with the object: the same grasp
-        with the wrist yaw turned by `degrees` (a parallel gripper repeats every 180 degrees).
-        The oriented centre grasp turns with the box itself; the oriented edge grasps would too,
-        but which end is u's flips when the box's yaw wraps, so they are left unknown."""
-        if self.alpha[0] or self.alpha[1]:
-            return None
-        if self.oriented:
-            return self.name
-        want = _wrap180(self.eta - degrees)
-        for i, (alpha, beta, gamma, eta) in enumerate(TABLE2):
-            if (alpha, beta, gamma) == TABLE2[self.index][:3] and abs(_wrap180(eta - want)) < 1e-6:
-                return grasp_name(i)
-        return None
 
     def plan(self, state: AbstractState):
         """Grasp point, approach direction (unit, toward the object) and hand rotation."""
-        eta = self.eta
-        if self.oriented:
-            centre, half, yaw = state.oriented_box
-            c, s = np.cos(yaw), np.sin(yaw)
-            turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-            offset = turn @ (self.alpha * half + self.beta)
-            g = centre + offset
-            eta = self.eta + np.rad2deg(yaw)
-        else:
-            offset = self.alpha * state.half_extents + self.beta
-            g = state.box_centre + offset
-        if (self.alpha[0] or self.alpha[1]) and state.object_points is not None:
-            pts = state.object_points
-            near = pts[np.linalg.norm(pts[:, :2] - g[:2], axis=1) < EDGE_BAND]
-            if len(near):
-                g[2] = near[:, 2].max() + self.beta[2]
-        if self.gamma == 90:
-            g[2] = _above_table(g[2])
-        dxy = offset[:2]
-        d = np.array([0.0, 1.0, 0.0]) if np.linalg.norm(dxy) < 1e-6 else np.append(dxy / np.linalg.norm(dxy), 0.0)
-        gam = np.deg2rad(self.gamma)
-        approach = -(np.cos(gam) * d + np.array([0.0, 0.0, np.sin(gam)]))
-        return g, approach, hand_rotation(d, self.gamma, eta)
+        raise NotImplementedError
 
     def reset(self, state: AbstractState) -> None:
         self.grasp_point, self.approach, rot = self.plan(state)
@@ -236,21 +189,80 @@ class GraspController(Behavior):
         return np.concatenate([self.cmd, self.quat, [grip]])
 
 
+
+class GraspController(PlannedGrasp):
+    """Table 2's 30 grasps and the six on the oriented box: a point from the box (alpha, beta),
+    an approach elevation gamma and a wrist yaw eta."""
+
+    def __init__(self, index: int):
+        self.index = index
+        alpha, beta, gamma, eta, self.oriented = _row(index)
+        self.alpha, self.beta, self.gamma, self.eta = (np.array(alpha, float), np.array(beta, float),
+                                                       float(gamma), float(eta))
+        self.name = grasp_name(index)
+
+    def params(self) -> dict:
+        p = {"alpha": self.alpha.tolist(), "beta": self.beta.tolist(), "gamma": self.gamma,
+             "eta": self.eta, "top_grasp": self.index < TOP_GRASPS or (self.oriented and self.gamma == 90)}
+        if self.oriented:  # Table 2's rows keep their parameters as stored with earlier labels
+            p["frame"] = "oriented_box"
+        return p
+
+    def turned(self, degrees: float) -> str | None:
+        """Only grasps at the box centre (alpha x, y = 0) turn with the object: the same grasp
+        with the wrist yaw turned by `degrees` (a parallel gripper repeats every 180 degrees).
+        The oriented centre grasp turns with the box itself; the oriented edge grasps would too,
+        but which end is u's flips when the box's yaw wraps, so they are left unknown."""
+        if self.alpha[0] or self.alpha[1]:
+            return None
+        if self.oriented:
+            return self.name
+        want = _wrap180(self.eta - degrees)
+        for i, (alpha, beta, gamma, eta) in enumerate(TABLE2):
+            if (alpha, beta, gamma) == TABLE2[self.index][:3] and abs(_wrap180(eta - want)) < 1e-6:
+                return grasp_name(i)
+        return None
+
+    def plan(self, state: AbstractState):
+        eta = self.eta
+        if self.oriented:
+            centre, half, yaw = state.oriented_box
+            c, s = np.cos(yaw), np.sin(yaw)
+            turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            offset = turn @ (self.alpha * half + self.beta)
+            g = centre + offset
+            eta = self.eta + np.rad2deg(yaw)
+        else:
+            offset = self.alpha * state.half_extents + self.beta
+            g = state.box_centre + offset
+        if (self.alpha[0] or self.alpha[1]) and state.object_points is not None:
+            pts = state.object_points
+            near = pts[np.linalg.norm(pts[:, :2] - g[:2], axis=1) < EDGE_BAND]
+            if len(near):
+                g[2] = near[:, 2].max() + self.beta[2]
+        if self.gamma == 90:
+            g[2] = _above_table(g[2])
+        dxy = offset[:2]
+        d = np.array([0.0, 1.0, 0.0]) if np.linalg.norm(dxy) < 1e-6 else np.append(dxy / np.linalg.norm(dxy), 0.0)
+        gam = np.deg2rad(self.gamma)
+        approach = -(np.cos(gam) * d + np.array([0.0, 0.0, np.sin(gam)]))
+        return g, approach, hand_rotation(d, self.gamma, eta)
+
+
 BAND_DEPTH = 0.004      # m: the top band, below the object's highest point
 BAND_TIP_DEPTH = 0.006  # m: the fingertips below the top (a foot ring is 5-10 mm tall)
 BAND_OPENING = 0.5      # of each finger's 4 cm: 2 cm either side of the wall
 BAND_INSET = 0.003      # m: the grasp point inside the band's outer edge (about half a wall)
 
 
-class TopBandPinch(GraspController):
+class TopBandPinch(PlannedGrasp):
     """g36: see the module docstring. The hand comes straight down, fingers closing along world
-    y, as Table 2's +y rim grasp (g13); only where it goes and how far it opens differ."""
+    y, as Table 2's +y rim grasp (g13: wrist yaw 0); only where it goes and how far it opens differ."""
 
     NAME = "g36_band_top_+y_el90_yaw0_t06"
 
     def __init__(self):
-        super().__init__(13)  # g13's wrist yaw and phases (top, closing along y); plan() is its own
-        self.index, self.oriented, self.name = len(TABLE2) + len(ORIENTED), False, self.NAME
+        self.index, self.name, self.eta = len(TABLE2) + len(ORIENTED), self.NAME, 0.0
 
     def params(self) -> dict:
         return {"kind": "top_band_pinch", "band_depth": BAND_DEPTH, "tip_depth": BAND_TIP_DEPTH,

@@ -1,7 +1,6 @@
 import json
 
 from vglb.commands.common import add_device, add_task, output_file
-from vglb.errors import VglbError
 from vglb.selector.model import ENCODERS, PRESETS
 from vglb.selector.train import TrainJob, add_keys, calibrate, growth_test, offline_test, train
 
@@ -49,8 +48,6 @@ def add_arguments(p) -> None:
 
 def run(args) -> None:
     out = output_file(args.out)
-    if args.add_to and len(args.data) > 1:
-        raise VglbError("--add-to takes one --data directory")
     if args.calibrate:
         c = calibrate(args.calibrate, out, args.data if len(args.data) > 1 else args.data[0])
         print(f"wrote {out}: {args.calibrate} with temperature {c['temperature']:.3f} (validation ECE of the chosen "
@@ -58,7 +55,7 @@ def run(args) -> None:
               f"{c['val_ece_chosen_tempered_draws']:.3f} -> {c['val_ece_chosen_isotonic_in_sample']:.3f})")
         return
     if args.add_to:
-        result = add_keys(args.add_to, args.data[0], out, seed=args.seed)
+        result = add_keys(args.add_to, args.data, out, seed=args.seed)
         print(f"wrote {out}: {args.add_to} grown by {len(result['added'])} keys ({', '.join(result['added'])}) "
               f"in {result['seconds']:.0f} s")
         if args.test_data:

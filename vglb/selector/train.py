@@ -372,7 +372,7 @@ def growth_test(base_ckpt, grown_ckpt, data_dir, seed: int = 0, views: tuple = (
     pick_base, pick_grown = picks(base), picks(grown)
     rows = np.arange(len(samples))
     n_old = len(base_meta["behaviors"])
-    better = (rates[:, n_old:] > rates[rows, pick_base][:, None]).any(1)
+    better = added_better(rates[:, n_old:], rates[rows, pick_base]).any(1)
     return {"configs": len(samples), "added": added,
             "base_selected_success": float(rates[rows, pick_base].mean()),
             "grown_selected_success": float(rates[rows, pick_grown].mean()),
@@ -393,9 +393,17 @@ KEY_WEIGHTS = (0.5, 0.3, 0.2, 0.1, 0.05, 0.02, 0.0)  # tried in turn: see add_ke
 KEEP_CHOICES = 0.99  # the issue's bar: old choices kept where the new behavior is no better
 
 
-def add_keys(base_ckpt, data_dir, out, epochs: int = 200, draws: int = 4, lr: float = 0.05, seed: int = 0,
+def added_better(added_rates, incumbent_rate):
+    """Where an added behavior is better than the incumbent (the old selector's choice): a
+    strictly higher labelled success rate. One definition for growing (add_keys) and for
+    judging growth (growth_test); numpy arrays or tensors, configs x added behaviors."""
+    return added_rates > incumbent_rate[:, None]
+
+
+def add_keys(base_ckpt, data_dirs, out, epochs: int = 200, draws: int = 4, lr: float = 0.05, seed: int = 0,
              views: tuple = (2, 5), log=print) -> dict:
-    """A trained selector grown by the behaviors `data_dir` labels that it does not score: the
+    """A trained selector grown by the behaviors `data_dirs` (one label folder or several, read
+    as one) label that it does not score: the
     object codes of every config (`draws` random view draws each) come from its frozen encoder,
     and only the new behaviors' keys are fitted on them (training's loss plus a margin loss
     against the incumbent: win where the new behavior does better, lose elsewhere; Adam, full
@@ -403,13 +411,14 @@ def add_keys(base_ckpt, data_dir, out, epochs: int = 200, draws: int = 4, lr: fl
     new keys are appended, so the old behaviors keep their places."""
     t0 = time.perf_counter()
     model, meta = load_checkpoint(base_ckpt)
-    data = LabelDataset(data_dir)
+    data = open_labels(data_dirs)
+    data_name = str(data_dirs) if isinstance(data_dirs, (str, Path)) else " + ".join(map(str, data_dirs))
     if data.manifest["task"] != model.cfg.task:
-        raise VglbError(f"{data_dir} labels {data.manifest['task']}, not {model.cfg.task}")
+        raise VglbError(f"{data_name} labels {data.manifest['task']}, not {model.cfg.task}")
     new = [n for n in data.behaviors if n not in meta["behaviors"]]
     if not new:
-        raise VglbError(f"{data_dir} labels no behavior that {base_ckpt} does not already score")
-    _refuse_external_test_meshes(data, data_dir)
+        raise VglbError(f"{data_name} labels no behavior that {base_ckpt} does not already score")
+    _refuse_external_test_meshes(data, data_name)
     check_int("--epochs", epochs, 1)
     check_int("draws", draws, 1, 100)
     torch.manual_seed(seed)
@@ -428,7 +437,7 @@ def add_keys(base_ckpt, data_dir, out, epochs: int = 200, draws: int = 4, lr: fl
     rates = torch.as_tensor(data.success_rate, dtype=torch.float32).repeat(draws, 1)
     if all(n in data.behaviors for n in meta["behaviors"]):
         old_cols = torch.as_tensor([data.behaviors.index(n) for n in meta["behaviors"]])
-        better = rates[:, cols] > rates[torch.arange(len(rates)), old_cols[incumbent]][:, None]
+        better = added_better(rates[:, cols], rates[torch.arange(len(rates)), old_cols[incumbent]])
     else:
         better = y > 0.5
     sign = torch.where(better, 1.0, -1.0)
@@ -468,7 +477,7 @@ def add_keys(base_ckpt, data_dir, out, epochs: int = 200, draws: int = 4, lr: fl
     state["keys"] = torch.cat([state["keys"], keys.detach()])
     grown.load_state_dict(state)
     seconds = time.perf_counter() - t0
-    args = {**meta["train_args"], "added_keys": {"from": str(base_ckpt), "behaviors": new, "data": str(data_dir),
+    args = {**meta["train_args"], "added_keys": {"from": str(base_ckpt), "behaviors": new, "data": data_name,
                                                  "epochs": epochs, "draws": draws, "lr": lr, "seed": seed,
                                                  "final_loss": float(loss.detach()), "seconds": seconds,
                                                  "choice_kept_where_not_better": kept,
