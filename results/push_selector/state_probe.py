@@ -5,7 +5,8 @@ behaviors' labels, trained on push train + train-xl labels, scored on the test l
 selector is offline (the labelled success of its argmax). If this ground truth, which the
 visual selector never sees, cannot beat the best fixed behavior, the push choice is not
 predictable from object and goal at this data size, whatever the encoder.
-Run: .venv/bin/python results/push_selector/state_probe.py [TRAIN_DIR ...]  (seeds 0-4)
+Run: .venv/bin/python results/push_selector/state_probe.py [TRAIN_DIR ...]  (seeds 0-4; writes
+state_probe.json, or state_probe_<the folders' names>.json for other training folders)
 """
 import json
 import sys
@@ -59,8 +60,11 @@ def probe(train_dirs, test_dir, seed: int) -> dict:
     return out
 
 
+DEFAULT_TRAIN = ["data/labels/w3/push_train", "data/labels/w3/push_train_xl360"]
+
+
 def main() -> None:
-    train_dirs = sys.argv[1:] or ["data/labels/w3/push_train", "data/labels/w3/push_train_xl360"]
+    train_dirs = sys.argv[1:] or DEFAULT_TRAIN
     test_dir = "data/labels/w3/push_test"
     test = LabelDataset(test_dir)
     runs = {seed: probe(train_dirs, test_dir, seed) for seed in range(5)}
@@ -68,7 +72,8 @@ def main() -> None:
               "mean_by_epoch": {e: float(np.mean([r[e] for r in runs.values()])) for e in runs[0]},
               "test_oracle": float(test.labels.max(1).mean()), "test_best_fixed": float(test.labels.mean(0).max())}
     print(json.dumps(result, indent=1))
-    (Path(__file__).parent / "state_probe.json").write_text(json.dumps(result, indent=1) + "\n")
+    name = "state_probe" if train_dirs == DEFAULT_TRAIN else "state_probe_" + "_".join(Path(d).name for d in train_dirs)
+    (Path(__file__).parent / f"{name}.json").write_text(json.dumps(result, indent=1) + "\n")
 
 
 if __name__ == "__main__":
