@@ -189,7 +189,6 @@ class PlannedGrasp(Behavior):
         return np.concatenate([self.cmd, self.quat, [grip]])
 
 
-
 class GraspController(PlannedGrasp):
     """Table 2's 30 grasps and the six on the oriented box: a point from the box (alpha, beta),
     an approach elevation gamma and a wrist yaw eta."""

@@ -403,12 +403,11 @@ def added_better(added_rates, incumbent_rate):
 def add_keys(base_ckpt, data_dirs, out, epochs: int = 200, draws: int = 4, lr: float = 0.05, seed: int = 0,
              views: tuple = (2, 5), log=print) -> dict:
     """A trained selector grown by the behaviors `data_dirs` (one label folder or several, read
-    as one) label that it does not score: the
-    object codes of every config (`draws` random view draws each) come from its frozen encoder,
-    and only the new behaviors' keys are fitted on them (training's loss plus a margin loss
-    against the incumbent: win where the new behavior does better, lose elsewhere; Adam, full
-    batch). The encoder, the old keys and the temperature are carried over bit for bit; the
-    new keys are appended, so the old behaviors keep their places."""
+    as one) label that it does not score: the object codes of every config (`draws` random view
+    draws each) come from its frozen encoder, and only the new behaviors' keys are fitted on them
+    (training's loss plus a margin loss against the incumbent: win where the new behavior does
+    better, lose elsewhere; Adam, full batch). The encoder, the old keys and the temperature are
+    carried over bit for bit; the new keys are appended, so the old behaviors keep their places."""
     t0 = time.perf_counter()
     model, meta = load_checkpoint(base_ckpt)
     data = open_labels(data_dirs)
