@@ -63,6 +63,17 @@ def probe(train_dirs, test_dir, seed: int) -> dict:
 DEFAULT_TRAIN = ["data/labels/w3/push_train", "data/labels/w3/push_train_xl360"]
 
 
+def per_category_choice(train_dirs, test_dir) -> float:
+    """A perfect category classifier: each test config gets its category's best behavior on
+    the training labels (mean rate); the labelled success of that choice on the test split."""
+    train = [LabelDataset(d) for d in train_dirs]
+    test = LabelDataset(test_dir)
+    rates = np.concatenate([d.success_rate for d in train])
+    cats = np.array([c["category"] for d in train for c in d.configs])
+    pick = {c: int(rates[cats == c].mean(0).argmax()) for c in set(cats)}
+    return float(np.mean([test.labels[i, pick[c["category"]]] for i, c in enumerate(test.configs)]))
+
+
 def main() -> None:
     train_dirs = sys.argv[1:] or DEFAULT_TRAIN
     test_dir = "data/labels/w3/push_test"
@@ -70,6 +81,7 @@ def main() -> None:
     runs = {seed: probe(train_dirs, test_dir, seed) for seed in range(5)}
     result = {"train": train_dirs, "test": test_dir, "selected_success_by_epoch": runs,
               "mean_by_epoch": {e: float(np.mean([r[e] for r in runs.values()])) for e in runs[0]},
+              "per_category_choice": per_category_choice(train_dirs, test_dir),
               "test_oracle": float(test.labels.max(1).mean()), "test_best_fixed": float(test.labels.mean(0).max())}
     print(json.dumps(result, indent=1))
     name = "state_probe" if train_dirs == DEFAULT_TRAIN else "state_probe_" + "_".join(Path(d).name for d in train_dirs)
