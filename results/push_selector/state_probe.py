@@ -35,12 +35,9 @@ def features(cfg: dict) -> np.ndarray:
                        *cfg["scale"]], np.float32)
 
 
-def probe(train_dirs, test_dir, seed: int) -> dict:
-    train = [LabelDataset(d) for d in train_dirs]
-    test = LabelDataset(test_dir)
-    x = torch.as_tensor(np.stack([features(c) for d in train for c in d.configs]))
-    y = torch.as_tensor(np.concatenate([d.labels for d in train]), dtype=torch.float32)
-    xt = torch.as_tensor(np.stack([features(c) for c in test.configs]))
+def probe(x: torch.Tensor, y: torch.Tensor, xt: torch.Tensor, test_labels: np.ndarray, seed: int) -> dict:
+    """One seed's MLP on train features x / labels y; the labelled success of its argmax on the
+    test features xt, at a few epochs."""
     mu, sd = x.mean(0), x.std(0) + 1e-6
     torch.manual_seed(seed)
     net = torch.nn.Sequential(torch.nn.Linear(x.shape[1], 128), torch.nn.ReLU(), torch.nn.Linear(128, 128),
@@ -56,32 +53,33 @@ def probe(train_dirs, test_dir, seed: int) -> dict:
         if epoch in (25, 50, 100, 300):
             with torch.no_grad():
                 pick = net((xt - mu) / sd).argmax(1).numpy()
-            out[epoch] = float(test.labels[np.arange(len(pick)), pick].mean())
+            out[epoch] = float(test_labels[np.arange(len(pick)), pick].mean())
     return out
 
 
-DEFAULT_TRAIN = ["data/labels/w3/push_train", "data/labels/w3/push_train_xl360"]
-
-
-def per_category_choice(train_dirs, test_dir) -> float:
+def per_category_choice(train: list, test: LabelDataset) -> float:
     """A perfect category classifier: each test config gets its category's best behavior on
     the training labels (mean rate); the labelled success of that choice on the test split."""
-    train = [LabelDataset(d) for d in train_dirs]
-    test = LabelDataset(test_dir)
     rates = np.concatenate([d.success_rate for d in train])
     cats = np.array([c["category"] for d in train for c in d.configs])
     pick = {c: int(rates[cats == c].mean(0).argmax()) for c in set(cats)}
     return float(np.mean([test.labels[i, pick[c["category"]]] for i, c in enumerate(test.configs)]))
 
 
+DEFAULT_TRAIN = ["data/labels/w3/push_train", "data/labels/w3/push_train_xl360"]
+
+
 def main() -> None:
     train_dirs = sys.argv[1:] or DEFAULT_TRAIN
     test_dir = "data/labels/w3/push_test"
-    test = LabelDataset(test_dir)
-    runs = {seed: probe(train_dirs, test_dir, seed) for seed in range(5)}
+    train, test = [LabelDataset(d) for d in train_dirs], LabelDataset(test_dir)
+    x = torch.as_tensor(np.stack([features(c) for d in train for c in d.configs]))
+    y = torch.as_tensor(np.concatenate([d.labels for d in train]), dtype=torch.float32)
+    xt = torch.as_tensor(np.stack([features(c) for c in test.configs]))
+    runs = {seed: probe(x, y, xt, test.labels, seed) for seed in range(5)}
     result = {"train": train_dirs, "test": test_dir, "selected_success_by_epoch": runs,
               "mean_by_epoch": {e: float(np.mean([r[e] for r in runs.values()])) for e in runs[0]},
-              "per_category_choice": per_category_choice(train_dirs, test_dir),
+              "per_category_choice": per_category_choice(train, test),
               "test_oracle": float(test.labels.max(1).mean()), "test_best_fixed": float(test.labels.mean(0).max())}
     print(json.dumps(result, indent=1))
     name = "state_probe" if train_dirs == DEFAULT_TRAIN else "state_probe_" + "_".join(Path(d).name for d in train_dirs)

@@ -1,7 +1,7 @@
 #!/bin/bash
 # Rule fixed before any test result: ship whichever of the world-frame and goal-frame selectors
 # (both on push train + train-xl 360) has the higher best validation selected success.
-cd /work/main
+cd "$(git rev-parse --show-toplevel)"
 while pgrep -f "out/train/push_xl360_sel3d.pt" > /dev/null; do sleep 20; done
 D="data/labels/w3/push_train data/labels/w3/push_train_xl360"
 OMP_NUM_THREADS=2 .venv/bin/vglb train --task push --calibrate out/train/push_xl360_sel3d.pt --data $D \
