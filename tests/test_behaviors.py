@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from vglb.behaviors.base import AbstractState, StateSource, behavior_names, make_behavior
-from vglb.behaviors.grasp import ORIENTED, TABLE2, TOP_GRASPS, TopBandPinch
+from vglb.behaviors.grasp import EDGE_FACES, ORIENTED, TABLE2, TOP_GRASPS, TopBandPinch, WallEdgePinch
 from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import VglbError
 from vglb.objects.catalogue import catalogue, get_config
@@ -19,10 +19,11 @@ def env():
 
 def test_library_is_table2_then_ours():
     names = behavior_names("grasp")
-    assert len(names) == 30 + len(ORIENTED) + 1 == len(set(names)) and len(TABLE2) == 30
+    assert len(names) == 30 + len(ORIENTED) + 1 + len(EDGE_FACES) == len(set(names)) and len(TABLE2) == 30
     assert all(n.startswith(f"g{i:02d}_") for i, n in enumerate(names))
     assert all("obox" not in n for n in names[:30]) and all("obox" in n for n in names[30:36])
     assert names[36] == TopBandPinch.NAME
+    assert names[37:] == [WallEdgePinch(f).name for f in EDGE_FACES] and all("wall_edge" in n for n in names[37:])
     # Table 2's repeated first row is read as the first of the depth -0.023 block.
     assert TABLE2[6] == ((0, 0, 1), (0, 0, -0.023), 90, -90) and TABLE2[0] != TABLE2[6]
     assert len(set(TABLE2)) == 30
@@ -103,6 +104,25 @@ def test_the_band_pinch_lifts_an_upside_down_bowl_by_its_foot_ring():
                           goal=np.zeros(3), object_points=None)
     with pytest.raises(VglbError, match="needs the object's points"):
         make_behavior("grasp", TopBandPinch.NAME).plan(state)
+
+
+def test_the_wall_edge_pinch_lifts_a_basket_on_its_side_at_its_opening_only():
+    """A basket on its side offers no rim to a top grasp; g37-g40 pinch the free edge of a side
+    wall at one face of the oriented box. Two train-xl baskets (the behaviors were designed on
+    train-xl): at the face that is the opening the pinch lifts it, at the opposite face (a
+    closed wall, the base) it cannot."""
+    configs = {c.mesh_index: c for c in catalogue("grasp", "train-xl")[:520] if c.category == "basket"}
+    env = GraspEnv(split="train-xl", control="pose", render_views=False)
+    try:
+        for mesh, opening, closed in ((3, "+v", "-v"), (6, "+v", "-v")):
+            cfg = configs[mesh]
+            assert cfg.flip == "x-90", cfg  # on its side
+            for face, lifts in ((opening, True), (closed, False)):
+                b = WallEdgePinch(face)
+                r = run_rollout(env, b, cfg, rollout_seed(cfg.id, b.name, 0))
+                assert r.success == lifts, (mesh, face, r)
+    finally:
+        env.close()
 
 
 def test_a_caps_thin_crown_can_be_pinched_and_lifted():

@@ -40,6 +40,16 @@ fingers straddle its wall and close along y with their tips BAND_TIP_DEPTH below
 opened BAND_OPENING of the way. It is for the foot ring of an upside-down bowl (5-10 mm tall,
 of the wall's thickness; vglb.objects.generators.bowl), which no grasp of the box reaches:
 the tips stay above the base inside the ring.
+
+Ours, g37-g40 (WallEdgePinch): for an open box on its side (a basket whose opening faces
+sideways: its top is a closed wall wider than the hand and every rim is in the opening's
+vertical plane), a pinch of the free edge of the side wall at one face of the oriented box:
+the face's plane is where the points near that wall reach farthest out (a basket's handle
+sticks out beyond it), the fingers straddle the wall EDGE_INSET inside that plane and
+EDGE_BELOW under the top, closing across the wall (horizontal), the hand coming down from
+outside the face at EDGE_ELEVATION. One behavior per face (+u, -u, +v, -v): which face is the
+opening is the selector's to see. At a closed face the inner finger meets the wall and the
+grasp fails.
 """
 from __future__ import annotations
 
@@ -288,6 +298,61 @@ class TopBandPinch(PlannedGrasp):
         self.opening = BAND_OPENING
 
 
+EDGE_FACES = ("+u", "-u", "+v", "-v")
+EDGE_INSET = 0.015      # m: the fingers' centre inside the face's plane
+EDGE_BELOW = 0.04       # m: under the object's top, clear of a 6-10 mm top wall's inside
+EDGE_ELEVATION = 45.0   # deg: the approach, from outside the face
+EDGE_END_BAND = 0.02    # m: points this near the wall's end of the face read its plane
+EDGE_OPENING = 0.5      # of each finger's 4 cm: 2 cm either side of the wall
+EDGE_HALF_WALL = 0.005  # m: the fingers' centre in from the face's end (a wall is 6-10 mm)
+
+
+class WallEdgePinch(PlannedGrasp):
+    """g37-g40: see the module docstring. The wall pinched is the one at the face's +v end for
+    the u faces and its +u end (away from the robot) for the v faces."""
+
+    def __init__(self, face: str):
+        self.face, self.eta = face, 0.0
+        self.index = len(TABLE2) + len(ORIENTED) + 1 + EDGE_FACES.index(face)
+        self.name = f"g{self.index}_wall_edge_{face}_el{EDGE_ELEVATION:.0f}_in{EDGE_INSET * 1000:.0f}"
+
+    def params(self) -> dict:
+        return {"kind": "wall_edge_pinch", "face": self.face, "frame": "oriented_box", "inset": EDGE_INSET,
+                "below": EDGE_BELOW, "elevation": EDGE_ELEVATION, "end_band": EDGE_END_BAND, "half_wall": EDGE_HALF_WALL,
+                "opening": EDGE_OPENING, "top_grasp": False}
+
+    def turned(self, degrees: float) -> str | None:
+        return None  # the oriented box's faces swap when its yaw wraps
+
+    def plan(self, state: AbstractState):
+        if state.object_points is None or not len(state.object_points):
+            raise VglbError(f"{self.name} needs the object's points (a state source that observes them)")
+        centre, half, yaw = state.oriented_box
+        c, s = np.cos(yaw), np.sin(yaw)
+        u, v = np.array([c, s, 0.0]), np.array([-s, c, 0.0])
+        sign = 1.0 if self.face[0] == "+" else -1.0
+        if self.face[1] == "u":
+            n, reach, t, span = sign * u, half[0], v, half[1]
+        else:
+            n, reach, t, span = sign * v, half[1], u, half[0]
+        rel = state.object_points - centre
+        wall = rel[rel[:, :2] @ t[:2] > span - EDGE_END_BAND]
+        if len(wall):
+            reach = float((wall[:, :2] @ n[:2]).max())
+        g = centre + n * (reach - EDGE_INSET) + t * (span - EDGE_HALF_WALL)
+        g[2] = centre[2] + half[2] - EDGE_BELOW
+        gam = np.deg2rad(EDGE_ELEVATION)
+        approach = -(np.cos(gam) * n + np.array([0.0, 0.0, np.sin(gam)]))
+        eta = np.degrees(np.arctan2(-t[0], t[1]))  # fingers close along t
+        return g, approach, hand_rotation(n, EDGE_ELEVATION, eta)
+
+    def reset(self, state: AbstractState) -> None:
+        super().reset(state)
+        self.opening = min(self.opening, EDGE_OPENING)
+
+
 for _i in range(len(TABLE2) + len(ORIENTED)):
     register("grasp", grasp_name(_i), lambda i=_i: GraspController(i))
 register("grasp", TopBandPinch.NAME, TopBandPinch)
+for _face in EDGE_FACES:
+    register("grasp", WallEdgePinch(_face).name, lambda f=_face: WallEdgePinch(f))
