@@ -1,7 +1,7 @@
 """Can the Panda pinch a flat object slid to the table's edge in this scene? (issue 12's
 slide-to-edge-then-pinch). The hand would hold the overhanging part from beside the edge at
 table height: the TCP a few cm past the edge, pointing outward along the table, elevation
-0-45 deg, either wrist yaw. Full IK solves (300 iterations) from the home posture and from 16
+0-45 deg, either wrist yaw; at the side edge also from outside the table, pointing back in, and along the edge. Full IK solves (300 iterations) from the home posture and from 16
 seeded random postures within the joint limits; reachable if any solve gets within IK's
 tolerance, else the smallest position error. Run: .venv/bin/python results/selector_growth/table_edge_reach.py
 """
@@ -28,7 +28,15 @@ def main() -> dict:
     front = TABLE_CENTRE[0] + TABLE_HALF[0]  # the edge in front of the robot, x
     side = TABLE_CENTRE[1] + TABLE_HALF[1]   # the left edge, y
     targets = {f"front edge x={front:.2f} m": ([float(front + OVERHANG), 0.0, HEIGHT], (-1.0, 0.0, 0.0)),
-               f"side edge y={side:.2f} m (at x=0.5)": ([0.5, float(side + OVERHANG), HEIGHT], (0.0, -1.0, 0.0))}
+               f"side edge y={side:.2f} m (at x=0.5)": ([0.5, float(side + OVERHANG), HEIGHT], (0.0, -1.0, 0.0)),
+               # the same point with the hand coming from outside the table, pointing back in: the
+               # pose that pinches a slid plate's sloped rim across its wall (its rim rises outward)
+               f"side edge y={side:.2f} m (at x=0.5), from outside": ([0.5, float(side + OVERHANG), HEIGHT],
+                                                                      (0.0, 1.0, 0.0)),
+               # at the edge along it, the hand pointing away from the robot (+x): at wrist yaw 90
+               # its fingers close vertically, across a slid plate's rim where it meets the edge
+               f"side edge y={side:.2f} m (at x=0.5), along it": ([0.5, float(side), HEIGHT + 0.025],
+                                                                   (-1.0, 0.0, 0.0))}
     # The reach along x at the same height, for scale.
     targets |= {f"x={x:.2f} m": ([x, 0.0, HEIGHT], (-1.0, 0.0, 0.0)) for x in (0.75, 0.8, 0.85)}
     out = {}
