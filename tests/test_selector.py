@@ -172,6 +172,18 @@ def test_a_key_only_addition_keeps_the_encoder_and_old_keys_and_the_choices_wher
         growth_test(tmp_path / "four.pt", tmp_path / "three.pt", tiny)
     with pytest.raises(VglbError, match="does not already score"):
         add_keys(tmp_path / "four.pt", tiny, tmp_path / "five.pt", log=lambda _: None)
+    # Several label folders read as one: the codes of all their configs, the same frozen parts.
+    from vglb.jobs import Runner
+    from vglb.labels.collect import CollectJob, collect
+
+    other = tmp_path / "other"
+    collect(CollectJob("grasp", "test", str(other), repeats=1, limit=2, behaviors=BEHAVIORS, runner=Runner(workers=1)),
+            progress=False)
+    both = add_keys(tmp_path / "three.pt", [tiny, other], tmp_path / "four_both.pt", log=lambda _: None)
+    model2, meta2 = load_checkpoint(tmp_path / "four_both.pt")
+    assert both["added"] == BEHAVIORS[3:] and meta2["train_args"]["added_keys"]["data"] == f"{tiny} + {other}"
+    assert torch.equal(model2.state_dict()["keys"][:3], old["keys"])
+    assert not torch.equal(model2.state_dict()["keys"][3], now["keys"][3])  # fitted on more configs
 
 
 def test_the_shipped_selectors_code_is_view_invariant():

@@ -49,7 +49,7 @@ def add_arguments(p) -> None:
 def run(args) -> None:
     out = output_file(args.out)
     if args.calibrate:
-        c = calibrate(args.calibrate, out, args.data if len(args.data) > 1 else args.data[0])
+        c = calibrate(args.calibrate, out, args.data)
         print(f"wrote {out}: {args.calibrate} with temperature {c['temperature']:.3f} (validation ECE of the chosen "
               f"behavior {c['val_ece_chosen_before']:.3f} -> {c['val_ece_chosen_after']:.3f}; isotonic map, in sample: "
               f"{c['val_ece_chosen_tempered_draws']:.3f} -> {c['val_ece_chosen_isotonic_in_sample']:.3f})")
