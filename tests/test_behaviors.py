@@ -109,18 +109,18 @@ def test_the_band_pinch_lifts_an_upside_down_bowl_by_its_foot_ring():
 def test_the_wall_edge_pinch_lifts_a_basket_on_its_side_at_its_opening_only():
     """A basket on its side offers no rim to a top grasp; g37-g40 pinch the free edge of a side
     wall at one face of the oriented box. Two train-xl baskets (the behaviors were designed on
-    train-xl): at the face that is the opening the pinch lifts it, at the opposite face (a
-    closed wall, the base) it cannot."""
+    train-xl): at the face that is the opening the pinch lifts it, at a face that is a closed
+    wall it cannot."""
     configs = {c.mesh_index: c for c in catalogue("grasp", "train-xl")[:520] if c.category == "basket"}
     env = GraspEnv(split="train-xl", control="pose", render_views=False)
     try:
-        for mesh, opening, closed in ((3, "+v", "-v"), (6, "+v", "-v")):
+        for mesh, opening, closed in ((3, "+v", "+u"), (6, "+v", "+u")):
             cfg = configs[mesh]
             assert cfg.flip == "x-90", cfg  # on its side
             for face, lifts in ((opening, True), (closed, False)):
                 b = WallEdgePinch(face)
                 r = run_rollout(env, b, cfg, rollout_seed(cfg.id, b.name, 0))
-                assert r.success == lifts, (mesh, face, r)
+                assert r.success == lifts and (lifts or r.reason != "unreachable"), (mesh, face, r)
     finally:
         env.close()
 
