@@ -47,6 +47,13 @@ class AbstractState:
         return oriented_box(self.object_points, table_z=TABLE_TOP)
 
     @property
+    def oriented_axes(self) -> np.ndarray:
+        """(3, 3) columns u, v, z of the oriented box's frame in the world (u along its yaw)."""
+        yaw = self.oriented_box[2]
+        c, s = np.cos(yaw), np.sin(yaw)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    @property
     def box_centre(self) -> np.ndarray:
         return (self.box_lo + self.box_hi) / 2
 

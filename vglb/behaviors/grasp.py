@@ -236,9 +236,7 @@ class GraspController(PlannedGrasp):
         eta = self.eta
         if self.oriented:
             centre, half, yaw = state.oriented_box
-            c, s = np.cos(yaw), np.sin(yaw)
-            turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-            offset = turn @ (self.alpha * half + self.beta)
+            offset = state.oriented_axes @ (self.alpha * half + self.beta)
             g = centre + offset
             eta = self.eta + np.rad2deg(yaw)
         else:
@@ -327,9 +325,8 @@ class WallEdgePinch(PlannedGrasp):
     def plan(self, state: AbstractState):
         if state.object_points is None or not len(state.object_points):
             raise VglbError(f"{self.name} needs the object's points (a state source that observes them)")
-        centre, half, yaw = state.oriented_box
-        c, s = np.cos(yaw), np.sin(yaw)
-        u, v = np.array([c, s, 0.0]), np.array([-s, c, 0.0])
+        centre, half, _ = state.oriented_box
+        u, v = state.oriented_axes[:, 0], state.oriented_axes[:, 1]
         sign = 1.0 if self.face[0] == "+" else -1.0
         if self.face[1] == "u":
             n, reach, t, span = sign * u, half[0], v, half[1]
