@@ -20,7 +20,8 @@ def add_arguments(p) -> None:
     p.add_argument("--selector-top", help="the top-grasps-only checkpoint (vglb train --behaviors top)")
     p.add_argument("--extra", action="append", metavar="NAME=CKPT", help="more selectors to run beside")
     p.add_argument("--policy", action="append", metavar="NAME=CKPT",
-                   help="push: a single-policy baseline (vglb train-policy), e.g. abstract_3d_image=bc.pt")
+                   help="push: a single-policy baseline (vglb train-policy), e.g. abstract_3d_image=bc.pt; "
+                        "grasp: a grasp planner (vglb train-planner), e.g. dexnet=out/planners/dexnet.pt")
     p.add_argument("--labels", help="the split's label dataset: the oracle row and the offline metric")
     p.add_argument("--train-labels", help="the train split's labels: the best fixed behavior is chosen on them "
                                           "(default: as the --selector checkpoint recorded it)")

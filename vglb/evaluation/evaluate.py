@@ -18,6 +18,12 @@ self-supervised or the single-view-trained one). Pushing adds its single policie
     contextual_3d        DAgger on the 3D selector code of all the protocol's cameras + state
                          (--policy, vglb train-policy --kind dagger)
 
+and grasping its grasp planners (--policy NAME=CKPT, vglb train-planner):
+
+    dexnet               a GQ-CNN ranking antipodal top-down grasps by the cross-entropy method
+                         (Dex-Net 2.0 / 2.1, vglb.baselines.gqcnn); it sees all the protocol's
+                         cameras once; its plan time is its decision_ms
+
 Each method's choice is also scored offline (its labelled success rate in the test labels)
 beside the executed result.
 
@@ -49,6 +55,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from vglb.baselines.gqcnn import DexNetPolicy, load_planner
 from vglb.baselines.policies import ImitationPolicy, load_policy
 from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
 from vglb.behaviors.rollout import rollout_seed, run_rollout
@@ -67,7 +74,7 @@ from vglb.tasks import cached_env, task_spec
 
 BASELINES = ("oracle", "best_fixed", "random")
 FIXED = {"push": {"abstract_3d": "p24_general"}}  # library behaviors that are a baseline on their own
-POLICY_TASKS = ("push",)  # tasks with single-policy baselines (vglb train-policy)
+POLICY_TASKS = ("push", "grasp")  # tasks with single-policy baselines (train-policy) or planners (train-planner)
 EVAL_REPEAT = 1000  # rollout seeds of evaluations: repeat indices no label collection uses
 RETRY_REPEAT = 100  # try k's seeds: EVAL_REPEAT + k * RETRY_REPEAT + protocol
 RECORDS, SETTINGS = "records.jsonl", "evaluation.json"
@@ -127,7 +134,7 @@ class EvaluateJob:
                             f"it once (grasping's open-loop setting): evaluate {self.task} with --source ground_truth")
         object.__setattr__(self, "source", source)
         if self.policies and self.task not in POLICY_TASKS:
-            raise VglbError(f"single-policy baselines (--policy) exist for {', '.join(POLICY_TASKS)} only")
+            raise VglbError(f"single-policy baselines and planners (--policy) exist for {', '.join(POLICY_TASKS)} only")
         clash = set(self.policies) & (set(self.selectors) | set(BASELINES) | set(FIXED.get(self.task, {})))
         if clash:
             raise VglbError(f"method name(s) {sorted(clash)} used twice")
@@ -158,11 +165,16 @@ def _selectors(paths: dict, task: str) -> dict:
     return _CACHE[key]
 
 
-def _policies(paths: dict) -> dict:
-    key = ("policies", tuple(sorted(paths.items())))
+def _policies(paths: dict, task: str) -> dict:
+    key = ("policies", task, tuple(sorted(paths.items())))
     if key not in _CACHE:
-        _CACHE[key] = {name: load_policy(p) for name, p in paths.items()}
+        load = load_planner if task == "grasp" else load_policy
+        _CACHE[key] = {name: load(p) for name, p in paths.items()}
     return _CACHE[key]
+
+
+def _policy(task: str, loaded: tuple, name: str, seed: int):
+    return DexNetPolicy(loaded, name, seed) if task == "grasp" else ImitationPolicy(loaded, name)
 
 
 def evaluate_config(job: dict) -> dict:
@@ -170,7 +182,7 @@ def evaluate_config(job: dict) -> dict:
     cfg = Config.from_dict(job["config"])
     env = cached_env(cfg.task, cfg.split, job["image_size"])
     selectors = _selectors(job["selectors"], cfg.task)
-    policies = _policies(job["policies"])
+    policies = _policies(job["policies"], cfg.task)
     library = behavior_names(cfg.task)
     rates = job["rates"]  # {behavior: labelled success rate} or None
     records = []
@@ -226,9 +238,20 @@ def evaluate_config(job: dict) -> dict:
                                                        job, views, protocol)
         for method, loaded in policies.items():
             seed = rollout_seed(cfg.id, method, EVAL_REPEAT + PROTOCOLS.index(protocol))
-            r = run_rollout(env, ImitationPolicy(loaded, method), cfg, seed, source=job["source"], views=views)
+            policy = _policy(cfg.task, loaded, method, seed)
+            try:
+                r = run_rollout(env, policy, cfg, seed, source=job["source"], views=views)
+            except ObjectNotSeen:
+                methods[method] = {"behavior": method, "success": False, "reason": "object_not_seen", "seed": seed,
+                                   "steps": 0}
+                continue
             methods[method] = {"behavior": method, "success": r.success, "reason": r.reason, "seed": seed,
                                "steps": r.steps}
+            if hasattr(policy, "plan_ms"):  # a planner: its decision is its plan
+                decide_ms[method] = policy.plan_ms
+                methods[method]["p_success"] = round(policy.p_success, 5)
+                if policy.grasp is None:
+                    methods[method]["reason"] = "no_grasp_found"
         records.append({"config_id": cfg.id, "category": cfg.category, "protocol": protocol,
                         "views": [v.to_dict() for v in views], "methods": methods, "codes": codes,
                         "decision_ms": decide_ms, "rollouts_run": len(done)})
@@ -276,7 +299,7 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
     """Run (or finish) an evaluation into job.out; returns the results (also OUT/results.json)."""
     out, task = Path(job.out), job.task
     policies = {k: str(Path(v).resolve()) for k, v in job.policies.items()}
-    _policies(policies)  # fails early, clearly
+    _policies(policies, task)  # fails early, clearly
     selectors = {k: str(Path(v).resolve()) for k, v in job.selectors.items()}
     loaded = _selectors(selectors, task)  # fails early, clearly
     if job.train_labels:

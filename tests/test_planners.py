@@ -1,0 +1,155 @@
+"""The Dex-Net grasp planner (vglb.baselines.gqcnn): the hand it models is the simulated one, its
+analytic labels prefer the narrow side of a box, the network learns to rank an antipodal grasp
+above one off the object, CEM never loses its best sample, and its grasps run as planned."""
+import numpy as np
+import pytest
+import torch
+
+from vglb.baselines import gqcnn as G
+
+BOX = (0.05, 0.12, 0.06)  # m: across 5 cm (inside the 8 cm stroke), along 12 cm (beyond it)
+
+
+@pytest.fixture(scope="module")
+def box(tmp_path_factory):
+    """An env holding the box upright (flip none), its config, and its narrow axis' angle."""
+    import trimesh
+
+    from vglb.objects.user_meshes import mesh_configs
+    from vglb.perception.geometry import oriented_box
+    from vglb.tasks.tabletop import GraspEnv
+
+    root = tmp_path_factory.mktemp("box")
+    trimesh.creation.box(BOX).export(root / "box.obj")
+    configs, skipped = mesh_configs("grasp", root, scale=1.0, mass=0.2, poses=8)
+    cfg = next(c for c in configs if c.flip == "none")
+    env = GraspEnv(split="test", render_views=False, control="pose")
+    env.reset(seed=0, options={"config": cfg})
+    centre, half, yaw = oriented_box(env.object_points())
+    assert half[0] == pytest.approx(0.06, abs=2e-3) and half[1] == pytest.approx(0.025, abs=2e-3)
+    yield env, cfg, centre, yaw + np.pi / 2  # the narrow side: across u
+    env.close()
+
+
+def test_the_modelled_hand_is_the_simulated_franka_hand(grasp_env):
+    import mujoco
+
+    env = grasp_env
+    env.reset(seed=0)
+    m, d = env.model, env.data
+    tcp = d.site("tcp")
+    R, p = tcp.xmat.reshape(3, 3), tcp.xpos
+
+    def extent(body):
+        pts = []
+        for g in range(m.ngeom):
+            if m.geom_bodyid[g] == m.body(body).id and m.geom_contype[g] and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH:
+                mid = m.geom_dataid[g]
+                v = m.mesh_vert[m.mesh_vertadr[mid]:m.mesh_vertadr[mid] + m.mesh_vertnum[mid]]
+                pts.append((v @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g] - p) @ R)
+        return np.concatenate(pts)
+
+    finger, hand = extent("panda_leftfinger"), extent("panda_hand")
+    tip = finger[:, 2].max()  # the TCP frame's z points along the approach, down
+    assert env.controller.finger_widths().min() == pytest.approx(G.FINGER_OPEN, abs=1e-3)  # fully open at reset
+    assert (finger[:, 1].min(), finger[:, 1].max()) == pytest.approx(G.FINGER_SPAN, abs=1.5e-3)
+    assert np.abs(finger[:, 0]).max() == pytest.approx(G.FINGER_HALF_WIDTH, abs=1e-3)
+    assert np.abs(hand[:, 1]).max() == pytest.approx(G.HAND_HALF[0], abs=1.5e-3)
+    assert np.abs(hand[:, 0]).max() == pytest.approx(G.HAND_HALF[1], abs=1.5e-3)
+    assert tip - hand[:, 2].max() == pytest.approx(G.HAND_ABOVE_TIP, abs=1.5e-3)
+
+
+def test_analytic_labels_prefer_grasps_across_a_boxs_narrow_side(box):
+    env, cfg, centre, narrow = box
+    ray, rng = G.RayCaster(env), np.random.default_rng(0)
+    across = np.array([[centre[0], centre[1], narrow, 0.02]])
+    along = np.array([[centre[0], centre[1], narrow + np.pi / 2, 0.02]])
+    assert G.robust_quality(ray, across, rng)[0] >= 0.9
+    assert G.robust_quality(ray, along, rng)[0] == 0.0  # 12 cm: the open hand lands on it
+    # and the sampled candidates: those closing across the narrow side are the robust ones
+    from vglb.perception.views import TRAINING_RANGES, sample_views
+
+    hm = G.HeightMap.from_views(env.observe_views(sample_views(rng, 3, **TRAINING_RANGES)))
+    assert hm.heights.max() == pytest.approx(BOX[2], abs=0.006)
+    g = G.antipodal_candidates(hm, rng, 100)
+    q = G.robust_quality(ray, g, rng)
+    off = np.abs(np.mod(g[:, 2] - narrow + np.pi / 2, np.pi) - np.pi / 2)  # angle to the narrow axis
+    assert len(g) >= 50 and q[off < np.deg2rad(15)].mean() > 0.6 > q[off > np.deg2rad(45)].mean()
+
+
+def test_a_planned_grasp_across_the_narrow_side_lifts_the_box(box):
+    from vglb.behaviors.rollout import run_rollout
+
+    env, cfg, centre, narrow = box
+    r = run_rollout(env, G.TopDownGrasp([centre[0], centre[1], narrow, 0.02]), cfg, seed=3)
+    assert r.success, r.reason
+    r = run_rollout(env, G.TopDownGrasp([centre[0], centre[1], narrow + np.pi / 2, 0.02]), cfg, seed=3)
+    assert not r.success and r.max_lift < 0.01
+
+
+@pytest.fixture(scope="module")
+def trained(box):
+    """A GQ-CNN trained on the box's analytic labels from 6 camera sets (a few seconds)."""
+    from vglb.baselines.planner_train import fit
+    from vglb.perception.views import TRAINING_RANGES, sample_views
+
+    env, cfg, centre, narrow = box
+    torch.manual_seed(0)
+    rng, ray = np.random.default_rng(1), G.RayCaster(env)
+    crops, tips, labels = [], [], []
+    for _ in range(6):
+        hm = G.HeightMap.from_views(env.observe_views(sample_views(rng, 3, **TRAINING_RANGES)))
+        g = G.antipodal_candidates(hm, rng, 60)
+        off = np.column_stack([centre[:2] + rng.uniform(-0.12, 0.12, (20, 2)), rng.uniform(0, np.pi, 20),
+                               rng.uniform(0.002, 0.05, 20)])
+        g = np.concatenate([g, off])
+        crops.append(hm.crops(g)), tips.append(g[:, 3]), labels.append(G.robust_quality(ray, g, rng) >= G.ROBUST)
+    crops, tips, labels = np.concatenate(crops), np.concatenate(tips).astype(np.float32), np.concatenate(labels)
+    assert 0.1 < labels.mean() < 0.9
+    model = G.GQCNN()
+    model.norm.copy_(torch.tensor([crops.mean(), crops.std(), tips.mean(), tips.std()]))
+    fit(model, crops, tips, labels.astype(float), epochs=4, lr=1e-3, rng=rng, batch=32)
+    return model
+
+
+def test_the_trained_planner_ranks_an_antipodal_grasp_above_one_off_the_object(box, trained):
+    from vglb.perception.views import TRAINING_RANGES, sample_views
+
+    env, cfg, centre, narrow = box
+    hm = G.HeightMap.from_views(env.observe_views(sample_views(np.random.default_rng(9), 3, **TRAINING_RANGES)))
+    side = np.array([np.cos(narrow - np.pi / 2), np.sin(narrow - np.pi / 2)])  # along the box's long side
+    grasps = np.array([[centre[0], centre[1], narrow, 0.02],
+                       [*(centre[:2] + 0.15 * side), narrow, 0.02],     # beyond its end, on the table
+                       [*(centre[:2] + 0.09 * side), narrow, 0.02]])    # 3 cm past its end
+    p = trained.success(hm, grasps)
+    assert p[0] > 0.5 and p[0] > p[1] and p[0] > p[2]
+
+
+def test_cem_never_loses_its_best_initial_sample(box, trained):
+    from vglb.perception.views import TRAINING_RANGES, sample_views
+
+    env, cfg, centre, narrow = box
+    hm = G.HeightMap.from_views(env.observe_views(sample_views(np.random.default_rng(4), 3, **TRAINING_RANGES)))
+    initial = G.antipodal_candidates(hm, np.random.default_rng(5), G.CEM["initial"])
+    best, p = G.cem_plan(trained, hm, np.random.default_rng(5))
+    assert p >= trained.success(hm, initial).max() - 1e-6 and p == pytest.approx(trained.success(hm, best[None])[0])
+    empty = G.HeightMap(np.zeros((G.HM_CELLS, G.HM_CELLS)), hm.origin)  # nothing on the table: no grasp
+    assert G.cem_plan(trained, empty, np.random.default_rng(5)) == (None, 0.0)
+
+
+def test_the_planner_is_an_evaluated_grasp_method(box, trained, tmp_path):
+    from vglb.evaluation.evaluate import EvaluateJob, evaluate
+    from vglb.jobs import Runner
+    from vglb.selector.checkpoint import PRETRAINED_DIR
+
+    shipped = PRETRAINED_DIR / "selector_grasp.pt"  # the 3D selector every evaluation runs beside
+
+    env, cfg, centre, narrow = box
+    G.save_planner(tmp_path / "dexnet.pt", trained, {"test": True})
+    res = evaluate(EvaluateJob(str(tmp_path / "ev"), {"selector_3d": shipped},
+                               policies={"dexnet": tmp_path / "dexnet.pt"}, protocols=("random",), n_views=3,
+                               configs=(cfg,), objects="box", videos=0, runner=Runner(workers=1)), progress=False)
+    m = res["methods"]["dexnet"]
+    assert m["n_configs"] == 1 and m["decision_ms_median"] > 0 and sum(m["outcomes"].values()) == 1
+    with pytest.raises(Exception, match="not a vglb dexnet grasp planner"):
+        G.load_planner(shipped)
