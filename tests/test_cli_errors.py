@@ -53,6 +53,7 @@ def _tree(root: Path) -> dict:
 S, L, F = "sel.pt", "labels", "note.txt"
 EV = ["evaluate", "--task", "grasp", "--selector", S, "--labels", "labels_test_missing"]
 TR = ["train", "--task", "grasp", "--data", L, "--out", "new.pt"]
+PL = ["train-planner", "--kind", "dexnet", "--out", "planner.pt", "--data", "planner_data"]
 CASES = [
     # counts that Python would take as a slice, or that mean nothing
     (["demos", "--task", "push", "--limit", "-1", "--out", "d"], "--limit"),
@@ -119,6 +120,15 @@ CASES = [
     (["demo", "--objects", "0", "--out", "dm"], "--objects"),
     (["demo", "--seed", "-1", "--out", "dm"], "--seed"),
     (["objects", "--task", "pour", "--split", "train"], "invalid choice"),
+    (PL + ["--splits", "test:5"], "training splits"),
+    (PL + ["--splits", "train-xl:many"], "SPLIT:N"),
+    (PL + ["--splits", "train-xl:0"], "--splits"),
+    (PL + ["--epochs", "0"], "--epochs"),
+    (PL + ["--max-examples", "1"], "--max-examples"),
+    (PL + ["--seed", "-1"], "--seed"),
+    (PL[:-2] + ["--data", F], "not a directory"),
+    (PL[:4] + ["note.txt/x.pt"] + PL[5:], "not a writable directory"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--policy", f"dexnet={S}", "--out", "e"], "not a vglb dexnet"),
     (["train", "--task", "grasp", "--data", L, "--out", "new.pt", "--epochs", "x"], "invalid int"),
 ]
 

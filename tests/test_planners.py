@@ -153,3 +153,29 @@ def test_the_planner_is_an_evaluated_grasp_method(box, trained, tmp_path):
     assert m["n_configs"] == 1 and m["decision_ms_median"] > 0 and sum(m["outcomes"].values()) == 1
     with pytest.raises(Exception, match="not a vglb dexnet grasp planner"):
         G.load_planner(shipped)
+
+
+def test_farthest_point_sampling_and_ball_query_match_brute_force():
+    from vglb.baselines.pointnet2 import SetAbstraction, ball_query, farthest_point_sample
+
+    gen = torch.Generator().manual_seed(0)
+    xyz = torch.rand(3, 200, 3, generator=gen)
+    idx = farthest_point_sample(xyz, 16)
+    for b in range(3):
+        chosen = [0]
+        for _ in range(15):  # the reference: the point whose nearest chosen point is farthest
+            far = max(range(200), key=lambda i: min(float(((xyz[b, i] - xyz[b, j]) ** 2).sum()) for j in chosen))
+            chosen.append(far)
+        assert idx[b].tolist() == chosen
+    centres = xyz[torch.arange(3)[:, None], idx]
+    got = ball_query(xyz, centres, 0.2, 8)
+    for b in range(3):
+        for m in range(16):
+            inside = [i for i in range(200) if float(((xyz[b, i] - centres[b, m]) ** 2).sum()) <= 0.04][:8]
+            assert got[b, m].tolist() == inside + [inside[0]] * (8 - len(inside))
+    far = torch.full((1, 1, 3), 5.0)
+    assert ball_query(xyz[:1], far, 0.1, 4).tolist() == [[[0, 0, 0, 0]]]  # none within: point 0
+    c, f = SetAbstraction(16, 0.2, 8, 0, (32, 64))(xyz, None)
+    assert c.shape == (3, 16, 3) and f.shape == (3, 16, 64)
+    _, g = SetAbstraction(None, 0.0, 0, 64, (128,))(c, f)
+    assert g.shape == (3, 1, 128)

@@ -56,6 +56,8 @@ class PlannerJob:
             check_int(f"--splits {split}", n, 1)
         check_int("--epochs", self.epochs, 1)
         check_int("--finetune-epochs", self.finetune_epochs, 0)
+        check_int("--max-examples", self.max_examples, 2)
+        check_int("--seed", self.seed, 0, 2**32 - 1)
 
     def configs(self) -> list[Config]:
         return [c for split, n in self.splits for c in catalogue("grasp", split)[:n]]
