@@ -128,7 +128,7 @@ CASES = [
     (PL + ["--seed", "-1"], "--seed"),
     (PL[:-2] + ["--data", F], "not a directory"),
     (PL[:4] + ["note.txt/x.pt"] + PL[5:], "not a writable directory"),
-    (["evaluate", "--task", "grasp", "--selector", S, "--policy", f"dexnet={S}", "--out", "e"], "not a vglb dexnet"),
+    (["evaluate", "--task", "grasp", "--selector", S, "--policy", f"dexnet={S}", "--out", "e"], "not a vglb grasp planner"),
     (["train", "--task", "grasp", "--data", L, "--out", "new.pt", "--epochs", "x"], "invalid int"),
 ]
 

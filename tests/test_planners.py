@@ -57,6 +57,9 @@ def test_the_modelled_hand_is_the_simulated_franka_hand(grasp_env):
     assert np.abs(hand[:, 1]).max() == pytest.approx(G.HAND_HALF[0], abs=1.5e-3)
     assert np.abs(hand[:, 0]).max() == pytest.approx(G.HAND_HALF[1], abs=1.5e-3)
     assert tip - hand[:, 2].max() == pytest.approx(G.HAND_ABOVE_TIP, abs=1.5e-3)
+    from vglb.baselines.graspnet import HAND_HEIGHT
+
+    assert np.ptp(hand[:, 2]) == pytest.approx(HAND_HEIGHT, abs=1.5e-3)
 
 
 def test_analytic_labels_prefer_grasps_across_a_boxs_narrow_side(box):
@@ -179,3 +182,46 @@ def test_farthest_point_sampling_and_ball_query_match_brute_force():
     assert c.shape == (3, 16, 3) and f.shape == (3, 16, 64)
     _, g = SetAbstraction(None, 0.0, 0, 64, (128,))(c, f)
     assert g.shape == (3, 1, 128)
+
+
+def test_6dof_analytic_labels_and_pose_algebra(box):
+    from vglb.baselines import graspnet as N
+    from vglb.sim.robot import hand_rotation
+
+    env, cfg, centre, narrow = box
+    ray, pieces = G.RayCaster(env), N.ObjectPieces(env)
+    top = centre[2] + BOX[2] / 2
+    t = np.array([centre[0], centre[1], top - 0.02 - N.PAD_Z])  # pads 2 cm under the top
+    across = hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, np.rad2deg(narrow) - 90.0)
+    along = hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, np.rad2deg(narrow))
+    assert np.allclose(across[:2, 1], [np.cos(narrow), np.sin(narrow)], atol=1e-6)  # closes across the narrow side
+    assert N.pose_holds(ray, pieces, across, t) and not N.pose_holds(ray, pieces, along, t)
+    assert not N.pose_holds(ray, pieces, across, t - np.array([0.0, 0.0, 0.05]))  # the hand's body in the box
+    assert N.robust_quality(ray, pieces, [(across, t)], np.random.default_rng(0))[0] >= 0.9
+    R = torch.as_tensor(across[None])
+    q = torch.as_tensor(N.matrix_to_quat(across)[None])
+    assert torch.allclose(N.quat_to_matrix(q), R, atol=1e-6)
+    v = torch.tensor([[0.1, -0.2, 0.3]], dtype=torch.float64)
+    turn = N.axis_angle(v)[0].numpy()
+    assert np.allclose(turn @ turn.T, np.eye(3), atol=1e-9) and np.isclose(np.arccos((np.trace(turn) - 1) / 2),
+                                                                          np.linalg.norm(v.numpy()))
+    cp = N.control_points(R, torch.as_tensor(t[None]))[0].numpy()
+    assert np.isclose(np.linalg.norm(cp[0] - cp[1]), 2 * N.FINGER_OPEN) and cp[5, 2] > cp[4, 2] > cp[0, 2]
+    poses = N.sample_poses(ray, env.object_points().mean(0), np.random.default_rng(1), 40)
+    assert len(poses) == 40 and all(R[2, 2] <= N.APPROACH_MAX_Z for R, _ in poses)
+
+
+def test_refinement_never_lowers_the_evaluators_score():
+    from vglb.baselines import graspnet as N
+
+    torch.manual_seed(0)
+    ev = N.GraspEvaluator().eval()
+    cloud = torch.randn(6, N.N_POINTS, 3) * 0.04
+    R = N.axis_angle(torch.randn(6, 3))
+    t = torch.randn(6, 3) * 0.05
+    with torch.no_grad():
+        before = torch.sigmoid(ev(cloud, R, t))
+    R2, t2, after = N.refine(ev, cloud, R, t, before, steps=3)
+    with torch.no_grad():
+        again = torch.sigmoid(ev(cloud, R2, t2))
+    assert torch.all(after >= before) and torch.allclose(again, after, atol=1e-5)

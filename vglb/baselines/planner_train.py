@@ -37,19 +37,26 @@ IMAGE_SIZE = 128
 EXECUTE_REPEAT = 500     # rollout seeds: repeat indices no label collection or evaluation uses
 
 
+KINDS = ("dexnet", "graspnet_6dof")
+
+
 @dataclass(frozen=True)
 class PlannerJob:
     out: str
     data: str
+    kind: str = "dexnet"
     splits: tuple = (("train-xl", 520), ("train-everyday", 100))
     epochs: int = 2
     finetune_epochs: int = 2
     max_examples: int = 24000  # analytic examples per epoch (balanced), for this CPU's budget
+    steps: int = 1500  # graspnet_6dof: training steps of its sampler and evaluator (batch 32)
     executed: bool = True
     seed: int = 0
     runner: Runner = Runner()
 
     def __post_init__(self):
+        if self.kind not in KINDS:
+            raise VglbError(f"unknown planner kind {self.kind!r}; choose one of: {', '.join(KINDS)}")
         for split, n in self.splits:
             if split not in TRAIN_SPLITS:
                 raise VglbError(f"the planner trains on training splits ({', '.join(TRAIN_SPLITS)}), not {split!r}")
@@ -58,16 +65,23 @@ class PlannerJob:
         check_int("--finetune-epochs", self.finetune_epochs, 0)
         check_int("--max-examples", self.max_examples, 2)
         check_int("--seed", self.seed, 0, 2**32 - 1)
+        check_int("--steps", self.steps, 1)
 
     def configs(self) -> list[Config]:
         return [c for split, n in self.splits for c in catalogue("grasp", split)[:n]]
 
 
-def _views(cfg: Config, rng) -> tuple:
+def _scene(cfg: Config, rng) -> tuple:
+    """The config on the table and what VIEWS cameras in the training ranges see of it."""
     env = cached_env("grasp", cfg.split, IMAGE_SIZE)
     env.reset(seed=0, options={"config": cfg})
     views = sample_views(rng, VIEWS, **TRAINING_RANGES)
-    return env, views, HeightMap.from_views(env.observe_views(views))
+    return env, views, env.observe_views(views)
+
+
+def _views(cfg: Config, rng) -> tuple:
+    env, views, obs = _scene(cfg, rng)
+    return env, views, HeightMap.from_views(obs)
 
 
 def analytic_config(job: dict) -> dict:
@@ -194,6 +208,10 @@ def evaluate_split(model: GQCNN, crops, tips, labels) -> dict:
 
 
 def train_planner(job: PlannerJob) -> dict:
+    return (_train_dexnet if job.kind == "dexnet" else _train_graspnet)(job)
+
+
+def _train_dexnet(job: PlannerJob) -> dict:
     torch.manual_seed(job.seed)
     rng = np.random.default_rng(job.seed)
     data, out = Path(job.data), Path(job.out)
@@ -207,7 +225,7 @@ def train_planner(job: PlannerJob) -> dict:
     model.norm.copy_(torch.tensor([crops[~val].mean(), crops[~val].std() + 1e-6, tips[~val].mean(),
                                    tips[~val].std() + 1e-6]))
     labels = (q >= ROBUST).astype(float)
-    info = {"configs": len(configs), "splits": [list(s) for s in job.splits], "analytic_examples": int(len(q)),
+    info = {"kind": "dexnet", "configs": len(configs), "splits": [list(s) for s in job.splits], "analytic_examples": int(len(q)),
             "analytic_robust": round(float(labels.mean()), 4), "robust_threshold": ROBUST, "seed": job.seed}
     info["analytic_history"] = fit(model, crops[~val], tips[~val], labels[~val], job.epochs, 1e-3, rng,
                                    per_epoch=job.max_examples, val=(crops[val], tips[val], labels[val]))
@@ -234,3 +252,121 @@ def train_planner(job: PlannerJob) -> dict:
 def _first(group: np.ndarray) -> np.ndarray:
     """Index of each config's first executed grasp (the planner's own choice)."""
     return np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+
+
+# -- 6-DoF GraspNet ---------------------------------------------------------------------------------
+
+POSES_PER_CONFIG = 80   # antipodal hand poses sampled on the true object
+HARD_NEGATIVES = 20     # of them perturbed by HARD_SHIFT / HARD_TURN and labelled again
+HARD_SHIFT, HARD_TURN = 0.015, np.deg2rad(15.0)
+CLOUD_STORED = 1024     # cloud points kept per config (each step draws N_POINTS of them)
+
+
+def analytic6_config(job: dict) -> dict:
+    """One config's cloud and its labelled 6-DoF poses (a worker's job)."""
+    from vglb.baselines import graspnet as N
+    from vglb.perception.geometry import object_cloud
+
+    cfg = Config.from_dict(job["config"])
+    rng = np.random.default_rng([int(cfg.id, 16) % 2**32, job["seed"], 3])
+    env, _, obs = _scene(cfg, rng)
+    try:
+        pts = object_cloud(obs)[0]
+    except ObjectNotSeen:
+        return {"config_id": cfg.id, "q": np.zeros(0)}
+    ray, pieces = RayCaster(env), N.ObjectPieces(env)
+    poses = N.sample_poses(ray, env.object_points().mean(0), rng, POSES_PER_CONFIG)
+    for R, t in poses[:HARD_NEGATIVES]:
+        v = rng.normal(0.0, HARD_TURN, 3)
+        poses.append((N.axis_angle(torch.as_tensor(v[None]))[0].numpy() @ R, t + rng.normal(0.0, HARD_SHIFT, 3)))
+    if not poses:
+        return {"config_id": cfg.id, "q": np.zeros(0)}
+    q = N.robust_quality(ray, pieces, poses, rng)
+    cloud = pts[rng.choice(len(pts), CLOUD_STORED, replace=len(pts) < CLOUD_STORED)]
+    return {"config_id": cfg.id, "cloud": cloud.astype(np.float32), "R": np.array([p[0] for p in poses]),
+            "t": np.array([p[1] for p in poses]), "q": q}
+
+
+def _train_graspnet(job: PlannerJob) -> dict:
+    from vglb.baselines import graspnet as N
+
+    torch.manual_seed(job.seed)
+    rng = np.random.default_rng(job.seed)
+    data, out = Path(job.data), Path(job.out)
+    configs = job.configs()
+    t0 = time.time()
+    _collect(analytic6_config, data / "analytic6", configs, {"seed": job.seed}, job.runner, "analytic 6-DoF labels")
+    clouds, rows = [], []  # rows: (config index, R, t, robust)
+    for c in configs:
+        d = np.load(data / "analytic6" / f"{c.id}.npz")
+        if len(d["q"]):
+            i = len(clouds)
+            clouds.append(d["cloud"])
+            rows += [(i, R, t, q >= N.ROBUST) for R, t, q in zip(d["R"], d["t"], d["q"])]
+    held = rng.random(len(clouds)) < 0.1
+    train = [r for r in rows if not held[r[0]]]
+    val = [r for r in rows if held[r[0]]]
+    pos = [r for r in train if r[3]]
+    info = {"kind": "graspnet_6dof", "configs": len(configs), "splits": [list(s) for s in job.splits],
+            "poses": len(rows), "robust": round(float(np.mean([r[3] for r in rows])), 4), "seed": job.seed,
+            "steps": job.steps, "batch": 32}
+    if len(pos) < 2:
+        raise VglbError(f"only {len(pos)} robust poses on {len(configs)} configs: too few to train the sampler")
+
+    def batch(*samples, size=32):  # equal parts of each sample
+        b = [s[int(k)] for s in samples for k in rng.integers(len(s), size=size // len(samples))]
+        cl = np.stack([clouds[r[0]][rng.choice(CLOUD_STORED, N.N_POINTS, replace=False)] for r in b])
+        centre = cl.mean(1)
+        return (torch.as_tensor(cl - centre[:, None]), torch.as_tensor(np.stack([r[1] for r in b]), dtype=torch.float32),
+                torch.as_tensor(np.stack([r[2] for r in b]) - centre, dtype=torch.float32),
+                torch.as_tensor([float(r[3]) for r in b]))
+
+    flip = torch.diag(torch.tensor([-1.0, -1.0, 1.0]))  # the same grasp, turned 180 deg about the approach
+    vae, ev = N.GraspVAE(), N.GraspEvaluator()
+    opt_v, opt_e = torch.optim.Adam(vae.parameters(), 1e-3), torch.optim.Adam(ev.parameters(), 1e-3)
+    history = []
+    neg = [r for r in train if not r[3]]
+    for step in range(job.steps):
+        cl, R, t, _ = batch(pos)
+        q = torch.as_tensor(np.stack([N.matrix_to_quat(r) for r in R.numpy()]), dtype=torch.float32)
+        mu, logvar = vae.encode(cl, q, t)
+        z = mu + torch.randn_like(mu) * (0.5 * logvar).exp()
+        qh, th = vae.decode(cl, z)
+        pred = N.control_points(N.quat_to_matrix(qh), th)
+        err = torch.minimum((pred - N.control_points(R, t)).abs().sum(-1).mean(-1),
+                            (pred - N.control_points(R @ flip, t)).abs().sum(-1).mean(-1)).mean()
+        kl = (-0.5 * (1 + logvar - mu ** 2 - logvar.exp()).sum(-1)).mean()
+        loss_v = err + N.KL_WEIGHT * kl
+        opt_v.zero_grad()
+        loss_v.backward()
+        opt_v.step()
+        cl, R, t, y = batch(pos, neg) if neg else batch(pos)
+        loss_e = torch.nn.functional.binary_cross_entropy_with_logits(ev(cl, R, t), y)
+        opt_e.zero_grad()
+        loss_e.backward()
+        opt_e.step()
+        if step % 100 == 0 or step == job.steps - 1:
+            row = {"step": step, "control_point_l1": round(float(err.detach()), 4), "kl": round(float(kl.detach()), 3),
+                   "evaluator_bce": round(float(loss_e.detach()), 4), "seconds": round(time.time() - t0, 1)}
+            history.append(row)
+            print(json.dumps(row), flush=True)
+            N.save_planner(out, vae, ev, {**info, "history": history})  # a checkpoint to look at mid-way
+    vae.eval(), ev.eval()
+    if val:
+        with torch.no_grad():
+            p, y = [], []
+            for i in range(0, len(val), 64):
+                b = val[i:i + 64]
+                cl = np.stack([clouds[r[0]][:N.N_POINTS] for r in b])
+                centre = cl.mean(1)
+                p.append(torch.sigmoid(ev(torch.as_tensor(cl - centre[:, None]),
+                                          torch.as_tensor(np.stack([r[1] for r in b]), dtype=torch.float32),
+                                          torch.as_tensor(np.stack([r[2] for r in b]) - centre, dtype=torch.float32))).numpy())
+                y += [r[3] for r in b]
+        p, y = np.concatenate(p), np.array(y)
+        info["evaluator_val"] = {"n": int(len(y)), "accuracy": round(float(((p > 0.5) == y).mean()), 4),
+                                 "balanced": round(float(((p[y] > 0.5).mean() + (p[~y] <= 0.5).mean()) / 2), 4)
+                                 if y.any() and (~y).any() else None}
+    info.update(history=history, wall_seconds=round(time.time() - t0, 1), workers=job.runner.workers)
+    N.save_planner(out, vae, ev, info)
+    return info

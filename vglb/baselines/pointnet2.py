@@ -35,7 +35,9 @@ def ball_query(xyz: torch.Tensor, centres: torch.Tensor, radius: float, k: int) 
     d = ((centres[:, :, None] - xyz[:, None]) ** 2).sum(-1)  # (B, M, N)
     order = torch.arange(n, device=xyz.device).expand_as(d)
     key = torch.where(d <= radius ** 2, order, torch.full_like(order, n))
-    first = key.sort(-1).values[..., :k]  # in index order, misses (n) last
+    first = torch.topk(key, min(k, n), dim=-1, largest=False, sorted=True).values  # in index order, misses (n) last
+    if first.shape[-1] < k:
+        first = torch.cat([first, torch.full((*first.shape[:-1], k - first.shape[-1]), n, device=xyz.device)], -1)
     pad = first[..., :1].clone()
     pad[pad == n] = 0
     return torch.where(first == n, pad, first)

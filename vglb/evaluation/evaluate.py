@@ -23,6 +23,9 @@ and grasping its grasp planners (--policy NAME=CKPT, vglb train-planner):
     dexnet               a GQ-CNN ranking antipodal top-down grasps by the cross-entropy method
                          (Dex-Net 2.0 / 2.1, vglb.baselines.gqcnn); it sees all the protocol's
                          cameras once; its plan time is its decision_ms
+    graspnet_6dof        a variational sampler of 6-DoF hand poses on the object's point cloud,
+                         an evaluator and gradient refinement (6-DoF GraspNet,
+                         vglb.baselines.graspnet); the same
 
 Each method's choice is also scored offline (its labelled success rate in the test labels)
 beside the executed result.
@@ -55,7 +58,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from vglb.baselines.gqcnn import DexNetPolicy, load_planner
+from vglb.baselines.planners import load_grasp_planner, planner_policy
 from vglb.baselines.policies import ImitationPolicy, load_policy
 from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
 from vglb.behaviors.rollout import rollout_seed, run_rollout
@@ -168,13 +171,13 @@ def _selectors(paths: dict, task: str) -> dict:
 def _policies(paths: dict, task: str) -> dict:
     key = ("policies", task, tuple(sorted(paths.items())))
     if key not in _CACHE:
-        load = load_planner if task == "grasp" else load_policy
+        load = load_grasp_planner if task == "grasp" else load_policy
         _CACHE[key] = {name: load(p) for name, p in paths.items()}
     return _CACHE[key]
 
 
 def _policy(task: str, loaded: tuple, name: str, seed: int):
-    return DexNetPolicy(loaded, name, seed) if task == "grasp" else ImitationPolicy(loaded, name)
+    return planner_policy(loaded, name, seed) if task == "grasp" else ImitationPolicy(loaded, name)
 
 
 def evaluate_config(job: dict) -> dict:
