@@ -148,12 +148,20 @@ def test_the_planner_is_an_evaluated_grasp_method(box, trained, tmp_path):
     shipped = PRETRAINED_DIR / "selector_grasp.pt"  # the 3D selector every evaluation runs beside
 
     env, cfg, centre, narrow = box
+    from vglb.baselines import graspnet as N
+
     G.save_planner(tmp_path / "dexnet.pt", trained, {"test": True})
+    torch.manual_seed(0)  # an untrained 6-DoF planner: this checks the plumbing, not its success
+    N.save_planner(tmp_path / "graspnet.pt", N.GraspVAE().eval(), N.GraspEvaluator().eval(), {"test": True})
     res = evaluate(EvaluateJob(str(tmp_path / "ev"), {"selector_3d": shipped},
-                               policies={"dexnet": tmp_path / "dexnet.pt"}, protocols=("random",), n_views=3,
+                               policies={"dexnet": tmp_path / "dexnet.pt", "graspnet_6dof": tmp_path / "graspnet.pt"},
+                               protocols=("random",), n_views=3,
                                configs=(cfg,), objects="box", videos=0, runner=Runner(workers=1)), progress=False)
     m = res["methods"]["dexnet"]
     assert m["n_configs"] == 1 and m["decision_ms_median"] > 0 and sum(m["outcomes"].values()) == 1
+    assert res["methods"]["graspnet_6dof"]["decision_ms_median"] > 0
+    report = (tmp_path / "ev" / "report.md").read_text()
+    assert "| dexnet |" in report and "graspnet_6dof" in report.split("Decision time")[1].splitlines()[0]
     with pytest.raises(Exception, match="not a vglb dexnet grasp planner"):
         G.load_planner(shipped)
 

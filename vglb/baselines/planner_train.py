@@ -51,6 +51,7 @@ class PlannerJob:
     max_examples: int = 24000  # analytic examples per epoch (balanced), for this CPU's budget
     steps: int = 1500  # graspnet_6dof: training steps of its sampler and evaluator (batch 32)
     executed: bool = True
+    finetune_configs: int = 200  # executed on this many training configs, spread evenly through them
     seed: int = 0
     runner: Runner = Runner()
 
@@ -66,6 +67,7 @@ class PlannerJob:
         check_int("--max-examples", self.max_examples, 2)
         check_int("--seed", self.seed, 0, 2**32 - 1)
         check_int("--steps", self.steps, 1)
+        check_int("--finetune-configs", self.finetune_configs, 1)
 
     def configs(self) -> list[Config]:
         return [c for split, n in self.splits for c in catalogue("grasp", split)[:n]]
@@ -225,17 +227,30 @@ def _train_dexnet(job: PlannerJob) -> dict:
     model.norm.copy_(torch.tensor([crops[~val].mean(), crops[~val].std() + 1e-6, tips[~val].mean(),
                                    tips[~val].std() + 1e-6]))
     labels = (q >= ROBUST).astype(float)
-    info = {"kind": "dexnet", "configs": len(configs), "splits": [list(s) for s in job.splits], "analytic_examples": int(len(q)),
-            "analytic_robust": round(float(labels.mean()), 4), "robust_threshold": ROBUST, "seed": job.seed}
-    info["analytic_history"] = fit(model, crops[~val], tips[~val], labels[~val], job.epochs, 1e-3, rng,
-                                   per_epoch=job.max_examples, val=(crops[val], tips[val], labels[val]))
+    stage = {"splits": [list(s) for s in job.splits], "seed": job.seed, "epochs": job.epochs,
+             "max_examples": job.max_examples}
+    analytic = data / "analytic_model.pt"  # the stage's own result: a rerun goes on from it
+    if analytic.exists() and load_planner(analytic)[1]["info"].get("stage") == stage:
+        model, payload = load_planner(analytic)
+        info = payload["info"]
+        rng = np.random.default_rng([job.seed, 1])  # what follows draws the same on every rerun
+    else:
+        info = {"kind": "dexnet", "configs": len(configs), "analytic_examples": int(len(q)),
+                "analytic_robust": round(float(labels.mean()), 4), "robust_threshold": ROBUST, "stage": stage}
+        info["analytic_history"] = fit(model, crops[~val], tips[~val], labels[~val], job.epochs, 1e-3, rng,
+                                       per_epoch=job.max_examples, val=(crops[val], tips[val], labels[val]))
+        save_planner(analytic, model, info)
+        rng = np.random.default_rng([job.seed, 1])
     save_planner(out, model, info)
     if job.executed and job.finetune_epochs:
-        _collect(executed_config, data / "executed", configs, {"seed": job.seed, "model": str(out.resolve())},
+        spread = sorted({int(i) for i in np.linspace(0, len(configs) - 1, min(job.finetune_configs, len(configs))).round()})
+        run_on = [configs[i] for i in spread]
+        _collect(executed_config, data / "executed", run_on, {"seed": job.seed, "model": str(analytic.resolve())},
                  job.runner, "executed grasps")
-        ec, et, ok, eg = _load(data / "executed", configs, "success")
+        ec, et, ok, eg = _load(data / "executed", run_on, "success")
+        eg = np.array(spread)[eg]  # config indices, for the held-out split
         ev = held[eg]
-        info.update(executed_examples=int(len(ok)), executed_success=round(float(ok.mean()), 4),
+        info.update(executed_configs=len(run_on), executed_examples=int(len(ok)), executed_success=round(float(ok.mean()), 4),
                     executed_first_choice_success=round(float(ok[_first(eg)].mean()), 4))
         # the executed grasps beside as many analytic ones, so the analytic knowledge stays
         pick = rng.choice(np.flatnonzero(~val), min(int((~val).sum()), 4 * int((~ev).sum())), replace=False)

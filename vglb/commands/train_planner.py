@@ -28,6 +28,8 @@ def add_arguments(p) -> None:
     p.add_argument("--epochs", type=int, default=D.epochs, help="on the analytic labels")
     p.add_argument("--finetune-epochs", type=int, default=D.finetune_epochs,
                    help="on executed grasps (0: no fine-tuning, no rollouts)")
+    p.add_argument("--finetune-configs", type=int, default=D.finetune_configs,
+                   help="dexnet: run its grasps on this many training configs, spread evenly")
     p.add_argument("--max-examples", type=int, default=D.max_examples, help="dexnet: analytic examples per epoch")
     p.add_argument("--steps", type=int, default=D.steps, help="graspnet_6dof: training steps (batch 32)")
     p.add_argument("--seed", type=int, default=D.seed)
@@ -38,7 +40,7 @@ def run(args) -> None:
     out = output_file(args.out)
     output_dir(args.data)
     job = PlannerJob(out=str(out), data=args.data, kind=args.kind, splits=_splits(args.splits), epochs=args.epochs,
-                     steps=args.steps, finetune_epochs=args.finetune_epochs, max_examples=args.max_examples,
+                     steps=args.steps, finetune_configs=args.finetune_configs, finetune_epochs=args.finetune_epochs, max_examples=args.max_examples,
                      executed=args.finetune_epochs > 0, seed=args.seed, runner=runner(args))
     info = train_planner(job)
     n = info.get("analytic_examples", info.get("poses"))

@@ -14,9 +14,10 @@ from vglb.perception.views import View
 from vglb.tasks import make_env
 
 # The paper's figures for the same rows (its supplement, Tables 1 and 3), per task.
-PAPER = {"grasp": {"selector_3d": 0.78, "top_grasps_only": 0.67},
+PAPER = {"grasp": {"selector_3d": 0.78, "top_grasps_only": 0.67, "dexnet": 0.72, "graspnet_6dof": 0.36},
          "push": {"abstract_3d": 0.83, "abstract_3d_image": 0.70, "abstract_3d_image_front": 0.75}}
-ROW_ORDER = ("selector_3d", "selector_2d", "top_grasps_only", "oracle", "best_fixed", "random", "abstract_3d",
+ROW_ORDER = ("selector_3d", "selector_2d", "top_grasps_only", "oracle", "best_fixed", "random", "dexnet",
+             "graspnet_6dof", "abstract_3d",
              "abstract_3d_image", "abstract_3d_image_front", "contextual_3d")
 
 
@@ -209,6 +210,10 @@ def render_markdown(results: dict) -> str:
     for n in names:
         L.append(f"| {n} | " + " | ".join(f"{main[n]['per_category'][c]['success_rate']:.2f}" for c in cats) + " |")
     L.append("")
+    timed = [n for n in names if "decision_ms_median" in main[n]]
+    if timed:  # a selector's forward pass, a planner's whole plan (its cameras to its grasp)
+        L += ["Decision time per config, median: " + ", ".join(f"{n} {main[n]['decision_ms_median']:.0f} ms"
+                                                             for n in timed) + " (this machine, one worker each).", ""]
     L += ["## Outcomes (views `" + results["views"]["main_protocol"] + "`)", ""]
     for n in names:
         L.append(f"- {n}: " + ", ".join(f"{k} {v}" for k, v in main[n]["outcomes"].items()))
