@@ -233,3 +233,4 @@ def test_refinement_never_lowers_the_evaluators_score():
     with torch.no_grad():
         again = torch.sigmoid(ev(cloud, R2, t2))
     assert torch.all(after >= before) and torch.allclose(again, after, atol=1e-5)
+

@@ -133,22 +133,38 @@ BOXES = _boxes()
 _GRID = np.stack(np.meshgrid(*[np.linspace(0, 1, 5)] * 3, indexing="ij"), -1).reshape(-1, 3)
 
 
-def pose_holds(ray: RayCaster, pieces: ObjectPieces, R: np.ndarray, t: np.ndarray) -> bool:
-    """Whether the open hand at (R, t) closes on the object and holds it (the module docstring)."""
+def collides(pieces: ObjectPieces, R: np.ndarray, t: np.ndarray) -> bool:
+    """Whether the open hand at (R, t) meets the object or the table."""
     local = (pieces.all_verts - t) @ R  # the pieces' vertices in the TCP frame
     for lo, hi in BOXES:
         grid = (lo + _GRID * (hi - lo)) @ R.T + t  # the box's points, its corners among them
         if grid[:, 2].min() < TABLE_TOP or pieces.any_inside(grid):
-            return False
+            return True
         if np.any(np.all((local >= lo) & (local <= hi), axis=1)):
-            return False
+            return True
+    return False
+
+
+def jaw_contacts(ray: RayCaster, R: np.ndarray, t: np.ndarray):
+    """Where the jaws, closing along y from fully open at the pads' height, meet the object:
+    ((c1, n1, geom1), (c2, n2, geom2)), or None when either misses within the stroke."""
     y = R[:, 1]
     centre = t + PAD_Z * R[:, 2]
     d1, n1, g1 = ray.cast(centre - FINGER_OPEN * y, y)
     d2, n2, g2 = ray.cast(centre + FINGER_OPEN * y, -y)
     if d1 < 0 or d2 < 0 or d1 + d2 >= STROKE:
+        return None
+    return (centre - FINGER_OPEN * y + d1 * y, n1, g1), (centre + FINGER_OPEN * y - d2 * y, n2, g2)
+
+
+def pose_holds(ray: RayCaster, pieces: ObjectPieces, R: np.ndarray, t: np.ndarray) -> bool:
+    """Whether the open hand at (R, t) closes on the object and holds it (the module docstring)."""
+    if collides(pieces, R, t):
         return False
-    c1, c2 = centre - FINGER_OPEN * y + d1 * y, centre + FINGER_OPEN * y - d2 * y
+    jaws = jaw_contacts(ray, R, t)
+    if jaws is None:
+        return False
+    (c1, n1, g1), (c2, n2, g2) = jaws
     line = (c2 - c1) / max(np.linalg.norm(c2 - c1), 1e-9)
     return bool(line @ -n1 >= np.cos(np.arctan(ray.mu[g1])) and -line @ -n2 >= np.cos(np.arctan(ray.mu[g2])))
 
