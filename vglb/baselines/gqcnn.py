@@ -327,11 +327,35 @@ class TopDownGrasp(PlannedGrasp):
         return g, np.array([0.0, 0.0, -1.0]), hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, np.rad2deg(th) - 90.0)
 
 
-class DexNetPolicy(VisualPolicy):
-    """The planner as an evaluated method: at reset it sees all the protocol's cameras once,
-    plans (timed: `plan_ms`), then runs the grasp; no grasp found is a failed episode."""
+class PlannerPolicy(VisualPolicy):
+    """A grasp planner as an evaluated method: at reset it sees all the protocol's cameras once
+    and plans (timed: `plan_ms`), then runs the planned grasp; no grasp found is a failed
+    episode (the hand stays where it is, open). Subclasses say how to plan."""
 
     task = "grasp"
+
+    def plan_grasp(self, views: list[dict], rng) -> tuple:
+        """(the grasp, a PlannedGrasp that runs it, P(success)); (None, None, 0.0) for none."""
+        raise NotImplementedError
+
+    def reset(self, state, cameras) -> None:
+        t0 = time.perf_counter()
+        self.grasp, self.inner, self.p_success = self.plan_grasp(cameras(), np.random.default_rng(self.seed))
+        self.plan_ms = (time.perf_counter() - t0) * 1e3
+        self.notes = {"unreached": [], "blocked": []}
+        if self.inner is not None:
+            self.inner.reset(state)
+            self.notes = self.inner.notes
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(state.gripper_rot).reshape(9))
+        self.hold = np.concatenate([state.gripper_pos, quat, [1.0]])
+
+    def act(self, state, cameras) -> np.ndarray:
+        return self.hold if self.inner is None else self.inner.act(state)
+
+
+class DexNetPolicy(PlannerPolicy):
+    """Dex-Net as an evaluated method: the height map of the cameras, CEM on the GQ-CNN."""
 
     def __init__(self, loaded: tuple, name: str = "dexnet", seed: int = 0):
         self.model, _ = loaded
@@ -340,19 +364,6 @@ class DexNetPolicy(VisualPolicy):
     def params(self) -> dict:
         return {"kind": "dexnet", "cem": CEM}
 
-    def reset(self, state, cameras) -> None:
-        t0 = time.perf_counter()
-        hm = HeightMap.from_views(cameras())
-        self.grasp, self.p_success = cem_plan(self.model, hm, np.random.default_rng(self.seed))
-        self.plan_ms = (time.perf_counter() - t0) * 1e3
-        self.inner = None if self.grasp is None else TopDownGrasp(self.grasp)
-        self.notes = {"unreached": [], "blocked": []}
-        if self.inner is not None:
-            self.inner.reset(state)
-            self.notes = self.inner.notes
-        quat = np.zeros(4)
-        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(state.gripper_rot).reshape(9))
-        self.hold = np.concatenate([state.gripper_pos, quat, [1.0]])  # stay where it is, open
-
-    def act(self, state, cameras) -> np.ndarray:
-        return self.hold if self.inner is None else self.inner.act(state)
+    def plan_grasp(self, views: list[dict], rng) -> tuple:
+        grasp, p = cem_plan(self.model, HeightMap.from_views(views), rng)
+        return grasp, None if grasp is None else TopDownGrasp(grasp), p

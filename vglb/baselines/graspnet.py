@@ -26,17 +26,15 @@ the boxes are above the table; robust = the fraction of N_PERTURB perturbed pose
 """
 from __future__ import annotations
 
-import time
-
 import mujoco
 import numpy as np
 import torch
 from scipy.spatial import ConvexHull
 from torch import nn
 
-from vglb.baselines.gqcnn import FINGER_HALF_WIDTH, FINGER_SPAN, HAND_ABOVE_TIP, HAND_HALF, RayCaster
+from vglb.baselines.gqcnn import FINGER_HALF_WIDTH, FINGER_SPAN, HAND_ABOVE_TIP, HAND_HALF, PlannerPolicy, RayCaster
 from vglb.baselines.pointnet2 import SetAbstraction
-from vglb.behaviors.base import AbstractState, VisualPolicy
+from vglb.behaviors.base import AbstractState
 from vglb.behaviors.grasp import PlannedGrasp
 from vglb.errors import VglbError
 from vglb.paths import read_checkpoint, write_checkpoint
@@ -350,11 +348,9 @@ class PoseGrasp(PlannedGrasp):
         return self.t.copy(), self.R[:, 2].copy(), self.R.copy()
 
 
-class GraspNetPolicy(VisualPolicy):
-    """The 6-DoF planner as an evaluated method: sees all the protocol's cameras once, plans
-    (timed: `plan_ms`), runs the grasp; no grasp from above is a failed episode."""
-
-    task = "grasp"
+class GraspNetPolicy(PlannerPolicy):
+    """6-DoF GraspNet as an evaluated method: the cameras' object cloud, sampled, refined and
+    scored poses; none from above is a failed episode."""
 
     def __init__(self, loaded: tuple, name: str = "graspnet_6dof", seed: int = 0):
         self.vae, self.evaluator, _ = loaded
@@ -363,20 +359,6 @@ class GraspNetPolicy(VisualPolicy):
     def params(self) -> dict:
         return {"kind": "graspnet_6dof", "samples": SAMPLES, "refine_steps": REFINE_STEPS}
 
-    def reset(self, state, cameras) -> None:
-        t0 = time.perf_counter()
-        pts, _, _ = object_cloud(cameras())
-        R, t, self.p_success = plan(self.vae, self.evaluator, pts, np.random.default_rng(self.seed))
-        self.plan_ms = (time.perf_counter() - t0) * 1e3
-        self.grasp = None if R is None else (R, t)
-        self.inner = None if R is None else PoseGrasp(R, t)
-        self.notes = {"unreached": [], "blocked": []}
-        if self.inner is not None:
-            self.inner.reset(state)
-            self.notes = self.inner.notes
-        quat = np.zeros(4)
-        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(state.gripper_rot).reshape(9))
-        self.hold = np.concatenate([state.gripper_pos, quat, [1.0]])
-
-    def act(self, state, cameras) -> np.ndarray:
-        return self.hold if self.inner is None else self.inner.act(state)
+    def plan_grasp(self, views: list[dict], rng) -> tuple:
+        R, t, p = plan(self.vae, self.evaluator, object_cloud(views)[0], rng)
+        return (None, None, 0.0) if R is None else ((R, t), PoseGrasp(R, t), p)

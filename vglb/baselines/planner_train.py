@@ -213,12 +213,14 @@ def train_planner(job: PlannerJob) -> dict:
     return (_train_dexnet if job.kind == "dexnet" else _train_graspnet)(job)
 
 
-def _train_dexnet(job: PlannerJob) -> dict:
+def _start(job: PlannerJob) -> tuple:
+    """(rng, data dir, checkpoint path, configs, start time), the torch seed set."""
     torch.manual_seed(job.seed)
-    rng = np.random.default_rng(job.seed)
-    data, out = Path(job.data), Path(job.out)
-    configs = job.configs()
-    t0 = time.time()
+    return np.random.default_rng(job.seed), Path(job.data), Path(job.out), job.configs(), time.time()
+
+
+def _train_dexnet(job: PlannerJob) -> dict:
+    rng, data, out, configs, t0 = _start(job)
     _collect(analytic_config, data / "analytic", configs, {"seed": job.seed}, job.runner, "analytic labels")
     crops, tips, q, group = _load(data / "analytic", configs, "quality")
     held = rng.random(len(configs)) < 0.1  # whole configs held out, for the validation figures
@@ -305,11 +307,7 @@ def analytic6_config(job: dict) -> dict:
 def _train_graspnet(job: PlannerJob) -> dict:
     from vglb.baselines import graspnet as N
 
-    torch.manual_seed(job.seed)
-    rng = np.random.default_rng(job.seed)
-    data, out = Path(job.data), Path(job.out)
-    configs = job.configs()
-    t0 = time.time()
+    rng, data, out, configs, t0 = _start(job)
     _collect(analytic6_config, data / "analytic6", configs, {"seed": job.seed}, job.runner, "analytic 6-DoF labels")
     clouds, rows = [], []  # rows: (config index, R, t, robust)
     for c in configs:
