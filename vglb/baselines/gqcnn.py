@@ -66,7 +66,7 @@ PERTURB_XY = 0.003    # m: the world's perception offset (vglb.behaviors.rollout
 PERTURB_THETA = np.deg2rad(5.0)
 PERTURB_Z = 0.003
 ROBUST = 0.5
-CEM = {"initial": 100, "iterations": 3, "samples": 50, "elite": 0.25, "components": 3}  # Dex-Net 2.1's shape
+CEM = {"initial": 100, "iterations": 3, "samples": 50, "elite": 0.25, "components": 3}  # Dex-Net 2.1's steps, our sizes
 
 
 # -- the height map and grasps on it ------------------------------------------------------------

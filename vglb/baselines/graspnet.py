@@ -228,7 +228,7 @@ def sample_poses(ray: RayCaster, centre: np.ndarray, rng, n: int, tries: int = 2
 # -- the networks ---------------------------------------------------------------------------------
 
 def _backbone(c_in: int) -> nn.ModuleList:
-    # the original's layers at half the centres (this CPU's budget): 64 within 3 cm, 16 within 8 cm
+    # PointNet++'s three levels at sizes of ours, small for this CPU: 64 centres within 3 cm, 16 within 8 cm
     return nn.ModuleList([SetAbstraction(64, 0.03, 32, c_in, (64, 64, 128)),
                           SetAbstraction(16, 0.08, 32, 128, (128, 128, 256)),
                           SetAbstraction(None, 0.0, 0, 256, (256, 512))])
