@@ -11,7 +11,7 @@ fingertips' height above the table; executed as a top-down grasp, fingers opened
 the library's grasp phase machine (approach, descend, close, lift, carry to the goal), so it
 differs from the library's top grasps only in where the hand goes.
 
-Network (Dex-Net 2.0, Mahler et al. 2017, Fig. 3): a 32 x 32 crop of the height map centred on
+Network (Dex-Net 2.0, Mahler et al. 2017): a 32 x 32 crop of the height map centred on
 the grasp and turned so its axis is the crop's rows, minus the fingertips' height; conv 7x7x64,
 5x5x64, max-pool 2, 3x3x64, 3x3x64, max-pool 2, fc 1024; the fingertips' height through fc 16;
 both into fc 1024, fc 2 (softmax: success).
