@@ -254,7 +254,7 @@ def _train_dexnet(job: PlannerJob) -> dict:
         ev = held[eg]
         info.update(executed_configs=len(run_on), executed_examples=int(len(ok)), executed_success=round(float(ok.mean()), 4),
                     executed_first_choice_success=round(float(ok[_first(eg)].mean()), 4))
-        # the executed grasps beside as many analytic ones, so the analytic knowledge stays
+        # the executed grasps beside four times as many analytic ones, so the analytic knowledge stays
         pick = rng.choice(np.flatnonzero(~val), min(int((~val).sum()), 4 * int((~ev).sum())), replace=False)
         info["finetune_history"] = fit(model, np.concatenate([ec[~ev], crops[pick]]),
                                        np.concatenate([et[~ev], tips[pick]]),
