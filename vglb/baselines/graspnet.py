@@ -32,7 +32,8 @@ import torch
 from scipy.spatial import ConvexHull
 from torch import nn
 
-from vglb.baselines.gqcnn import FINGER_HALF_WIDTH, FINGER_SPAN, HAND_ABOVE_TIP, HAND_HALF, PlannerPolicy, RayCaster
+from vglb.baselines.gqcnn import (FINGER_HALF_WIDTH, FINGER_SPAN, HAND_ABOVE_TIP, HAND_HALF, PLANNER_FORMAT,
+                                  PLANNER_VERSION, PlannerPolicy, RayCaster)
 from vglb.baselines.pointnet2 import SetAbstraction
 from vglb.behaviors.base import AbstractState
 from vglb.behaviors.grasp import PlannedGrasp
@@ -42,7 +43,6 @@ from vglb.perception.geometry import object_cloud
 from vglb.sim.robot import FINGER_OPEN, FINGERTIP_BELOW_TCP, STROKE
 from vglb.world import TABLE_TOP
 
-PLANNER_FORMAT, PLANNER_VERSION = "vglb grasp planner", 1
 N_POINTS = 512  # the original's 1,024 halved for this CPU
 LATENT = 2
 KL_WEIGHT = 0.01
