@@ -156,7 +156,7 @@ class RayCaster:
     """Rays against the object's collision geoms only (group 0, not the world body's table)."""
 
     def __init__(self, env):
-        self.mj, self.model, self.data = mujoco, env.model, env.data
+        self.model, self.data = env.model, env.data
         self.body = env.obj_body
         self.group = np.array([1, 0, 0, 0, 0, 0], np.uint8)
         self.mu = {}
@@ -168,7 +168,7 @@ class RayCaster:
     def cast(self, start, direction) -> tuple:
         """(distance or -1, unit normal, geom id) of the first object surface along the ray."""
         gid, n = np.array([-1], np.int32), np.zeros(3)
-        dist = self.mj.mj_ray(self.model, self.data, np.asarray(start, float), np.asarray(direction, float),
+        dist = mujoco.mj_ray(self.model, self.data, np.asarray(start, float), np.asarray(direction, float),
                               self.group, 0, -1, gid, n)
         if gid[0] < 0 or self.model.geom_bodyid[gid[0]] != self.body:
             return -1.0, n, -1
@@ -198,15 +198,26 @@ def grasp_holds(ray: RayCaster, g: np.ndarray) -> bool:
             for w in np.linspace(-HAND_HALF[1], HAND_HALF[1], 3)]
     if top_over(body) > tip_z + HAND_ABOVE_TIP:  # the hand's body meets the object before the fingers arrive
         return False
-    d1, n1, g1 = ray.cast(centre - FINGER_OPEN * a, a)
-    d2, n2, g2 = ray.cast(centre + FINGER_OPEN * a, -a)
+    jaws = jaw_contacts(ray, centre, a)
+    return jaws is not None and in_friction_cones(ray, *jaws)
+
+
+def jaw_contacts(ray: RayCaster, centre: np.ndarray, axis: np.ndarray):
+    """Where two jaws, closing along `axis` from fully open about `centre`, meet the object:
+    ((c1, n1, geom1), (c2, n2, geom2)), or None when either misses within the stroke."""
+    d1, n1, g1 = ray.cast(centre - FINGER_OPEN * axis, axis)
+    d2, n2, g2 = ray.cast(centre + FINGER_OPEN * axis, -axis)
     if d1 < 0 or d2 < 0 or d1 + d2 >= STROKE:
-        return False
-    c1, c2 = centre - FINGER_OPEN * a + d1 * a, centre + FINGER_OPEN * a - d2 * a
+        return None
+    return (centre - FINGER_OPEN * axis + d1 * axis, n1, g1), (centre + FINGER_OPEN * axis - d2 * axis, n2, g2)
+
+
+def in_friction_cones(ray: RayCaster, jaw1: tuple, jaw2: tuple) -> bool:
+    """Whether the line between the two contacts lies inside both contacts' friction cones
+    (the world's pad friction of the piece each touches)."""
+    (c1, n1, g1), (c2, n2, g2) = jaw1, jaw2
     line = (c2 - c1) / max(np.linalg.norm(c2 - c1), 1e-9)
-    cos1 = np.cos(np.arctan(ray.mu[g1]))
-    cos2 = np.cos(np.arctan(ray.mu[g2]))
-    return bool(line @ -n1 >= cos1 and -line @ -n2 >= cos2)
+    return bool(line @ -n1 >= np.cos(np.arctan(ray.mu[g1])) and -line @ -n2 >= np.cos(np.arctan(ray.mu[g2])))
 
 
 def robust_quality(ray: RayCaster, grasps: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -256,9 +267,10 @@ def save_planner(path, model: GQCNN, info: dict) -> None:
                             "state_dict": model.state_dict(), "info": info})
 
 
-def load_planner(path) -> tuple:
-    """(model, payload) of a checkpoint of `vglb train-planner --kind dexnet`."""
-    payload = read_checkpoint(path, "vglb grasp planner")
+def load_planner(path, payload: dict | None = None) -> tuple:
+    """(model, payload) of a checkpoint of `vglb train-planner --kind dexnet` (`payload`: the
+    file's, when the caller has read it already)."""
+    payload = read_checkpoint(path, "vglb grasp planner") if payload is None else payload
     if not isinstance(payload, dict) or payload.get("format") != PLANNER_FORMAT or payload.get("kind") != "dexnet":
         raise VglbError(f"{path} is not a vglb dexnet grasp planner checkpoint (vglb train-planner)")
     if payload.get("version") != PLANNER_VERSION:
@@ -298,13 +310,14 @@ def cem_plan(model: GQCNN, hm: HeightMap, rng: np.random.Generator) -> tuple:
         return None, 0.0
     p = model.success(hm, g)
     for _ in range(CEM["iterations"]):
-        elite = g[np.argsort(-p)[:max(2, int(np.ceil(CEM["elite"] * len(g))))]]
+        top = np.argsort(-p)[:max(2, int(np.ceil(CEM["elite"] * len(g))))]
+        elite = g[top]
         w, mu, var = _fit_gmm(elite, CEM["components"], rng)
         comp = rng.choice(len(w), CEM["samples"], p=w)
         new = mu[comp] + rng.normal(size=(CEM["samples"], 4)) * np.sqrt(var[comp])
         new[:, 2] = np.mod(new[:, 2], np.pi)
         new[:, 3] = np.maximum(new[:, 3], TIP_MIN)
-        g, p = np.concatenate([elite, new]), np.concatenate([p[np.argsort(-p)[:len(elite)]], model.success(hm, new)])
+        g, p = np.concatenate([elite, new]), np.concatenate([p[top], model.success(hm, new)])
     best = int(np.argmax(p))
     return g[best], float(p[best])
 

@@ -33,7 +33,7 @@ from scipy.spatial import ConvexHull
 from torch import nn
 
 from vglb.baselines.gqcnn import (FINGER_HALF_WIDTH, FINGER_SPAN, HAND_ABOVE_TIP, HAND_HALF, PLANNER_FORMAT,
-                                  PLANNER_VERSION, PlannerPolicy, RayCaster)
+                                  PLANNER_VERSION, PlannerPolicy, RayCaster, in_friction_cones, jaw_contacts)
 from vglb.baselines.pointnet2 import SetAbstraction
 from vglb.behaviors.base import AbstractState
 from vglb.behaviors.grasp import PlannedGrasp
@@ -143,40 +143,21 @@ def collides(pieces: ObjectPieces, R: np.ndarray, t: np.ndarray) -> bool:
     return False
 
 
-def jaw_contacts(ray: RayCaster, R: np.ndarray, t: np.ndarray):
-    """Where the jaws, closing along y from fully open at the pads' height, meet the object:
-    ((c1, n1, geom1), (c2, n2, geom2)), or None when either misses within the stroke."""
-    y = R[:, 1]
-    centre = t + PAD_Z * R[:, 2]
-    d1, n1, g1 = ray.cast(centre - FINGER_OPEN * y, y)
-    d2, n2, g2 = ray.cast(centre + FINGER_OPEN * y, -y)
-    if d1 < 0 or d2 < 0 or d1 + d2 >= STROKE:
-        return None
-    return (centre - FINGER_OPEN * y + d1 * y, n1, g1), (centre + FINGER_OPEN * y - d2 * y, n2, g2)
-
-
 def pose_holds(ray: RayCaster, pieces: ObjectPieces, R: np.ndarray, t: np.ndarray) -> bool:
     """Whether the open hand at (R, t) closes on the object and holds it (the module docstring)."""
     if collides(pieces, R, t):
         return False
-    jaws = jaw_contacts(ray, R, t)
-    if jaws is None:
-        return False
-    (c1, n1, g1), (c2, n2, g2) = jaws
-    line = (c2 - c1) / max(np.linalg.norm(c2 - c1), 1e-9)
-    return bool(line @ -n1 >= np.cos(np.arctan(ray.mu[g1])) and -line @ -n2 >= np.cos(np.arctan(ray.mu[g2])))
+    jaws = pose_jaw_contacts(ray, R, t)
+    return jaws is not None and in_friction_cones(ray, *jaws)
+
+
+def pose_jaw_contacts(ray: RayCaster, R: np.ndarray, t: np.ndarray):
+    """gqcnn.jaw_contacts of the hand at (R, t): closing along its y at the pads' height."""
+    return jaw_contacts(ray, t + PAD_Z * R[:, 2], R[:, 1])
 
 
 def _small_rotations(rng, n: int) -> np.ndarray:
-    out = np.zeros((n, 3, 3))
-    for i, v in enumerate(rng.normal(0.0, PERTURB_ROT, (n, 3))):
-        q = np.zeros(4)
-        th = np.linalg.norm(v)
-        mujoco.mju_axisAngle2Quat(q, v / max(th, 1e-12), th)
-        r = np.zeros(9)
-        mujoco.mju_quat2Mat(r, q)
-        out[i] = r.reshape(3, 3)
-    return out
+    return axis_angle(torch.as_tensor(rng.normal(0.0, PERTURB_ROT, (n, 3)))).numpy()
 
 
 def robust_quality(ray: RayCaster, pieces: ObjectPieces, poses: list, rng) -> np.ndarray:
@@ -284,8 +265,9 @@ def save_planner(path, vae: GraspVAE, evaluator: GraspEvaluator, info: dict) -> 
                             "vae": vae.state_dict(), "evaluator": evaluator.state_dict(), "info": info})
 
 
-def load_planner(path) -> tuple:
-    payload = read_checkpoint(path, "vglb grasp planner")
+def load_planner(path, payload: dict | None = None) -> tuple:
+    """(sampler, evaluator, payload) of a `vglb train-planner --kind graspnet_6dof` checkpoint."""
+    payload = read_checkpoint(path, "vglb grasp planner") if payload is None else payload
     if not isinstance(payload, dict) or payload.get("format") != PLANNER_FORMAT or payload.get("kind") != "graspnet_6dof":
         raise VglbError(f"{path} is not a vglb graspnet_6dof grasp planner checkpoint (vglb train-planner)")
     vae, ev = GraspVAE(), GraspEvaluator()

@@ -232,9 +232,9 @@ def _train_dexnet(job: PlannerJob) -> dict:
     stage = {"splits": [list(s) for s in job.splits], "seed": job.seed, "epochs": job.epochs,
              "max_examples": job.max_examples}
     analytic = data / "analytic_model.pt"  # the stage's own result: a rerun goes on from it
-    if analytic.exists() and load_planner(analytic)[1]["info"].get("stage") == stage:
-        model, payload = load_planner(analytic)
-        info = payload["info"]
+    previous = load_planner(analytic) if analytic.exists() else None
+    if previous is not None and previous[1]["info"].get("stage") == stage:
+        model, info = previous[0], previous[1]["info"]
         rng = np.random.default_rng([job.seed, 1])  # what follows draws the same on every rerun
     else:
         info = {"kind": "dexnet", "configs": len(configs), "analytic_examples": int(len(q)),

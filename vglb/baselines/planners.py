@@ -15,7 +15,7 @@ def load_grasp_planner(path) -> tuple:
     kind = payload.get("kind") if isinstance(payload, dict) and payload.get("format") == gqcnn.PLANNER_FORMAT else None
     if kind not in LOADERS:
         raise VglbError(f"{path} is not a vglb grasp planner checkpoint (vglb train-planner)")
-    return kind, LOADERS[kind](path)
+    return kind, LOADERS[kind](path, payload)
 
 
 def planner_policy(loaded: tuple, name: str, seed: int):

@@ -58,6 +58,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from vglb.baselines.gqcnn import PlannerPolicy
 from vglb.baselines.planners import load_grasp_planner, planner_policy
 from vglb.baselines.policies import ImitationPolicy, load_policy
 from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
@@ -250,7 +251,7 @@ def evaluate_config(job: dict) -> dict:
                 continue
             methods[method] = {"behavior": method, "success": r.success, "reason": r.reason, "seed": seed,
                                "steps": r.steps}
-            if hasattr(policy, "plan_ms"):  # a planner: its decision is its plan
+            if isinstance(policy, PlannerPolicy):  # its decision is its plan
                 decide_ms[method] = policy.plan_ms
                 methods[method]["p_success"] = round(policy.p_success, 5)
                 if policy.grasp is None:
