@@ -234,3 +234,45 @@ def test_refinement_never_lowers_the_evaluators_score():
         again = torch.sigmoid(ev(cloud, R2, t2))
     assert torch.all(after >= before) and torch.allclose(again, after, atol=1e-5)
 
+
+
+def test_the_6dof_samplers_grasps_on_a_training_mesh_are_mostly_collision_free_and_within_the_opening():
+    """The sampler trained on one training config's robust poses (as vglb train-planner labels
+    them): poses drawn from its prior, on that config's cloud, are mostly free of the object
+    and the table, and both jaws meet the object within the stroke."""
+    from vglb.baselines import graspnet as N
+    from vglb.baselines import planner_train as P
+    from vglb.objects.catalogue import catalogue
+
+    cfg = catalogue("grasp", "train-xl")[9]  # a bus: one with robust poses in each round
+    labelled = [P.analytic6_config({"config": cfg.to_dict(), "seed": 0, "round": r}) for r in range(P.POSE_ROUNDS)]
+    R = np.concatenate([d["R"][d["q"] >= N.ROBUST] for d in labelled])
+    t = np.concatenate([d["t"][d["q"] >= N.ROBUST] for d in labelled])
+    assert len(R) >= 20
+    cloud = labelled[0]["cloud"]
+    rng = np.random.default_rng(0)
+    torch.manual_seed(0)
+    vae = N.GraspVAE()
+    opt = torch.optim.Adam(vae.parameters(), 1e-3)
+    steps = 300
+    for step in range(steps):
+        cl = cloud[rng.choice(len(cloud), N.N_POINTS, replace=False)]
+        k = rng.integers(len(R), size=16)
+        loss, _, _ = N.vae_loss(vae, torch.as_tensor(cl - cl.mean(0))[None], torch.zeros(16, dtype=torch.long),
+                                torch.as_tensor(R[k], dtype=torch.float32),
+                                torch.as_tensor(t[k] - cl.mean(0), dtype=torch.float32),
+                                N.KL_WEIGHT * min(1.0, step / (N.KL_WARMUP * steps)))
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    vae.eval()
+    env, _, _ = P._scene(cfg, np.random.default_rng(0))
+    ray, pieces = G.RayCaster(env), N.ObjectPieces(env)
+    cl = cloud[rng.choice(len(cloud), N.N_POINTS, replace=False)]
+    with torch.no_grad():
+        q, ts = vae.decode(vae.features(torch.as_tensor(cl - cl.mean(0))[None]).expand(40, -1),
+                           torch.randn(40, N.LATENT))
+    Rs, ts = N.quat_to_matrix(q).numpy().astype(float), ts.numpy().astype(float) + cl.mean(0)
+    free = np.array([not N.collides(pieces, a, b) for a, b in zip(Rs, ts)])
+    within = np.array([N.pose_jaw_contacts(ray, a, b) is not None for a, b in zip(Rs, ts)])
+    assert (free & within).mean() >= 0.5

@@ -8,14 +8,17 @@ shifted back). Grasp: the hand's pose, TCP position t and rotation R (columns: h
 fingers' closing axis y, the approach z, as vglb.sim.robot.hand_rotation), shown to the
 networks as CONTROL_POINTS (fingertips, finger roots, palm, wrist) in the world.
 
-Sampler: a conditional VAE. The encoder is PointNet++ (vglb.baselines.pointnet2) over the
-cloud with the grasp's (quaternion, t) on every point, to a LATENT-d mean and log-variance;
-the decoder PointNet++ over the cloud with z on every point, to a (quaternion, t). Loss: the
-L1 distance of the two grasps' control points plus KL_WEIGHT times the KL term; trained on
-robust grasps only. Evaluator: PointNet++ over the cloud and the grasp's control points (a
+Sampler: a conditional VAE. PointNet++ (vglb.baselines.pointnet2) over the cloud gives one
+feature; the encoder, an MLP of it and the grasp's (quaternion, t), a LATENT-d mean and
+log-variance; the decoder, an MLP of it and z, a (quaternion, t). (The original appends the
+grasp or z to every point and runs PointNet++ for each; one shared pass lets a plan draw many
+samples for the cost of one.) Loss: the L1 distance of the two grasps' control points plus
+KL_WEIGHT times the KL term, warmed up and with free bits (a first run without them
+collapsed: KL 0.05, every sample the mean grasp); trained on robust grasps only. Evaluator: PointNet++ over the cloud and the grasp's control points (a
 flag tells them apart), to P(success); trained on robust and not robust grasps, perturbed
-positives among the negatives as the original's hard negatives. Refinement: REFINE_STEPS
-gradient steps of log P on (t, a rotation vector), each kept only where it raises P.
+positives among the negatives as the original's hard negatives. Plan: SAMPLES from the prior, the
+evaluator's best REFINED of them refined: REFINE_STEPS gradient steps of log P on (t, a
+rotation vector), each kept only where it raises P.
 
 Labels, analytic (as vglb.baselines.gqcnn's, in 6-DoF): on a training config's true object
 (its convex collision pieces), a grasp holds when both jaws, closing along y from fully open,
@@ -45,7 +48,9 @@ from vglb.world import TABLE_TOP
 
 N_POINTS = 512  # the original's 1,024 halved for this CPU
 LATENT = 2
-KL_WEIGHT = 0.01
+KL_WEIGHT = 0.01  # as the original; reached after a linear warm-up over KL_WARMUP of the steps
+KL_WARMUP = 0.3
+FREE_BITS = 0.5   # nats per latent dimension the KL term leaves free, against the posterior's collapse
 HAND_HEIGHT = 0.092   # m: the hand's body along the approach (tests/test_planners.py measures it)
 PAD_Z = FINGERTIP_BELOW_TCP - 0.010  # m along the approach from the TCP: where the pads meet the object
 CONTROL_POINTS = np.array([  # TCP frame
@@ -57,7 +62,7 @@ PERTURB_XYZ = 0.003    # m, as gqcnn's (the world's perception offset)
 PERTURB_ROT = np.deg2rad(5.0)
 ROBUST = 0.5
 APPROACH_MAX_Z = -0.3  # the approach's vertical component at most this: the hand comes from above
-SAMPLES, REFINE_STEPS, REFINE_LR = 40, 3, 0.01
+SAMPLES, REFINED, REFINE_STEPS, REFINE_LR = 64, 8, 3, 0.01  # fewer than the original's, for this CPU
 
 
 # -- poses ----------------------------------------------------------------------------------------
@@ -221,20 +226,27 @@ def _run(layers, xyz, feats):
     return feats[:, 0]
 
 
+def _mlp(c_in: int, c_out: int) -> nn.Sequential:
+    return nn.Sequential(nn.Linear(c_in, 256), nn.ReLU(), nn.Linear(256, 256), nn.ReLU(), nn.Linear(256, c_out))
+
+
 class GraspVAE(nn.Module):
+    """The sampler: PointNet++ over the cloud once, to a feature its encoder (with the grasp)
+    and decoder (with z) share, so one cloud's many samples cost one pass over the points."""
+
     def __init__(self):
         super().__init__()
-        self.encoder, self.decoder = _backbone(7), _backbone(LATENT)
-        self.latent = nn.Linear(512, 2 * LATENT)
-        self.out = nn.Sequential(nn.Linear(512, 256), nn.ReLU(), nn.Linear(256, 7))
+        self.cloud = _backbone(0)
+        self.encoder, self.decoder = _mlp(512 + 7, 2 * LATENT), _mlp(512 + LATENT, 7)
 
-    def encode(self, cloud, q, t):
-        g = torch.cat([q, t], -1)[:, None].expand(-1, cloud.shape[1], -1)
-        mu, logvar = self.latent(_run(self.encoder, cloud, g)).chunk(2, -1)
-        return mu, logvar
+    def features(self, cloud: torch.Tensor) -> torch.Tensor:
+        return _run(self.cloud, cloud, None)
 
-    def decode(self, cloud, z):
-        out = self.out(_run(self.decoder, cloud, z[:, None].expand(-1, cloud.shape[1], -1)))
+    def encode(self, feat, q, t):
+        return self.encoder(torch.cat([feat, q, t], -1)).chunk(2, -1)
+
+    def decode(self, feat, z):
+        out = self.decoder(torch.cat([feat, z], -1))
         return out[:, :4], out[:, 4:]
 
 
@@ -249,6 +261,25 @@ class GraspEvaluator(nn.Module):
         xyz = torch.cat([cloud, cp], 1)
         flag = torch.cat([torch.zeros(*cloud.shape[:2], 1), torch.ones(*cp.shape[:2], 1)], 1)
         return self.head(_run(self.net, xyz, flag))[:, 0]
+
+
+FLIP = torch.diag(torch.tensor([-1.0, -1.0, 1.0]))  # the same grasp, turned 180 deg about the approach
+
+
+def vae_loss(vae: GraspVAE, clouds: torch.Tensor, owner: torch.Tensor, R: torch.Tensor, t: torch.Tensor,
+             kl_weight: float) -> tuple:
+    """(loss, control-point L1, KL) of robust grasps (R, t) (B, ...) on the centred clouds
+    (C, N, 3), grasp i on cloud owner[i]: the L1 to the nearer of the grasp and its flip, plus
+    kl_weight times the KL of each latent dimension (batch mean), FREE_BITS of each not charged."""
+    feat = vae.features(clouds)[owner]
+    q = torch.as_tensor(np.stack([matrix_to_quat(r) for r in R.numpy()]), dtype=torch.float32)
+    mu, logvar = vae.encode(feat, q, t)
+    qh, th = vae.decode(feat, mu + torch.randn_like(mu) * (0.5 * logvar).exp())
+    pred = control_points(quat_to_matrix(qh), th)
+    err = torch.minimum((pred - control_points(R, t)).abs().sum(-1).mean(-1),
+                        (pred - control_points(R @ FLIP, t)).abs().sum(-1).mean(-1)).mean()
+    kl = (-0.5 * (1 + logvar - mu ** 2 - logvar.exp())).mean(0)
+    return err + kl_weight * kl.clamp_min(FREE_BITS).sum(), err, kl.sum()
 
 
 def prepare_cloud(points: np.ndarray, rng) -> tuple:
@@ -296,21 +327,26 @@ def refine(evaluator: GraspEvaluator, cloud: torch.Tensor, R: torch.Tensor, t: t
 
 
 def plan(vae: GraspVAE, evaluator: GraspEvaluator, points: np.ndarray, rng) -> tuple:
-    """Sample SAMPLES grasps from the prior, refine them on the evaluator, keep those whose
-    approach comes from above: (R (3, 3), t (3,) world, P(success)), or (None, None, 0)."""
+    """SAMPLES grasps from the prior; of those whose approach comes from above, the evaluator's
+    best REFINED refined on it; the best of them: (R (3, 3), t (3,) world, P(success)), or
+    (None, None, 0) when no sample comes from above."""
     cloud, centre = prepare_cloud(points, rng)
-    c = torch.as_tensor(cloud)[None].expand(SAMPLES, -1, -1)
+    one = torch.as_tensor(cloud)[None]
     gen = torch.Generator().manual_seed(int(rng.integers(2**31)))
     with torch.no_grad():
-        q, t = vae.decode(c, torch.randn(SAMPLES, LATENT, generator=gen))
+        q, t = vae.decode(vae.features(one).expand(SAMPLES, -1), torch.randn(SAMPLES, LATENT, generator=gen))
         R = quat_to_matrix(q)
-        score = torch.sigmoid(evaluator(c, R, t))
-    R, t, score = refine(evaluator, c, R, t, score)
-    ok = (R[:, 2, 2] <= APPROACH_MAX_Z).numpy()
-    if not ok.any():
-        return None, None, 0.0
-    s = np.where(ok, score.numpy(), -1.0)
+        up = R[:, 2, 2] <= APPROACH_MAX_Z
+        if not up.any():
+            return None, None, 0.0
+        R, t = R[up], t[up]
+        score = torch.sigmoid(evaluator(one.expand(len(t), -1, -1), R, t))
+        top = torch.argsort(score, descending=True)[:REFINED]
+    R, t, score = refine(evaluator, one.expand(len(top), -1, -1), R[top], t[top], score[top])
+    s = np.where((R[:, 2, 2] <= APPROACH_MAX_Z).numpy(), score.numpy(), -1.0)  # a step may have turned it
     best = int(np.argmax(s))
+    if s[best] < 0:
+        return None, None, 0.0
     return R[best].numpy().astype(float), t[best].numpy().astype(float) + centre, float(s[best])
 
 
@@ -339,7 +375,7 @@ class GraspNetPolicy(PlannerPolicy):
         self.name, self.seed = name, int(seed)
 
     def params(self) -> dict:
-        return {"kind": "graspnet_6dof", "samples": SAMPLES, "refine_steps": REFINE_STEPS}
+        return {"kind": "graspnet_6dof", "samples": SAMPLES, "refined": REFINED, "refine_steps": REFINE_STEPS}
 
     def plan_grasp(self, views: list[dict], rng) -> tuple:
         R, t, p = plan(self.vae, self.evaluator, object_cloud(views)[0], rng)

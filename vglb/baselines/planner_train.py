@@ -273,10 +273,12 @@ def _first(group: np.ndarray) -> np.ndarray:
 
 # -- 6-DoF GraspNet ---------------------------------------------------------------------------------
 
-POSES_PER_CONFIG = 80   # antipodal hand poses sampled on the true object
+POSES_PER_CONFIG = 80   # antipodal hand poses sampled on the true object, in each of
+POSE_ROUNDS = 4         # rounds (DATA/analytic6, analytic6_1, ...: a round's own random stream)
 HARD_NEGATIVES = 20     # of them perturbed by HARD_SHIFT / HARD_TURN and labelled again
 HARD_SHIFT, HARD_TURN = 0.015, np.deg2rad(15.0)
 CLOUD_STORED = 1024     # cloud points kept per config (each step draws N_POINTS of them)
+SAMPLER_CLOUDS, SAMPLER_GRASPS = 8, 8  # a sampler step: this many clouds, this many robust grasps on each
 
 
 def analytic6_config(job: dict) -> dict:
@@ -285,7 +287,7 @@ def analytic6_config(job: dict) -> dict:
     from vglb.perception.geometry import object_cloud
 
     cfg = Config.from_dict(job["config"])
-    rng = np.random.default_rng([int(cfg.id, 16) % 2**32, job["seed"], 3])
+    rng = np.random.default_rng([int(cfg.id, 16) % 2**32, job["seed"], 3] + ([job["round"]] if job["round"] else []))
     env, _, obs = _scene(cfg, rng)
     try:
         pts = object_cloud(obs)[0]
@@ -308,21 +310,26 @@ def _train_graspnet(job: PlannerJob) -> dict:
     from vglb.baselines import graspnet as N
 
     rng, data, out, configs, t0 = _start(job)
-    _collect(analytic6_config, data / "analytic6", configs, {"seed": job.seed}, job.runner, "analytic 6-DoF labels")
-    clouds, rows = [], []  # rows: (config index, R, t, robust)
-    for c in configs:
-        d = np.load(data / "analytic6" / f"{c.id}.npz")
-        if len(d["q"]):
-            i = len(clouds)
-            clouds.append(d["cloud"])
-            rows += [(i, R, t, q >= N.ROBUST) for R, t, q in zip(d["R"], d["t"], d["q"])]
-    held = rng.random(len(clouds)) < 0.1
+    stages = [data / ("analytic6" + (f"_{r}" if r else "")) for r in range(POSE_ROUNDS)]
+    for r, stage in enumerate(stages):
+        _collect(analytic6_config, stage, configs, {"seed": job.seed, "round": r}, job.runner,
+                 f"analytic 6-DoF labels, round {r + 1}/{POSE_ROUNDS}")
+    clouds, owner, rows = [], [], []  # rows: (cloud index, R, t, robust); each round's poses with its own views' cloud
+    for k, c in enumerate(configs):
+        for stage in stages:
+            d = np.load(stage / f"{c.id}.npz")
+            if len(d["q"]):
+                rows += [(len(clouds), R, t, q >= N.ROBUST) for R, t, q in zip(d["R"], d["t"], d["q"])]
+                clouds.append(d["cloud"])
+                owner.append(k)
+    held = (rng.random(len(configs)) < 0.1)[owner]  # whole configs held out
     train = [r for r in rows if not held[r[0]]]
     val = [r for r in rows if held[r[0]]]
     pos = [r for r in train if r[3]]
     info = {"kind": "graspnet_6dof", "configs": len(configs), "splits": [list(s) for s in job.splits],
             "poses": len(rows), "robust": round(float(np.mean([r[3] for r in rows])), 4), "seed": job.seed,
-            "steps": job.steps, "batch": 32}
+            "steps": job.steps, "sampler_batch": [SAMPLER_CLOUDS, SAMPLER_GRASPS], "evaluator_batch": 32,
+            "kl_weight": N.KL_WEIGHT, "kl_warmup": N.KL_WARMUP, "free_bits": N.FREE_BITS}
     if len(pos) < 2:
         raise VglbError(f"only {len(pos)} robust poses on {len(configs)} configs: too few to train the sampler")
 
@@ -334,22 +341,25 @@ def _train_graspnet(job: PlannerJob) -> dict:
                 torch.as_tensor(np.stack([r[2] for r in b]) - centre, dtype=torch.float32),
                 torch.as_tensor([float(r[3]) for r in b]))
 
-    flip = torch.diag(torch.tensor([-1.0, -1.0, 1.0]))  # the same grasp, turned 180 deg about the approach
     vae, ev = N.GraspVAE(), N.GraspEvaluator()
     opt_v, opt_e = torch.optim.Adam(vae.parameters(), 1e-3), torch.optim.Adam(ev.parameters(), 1e-3)
     history = []
     neg = [r for r in train if not r[3]]
+    by_cloud: dict = {}
+    for r in pos:
+        by_cloud.setdefault(r[0], []).append(r)
+    with_pos = sorted(by_cloud)
     for step in range(job.steps):
-        cl, R, t, _ = batch(pos)
-        q = torch.as_tensor(np.stack([N.matrix_to_quat(r) for r in R.numpy()]), dtype=torch.float32)
-        mu, logvar = vae.encode(cl, q, t)
-        z = mu + torch.randn_like(mu) * (0.5 * logvar).exp()
-        qh, th = vae.decode(cl, z)
-        pred = N.control_points(N.quat_to_matrix(qh), th)
-        err = torch.minimum((pred - N.control_points(R, t)).abs().sum(-1).mean(-1),
-                            (pred - N.control_points(R @ flip, t)).abs().sum(-1).mean(-1)).mean()
-        kl = (-0.5 * (1 + logvar - mu ** 2 - logvar.exp()).sum(-1)).mean()
-        loss_v = err + N.KL_WEIGHT * kl
+        # the sampler: SAMPLER_CLOUDS clouds, SAMPLER_GRASPS of each one's robust grasps
+        picked = [with_pos[int(k)] for k in rng.integers(len(with_pos), size=SAMPLER_CLOUDS)]
+        grasps = [by_cloud[c][int(k)] for c in picked for k in rng.integers(len(by_cloud[c]), size=SAMPLER_GRASPS)]
+        cl = np.stack([clouds[c][rng.choice(CLOUD_STORED, N.N_POINTS, replace=False)] for c in picked])
+        centre = cl.mean(1)
+        of = np.repeat(np.arange(SAMPLER_CLOUDS), SAMPLER_GRASPS)  # each grasp's cloud in the batch
+        loss_v, err, kl = N.vae_loss(vae, torch.as_tensor(cl - centre[:, None]), torch.as_tensor(of),
+                                     torch.as_tensor(np.stack([r[1] for r in grasps]), dtype=torch.float32),
+                                     torch.as_tensor(np.stack([r[2] for r in grasps]) - centre[of], dtype=torch.float32),
+                                     N.KL_WEIGHT * min(1.0, step / max(1.0, N.KL_WARMUP * job.steps)))
         opt_v.zero_grad()
         loss_v.backward()
         opt_v.step()
