@@ -9,13 +9,19 @@ fingers' closing axis y, the approach z, as vglb.sim.robot.hand_rotation), shown
 networks as CONTROL_POINTS (fingertips, finger roots, palm, wrist) in the world.
 
 Sampler: a conditional VAE. PointNet++ (vglb.baselines.pointnet2) over the cloud gives one
-feature; the encoder, an MLP of it and the grasp's (quaternion, t), a LATENT-d mean and
-log-variance; the decoder, an MLP of it and z, a (quaternion, t). (The original appends the
-grasp or z to every point and runs PointNet++ for each; one shared pass lets a plan draw many
-samples for the cost of one.) Loss: the L1 distance of the two grasps' control points plus
-KL_WEIGHT times the KL term, warmed up and with free bits (a first run without them
-collapsed: KL 0.05, every sample the mean grasp); trained on robust grasps only. Evaluator: PointNet++ over the cloud and the grasp's control points (a
-flag tells them apart), to P(success); trained on robust and not robust grasps, perturbed
+feature, squeezed to CLOUD_FEATURE and normalised; the encoder, an MLP of it and the grasp's
+(quaternion, t / T_SCALE), a LATENT-d mean and log-variance; the decoder, an MLP of it and z, a
+(quaternion, t / T_SCALE). (The original appends the grasp or z to every point and runs
+PointNet++ for each; one shared pass lets a plan draw many samples for the cost of one.) Loss:
+the L1 distance of the two grasps' control points (the nearer of the grasp and its flip) plus
+KL_WEIGHT times the KL term, warmed up and with free bits. What the latent needs to be used
+(measured on a bus's 99 robust poses, 600 steps: the control-point error stayed at the best
+constant grasp's 0.041 m, even as a plain autoencoder, until the cloud's 512 features were
+squeezed to 32 beside the grasp's 7 numbers, then 0.016-0.02; a first full run with 512 collapsed,
+KL 0.05, every sample the mean grasp, inside the object): the squeeze, translations in units of
+T_SCALE and a narrow starting posterior. Trained on robust grasps only, each step on
+several clouds. Evaluator: PointNet++ over the cloud and the grasp's control points (a flag
+tells them apart), to P(success); trained on robust and not robust grasps, perturbed
 positives among the negatives as the original's hard negatives. Plan: SAMPLES from the prior, the
 evaluator's best REFINED of them refined: REFINE_STEPS gradient steps of log P on (t, a
 rotation vector), each kept only where it raises P.
@@ -50,6 +56,9 @@ N_POINTS = 512  # the original's 1,024 halved for this CPU
 LATENT = 2
 KL_WEIGHT = 0.01  # as the original; reached after a linear warm-up over KL_WARMUP of the steps
 KL_WARMUP = 0.3
+POSTERIOR_LOGVAR0 = -4.0  # the encoder's log-variance at the start (the docstring says why these three)
+CLOUD_FEATURE = 32
+T_SCALE = 0.1     # m: the sampler sees and gives translations in this unit, as large as its other inputs
 FREE_BITS = 0.5   # nats per latent dimension the KL term leaves free, against the posterior's collapse
 HAND_HEIGHT = 0.092   # m: the hand's body along the approach (tests/test_planners.py measures it)
 PAD_Z = FINGERTIP_BELOW_TCP - 0.010  # m along the approach from the TCP: where the pads meet the object
@@ -237,17 +246,20 @@ class GraspVAE(nn.Module):
     def __init__(self):
         super().__init__()
         self.cloud = _backbone(0)
-        self.encoder, self.decoder = _mlp(512 + 7, 2 * LATENT), _mlp(512 + LATENT, 7)
+        self.squeeze = nn.Sequential(nn.Linear(512, CLOUD_FEATURE), nn.LayerNorm(CLOUD_FEATURE))
+        self.encoder, self.decoder = _mlp(CLOUD_FEATURE + 7, 2 * LATENT), _mlp(CLOUD_FEATURE + LATENT, 7)
+        with torch.no_grad():  # a narrow posterior to start, so z carries the grasp before the decoder learns to ignore it
+            self.encoder[-1].bias[LATENT:] = POSTERIOR_LOGVAR0
 
     def features(self, cloud: torch.Tensor) -> torch.Tensor:
-        return _run(self.cloud, cloud, None)
+        return self.squeeze(_run(self.cloud, cloud, None))
 
     def encode(self, feat, q, t):
-        return self.encoder(torch.cat([feat, q, t], -1)).chunk(2, -1)
+        return self.encoder(torch.cat([feat, q, t / T_SCALE], -1)).chunk(2, -1)
 
     def decode(self, feat, z):
         out = self.decoder(torch.cat([feat, z], -1))
-        return out[:, :4], out[:, 4:]
+        return out[:, :4], out[:, 4:] * T_SCALE
 
 
 class GraspEvaluator(nn.Module):

@@ -49,7 +49,7 @@ class PlannerJob:
     epochs: int = 2
     finetune_epochs: int = 2
     max_examples: int = 24000  # analytic examples per epoch (balanced), for this CPU's budget
-    steps: int = 1500  # graspnet_6dof: training steps of its sampler and evaluator (batch 32)
+    steps: int = 3000  # graspnet_6dof: training steps of its sampler and evaluator
     executed: bool = True
     finetune_configs: int = 200  # executed on this many training configs, spread evenly through them
     seed: int = 0
@@ -278,7 +278,7 @@ POSE_ROUNDS = 4         # rounds (DATA/analytic6, analytic6_1, ...: a round's ow
 HARD_NEGATIVES = 20     # of them perturbed by HARD_SHIFT / HARD_TURN and labelled again
 HARD_SHIFT, HARD_TURN = 0.015, np.deg2rad(15.0)
 CLOUD_STORED = 1024     # cloud points kept per config (each step draws N_POINTS of them)
-SAMPLER_CLOUDS, SAMPLER_GRASPS = 8, 8  # a sampler step: this many clouds, this many robust grasps on each
+SAMPLER_CLOUDS, SAMPLER_GRASPS = 16, 4  # a sampler step: this many clouds, this many robust grasps on each
 
 
 def analytic6_config(job: dict) -> dict:

@@ -31,7 +31,7 @@ def add_arguments(p) -> None:
     p.add_argument("--finetune-configs", type=int, default=D.finetune_configs,
                    help="dexnet: run its grasps on this many training configs, spread evenly")
     p.add_argument("--max-examples", type=int, default=D.max_examples, help="dexnet: analytic examples per epoch")
-    p.add_argument("--steps", type=int, default=D.steps, help="graspnet_6dof: training steps (batch 32)")
+    p.add_argument("--steps", type=int, default=D.steps, help="graspnet_6dof: training steps of its sampler and evaluator")
     p.add_argument("--seed", type=int, default=D.seed)
     add_runner(p)
 
