@@ -1,0 +1,38 @@
+"""A 6-DoF GraspNet checkpoint's plans on N train-xl configs it never trained on (600 on: the
+planners train on the first 520), each pose checked by the analytic test of its labels: does it
+hold (the labels' check, unperturbed), is it free of the object and table, do both jaws meet the object
+within the stroke; and the plan's time on one thread (docs/grasp.md).
+
+    .venv/bin/python results/graspnet_plan_probe.py out/planners/graspnet_6dof.pt 20
+"""
+import json
+import sys
+import time
+
+import numpy as np
+import torch
+
+from vglb.baselines import graspnet as N
+from vglb.baselines import planner_train as P
+from vglb.baselines import gqcnn as G
+from vglb.objects.catalogue import catalogue
+
+torch.set_num_threads(1)
+ckpt, n = sys.argv[1], int(sys.argv[2])
+vae, ev, info = N.load_planner(ckpt)
+cfgs = catalogue("grasp", "train-xl")[600:600 + n]
+rows = []
+for cfg in cfgs:
+    d = P.analytic6_config({"config": cfg.to_dict(), "seed": 0, "round": 0})
+    env, _, _ = P._scene(cfg, np.random.default_rng(0))
+    ray, pieces = G.RayCaster(env), N.ObjectPieces(env)
+    rng = np.random.default_rng(1)
+    t0 = time.perf_counter(); R, t, p = N.plan(vae, ev, d["cloud"], rng); dt = time.perf_counter() - t0
+    if R is None:
+        rows.append(dict(none=1, dt=dt)); continue
+    rows.append(dict(none=0, dt=dt, p=p, holds=int(N.pose_holds(ray, pieces, R, t)), free=int(not N.collides(pieces, R, t)),
+                     within=int(N.pose_jaw_contacts(ray, R, t) is not None)))
+ok = [r for r in rows if not r["none"]]
+print(json.dumps({"n": len(rows), "none": sum(r["none"] for r in rows),
+    **{k: float(np.mean([r[k] for r in ok])) if ok else None for k in ("holds", "free", "within", "p")},
+    "plan_s_median": float(np.median([r["dt"] for r in rows]))}))
