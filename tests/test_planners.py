@@ -235,7 +235,6 @@ def test_refinement_never_lowers_the_evaluators_score():
     assert torch.all(after >= before) and torch.allclose(again, after, atol=1e-5)
 
 
-
 def test_the_6dof_samplers_grasps_on_a_training_mesh_are_mostly_collision_free_and_within_the_opening():
     """The sampler trained on one training config's robust poses (as vglb train-planner labels
     them): poses drawn from its prior, on that config's cloud, are mostly free of the object
