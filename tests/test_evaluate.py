@@ -177,7 +177,7 @@ def test_tsne_separates_clusters():
 
     rng = np.random.default_rng(0)
     x = np.concatenate([rng.normal(0, 0.1, (20, 8)), rng.normal(3, 0.1, (20, 8))])
-    y = tsne(x, perplexity=8, iters=400)
+    y = tsne(x, perplexity=8)  # 1,000 iterations, as the report uses: after 400 the clusters were only 2.8-7x apart
     a, b = y[:20], y[20:]
     spread = max(np.linalg.norm(a - a.mean(0), axis=1).mean(), np.linalg.norm(b - b.mean(0), axis=1).mean())
     assert np.linalg.norm(a.mean(0) - b.mean(0)) > 3 * spread
