@@ -17,22 +17,29 @@ from vglb.baselines import planner_train as P
 from vglb.baselines import gqcnn as G
 from vglb.objects.catalogue import catalogue
 
-torch.set_num_threads(1)
-ckpt, n = sys.argv[1], int(sys.argv[2])
-vae, ev, info = N.load_planner(ckpt)
-cfgs = catalogue("grasp", "train-xl")[600:600 + n]
-rows = []
-for cfg in cfgs:
-    d = P.analytic6_config({"config": cfg.to_dict(), "seed": 0, "round": 0})
-    env, _, _ = P._scene(cfg, np.random.default_rng(0))
-    ray, pieces = G.RayCaster(env), N.ObjectPieces(env)
-    rng = np.random.default_rng(1)
-    t0 = time.perf_counter(); R, t, p = N.plan(vae, ev, d["cloud"], rng); dt = time.perf_counter() - t0
-    if R is None:
-        rows.append(dict(none=1, dt=dt)); continue
-    rows.append(dict(none=0, dt=dt, p=p, holds=int(N.pose_holds(ray, pieces, R, t)), free=int(not N.collides(pieces, R, t)),
-                     within=int(N.pose_jaw_contacts(ray, R, t) is not None)))
-ok = [r for r in rows if not r["none"]]
-print(json.dumps({"n": len(rows), "none": sum(r["none"] for r in rows),
-    **{k: float(np.mean([r[k] for r in ok])) if ok else None for k in ("holds", "free", "within", "p")},
-    "plan_s_median": float(np.median([r["dt"] for r in rows]))}))
+
+
+def main(ckpt: str, n: int) -> None:
+    torch.set_num_threads(1)
+    vae, ev, _ = N.load_planner(ckpt)
+    rows = []
+    for cfg in catalogue("grasp", "train-xl")[600:600 + n]:
+        cloud = P.analytic6_config({"config": cfg.to_dict(), "seed": 0, "round": 0})["cloud"]
+        env, _, _ = P._scene(cfg, np.random.default_rng(0))
+        ray, pieces = G.RayCaster(env), N.ObjectPieces(env)
+        t0 = time.perf_counter()
+        R, t, p = N.plan(vae, ev, cloud, np.random.default_rng(1))
+        row = {"seconds": time.perf_counter() - t0, "none": R is None}
+        if R is not None:
+            row.update(p=p, holds=N.pose_holds(ray, pieces, R, t), free=not N.collides(pieces, R, t),
+                       within=N.pose_jaw_contacts(ray, R, t) is not None)
+        rows.append(row)
+    planned = [r for r in rows if not r["none"]]
+    print(json.dumps({"n": len(rows), "none": len(rows) - len(planned),
+                      **{k: float(np.mean([r[k] for r in planned])) if planned else None
+                         for k in ("holds", "free", "within", "p")},
+                      "plan_s_median": float(np.median([r["seconds"] for r in rows]))}))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], int(sys.argv[2]))
