@@ -16,7 +16,7 @@ from vglb.baselines import graspnet as N
 from vglb.baselines import planner_train as P
 from vglb.baselines import gqcnn as G
 from vglb.objects.catalogue import catalogue
-
+from vglb.perception.geometry import object_cloud
 
 
 def main(ckpt: str, n: int) -> None:
@@ -24,8 +24,8 @@ def main(ckpt: str, n: int) -> None:
     vae, ev, _ = N.load_planner(ckpt)
     rows = []
     for cfg in catalogue("grasp", "train-xl")[600:600 + n]:
-        cloud = P.analytic6_config({"config": cfg.to_dict(), "seed": 0, "round": 0})["cloud"]
-        env, _, _ = P._scene(cfg, np.random.default_rng(0))
+        env, _, obs = P._scene(cfg, np.random.default_rng(0))  # one scene: its cameras' cloud, as evaluated
+        cloud = object_cloud(obs)[0]
         ray, pieces = G.RayCaster(env), N.ObjectPieces(env)
         t0 = time.perf_counter()
         R, t, p = N.plan(vae, ev, cloud, np.random.default_rng(1))
