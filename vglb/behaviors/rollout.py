@@ -27,6 +27,7 @@ class Rollout:
     physics_steps: int     # mj_step calls since reset, settling included (for benchmarks)
     physics: dict          # the hand's extremes (vglb.sim.physics.PhysicsRecord.to_dict)
     artefact: bool         # a success a real Franka Hand could not have had (PhysicsRecord.artefact)
+    transferred: float | None = None  # transport: fraction of the portion on the plate (the soft label)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -86,7 +87,9 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
                      final_lift=float(env.object_pos()[2] - start_z),
                      fingers_empty=bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY)),
                      moved=float(np.linalg.norm(env.object_pos()[:2] - start[:2])),
-                     unreached=bool(notes.get("unreached")), blocked=bool(notes.get("blocked")))
+                     unreached=bool(notes.get("unreached")), blocked=bool(notes.get("blocked")),
+                     **(env.end_facts() if hasattr(env, "end_facts") else {}))
     rec = monitor.record
     return Rollout(end.success, spec.judge(end), t + 1, float(info["distance"]), max_lift, int(seed),
-                   int(round(env.data.time / env.model.opt.timestep)), rec.to_dict(), end.success and rec.artefact())
+                   int(round(env.data.time / env.model.opt.timestep)), rec.to_dict(), end.success and rec.artefact(),
+                   end.transferred)

@@ -19,11 +19,12 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from vglb.errors import VglbError
+from vglb.objects import ingredients
 from vglb.objects.generators import CATEGORIES, EVERYDAY_CATEGORIES, generate
 from vglb.perception.views import View, paper_views
 from vglb.world import WORKSPACE_CENTRE
 
-TASKS = ("grasp", "push")
+TASKS = ("grasp", "push", "transport")
 # "train-xl" is ours, beside supplement D's two: XL_MESHES new meshes per category, each once in
 # a random pose (flipped and turned as the test split is), for training at scale. "train-everyday"
 # is the same for our everyday kinds (fruit, tools, toys, cartons), which supplement D lacks.
@@ -83,12 +84,18 @@ class Config:
     goal: tuple = (0.5, 0.0, 0.6)      # world, m
     views: list = field(default_factory=lambda: [v.to_dict() for v in paper_views()])
     mesh: dict | None = None  # user mesh (category "custom"): see vglb.objects.user_meshes
+    ingredient: str | None = None  # transport: the ingredient's kind (vglb.objects.ingredients)
     id: str = ""
 
     def __post_init__(self):
         if self.task not in TASKS:
             raise VglbError(f"unknown task {self.task!r}; choose one of: {', '.join(TASKS)}")
-        if self.category not in CATEGORIES and self.category != "custom":
+        if self.task == "transport":
+            if self.category not in ingredients.TYPES or self.ingredient is None:
+                raise VglbError(f"a transport config needs an ingredient and one of the types {ingredients.TYPES}")
+            if ingredients.kind_type(self.ingredient) != self.category:
+                raise VglbError(f"{self.ingredient} is not a {self.category} ingredient")
+        elif self.category not in CATEGORIES and self.category != "custom":
             raise VglbError(f"unknown category {self.category!r}; choose one of: {', '.join(CATEGORIES)}")
         if self.flip not in FLIPS:
             raise VglbError(f"unknown flip {self.flip!r}; choose one of: {', '.join(FLIPS)}")
@@ -107,6 +114,8 @@ class Config:
     def _hash(self) -> str:
         d = asdict(self)
         d.pop("id")
+        if d["ingredient"] is None:  # grasp and push ids stay what they were before transport
+            d.pop("ingredient")
         if d["mesh"] and "sha1" in d["mesh"]:  # a user mesh is its content, wherever the file lies
             d["mesh"] = {k: v for k, v in d["mesh"].items() if k not in ("path", "name")}
         return hashlib.sha1(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]
@@ -123,6 +132,8 @@ class Config:
 
     def shape(self):
         """The object's shape: generated (or imported), scaled and coloured."""
+        if self.ingredient is not None:
+            return ingredients.carrier(self.ingredient, self.shape_seed).scaled(self.scale).recoloured(self.rgba)
         if self.category == "custom":
             from vglb.objects.mesh_import import content_hash, import_mesh
 
@@ -139,7 +150,12 @@ class Config:
 
     def shape_key(self) -> tuple:
         """Equal keys, equal geometry: the env reuses a compiled model across such configs."""
-        return (self.category, self.shape_seed, self.scale, self.rgba, json.dumps(self.mesh, sort_keys=True))
+        return (self.category, self.shape_seed, self.scale, self.rgba, json.dumps(self.mesh, sort_keys=True),
+                self.ingredient)
+
+    def portion(self):
+        """Transport: the particles in the container (None for a rigid food and other tasks)."""
+        return None if self.ingredient is None else ingredients.particles(self.ingredient, self.shape_seed)
 
 
 @functools.lru_cache(maxsize=256)
@@ -184,6 +200,8 @@ def _catalogue(task: str, split: str) -> tuple:
         raise VglbError(f"unknown task {task!r}; choose one of: {', '.join(TASKS)}")
     if split not in SPLITS:
         raise VglbError(f"unknown split {split!r}; choose one of: {', '.join(SPLITS)}")
+    if task == "transport":
+        return _transport_catalogue(split)
     if split in ("train-xl", "train-everyday"):
         return _xl_catalogue(task, split)
     out = []
@@ -236,6 +254,48 @@ def _xl_catalogue(task: str, split: str, n_meshes: int = XL_MESHES) -> tuple:
             out.append(Config(task=task, split=split, category=category, shape_seed=seed, mesh_index=mesh_index,
                               copy=0, scale=scale, rgba=rgba, flip=flip, yaw=yaw, start_offset=offset,
                               goal=sample_goal(task, offset, height, goal_rng)))
+    return tuple(out)
+
+
+# Transport (supplement F.1): 75 % of each type's kinds train, the rest test; rigid and granular
+# kinds in 3 poses, free-flowing in 5: 135 train and 45 test configs. A pose is a yaw and a start
+# on the robot's left (+y); the plate is on its right, fixed (TRANSPORT_PLATE).
+TRANSPORT_POSES = {"rigid": 3, "granular": 3, "free_flowing": 5}
+TRANSPORT_TRAIN_FRACTION = 0.75
+TRANSPORT_START = np.array([0.0, 0.17])  # from WORKSPACE_CENTRE
+TRANSPORT_START_RANGE = 0.04
+TRANSPORT_PLATE = (float(WORKSPACE_CENTRE[0]), -0.2, float(WORKSPACE_CENTRE[2]))  # the plate's base centre
+
+
+def transport_kinds(kind_type: str, split: str) -> list[str]:
+    names = ingredients.kinds(kind_type)
+    n_train = int(round(TRANSPORT_TRAIN_FRACTION * len(names)))
+    return names[:n_train] if split == "train" else names[n_train:]
+
+
+def transport_views(start_xy) -> list[dict]:
+    """The paper's five views, centred on where the ingredient starts."""
+    look = (float(start_xy[0]), float(start_xy[1]), float(WORKSPACE_CENTRE[2]) + 0.05)
+    return [View(v.azimuth, v.elevation, v.distance, look).to_dict() for v in paper_views()]
+
+
+def _transport_catalogue(split: str) -> tuple:
+    if split not in ("train", "test"):
+        raise VglbError(f"transport has the splits train and test (supplement F.1), not {split!r}")
+    out = []
+    goal = (TRANSPORT_PLATE[0], TRANSPORT_PLATE[1], TRANSPORT_PLATE[2] + ingredients.PLATE_T)
+    for kind_type, poses in TRANSPORT_POSES.items():
+        for index, kind in enumerate(transport_kinds(kind_type, split)):
+            seed = shape_seed(split, index)
+            rgba = ingredients.carrier(kind, seed).rgba
+            for pose in range(poses):
+                rng = _rng("transport", split, kind, pose)
+                offset = TRANSPORT_START + rng.uniform(-TRANSPORT_START_RANGE, TRANSPORT_START_RANGE, 2)
+                yaw = float(rng.uniform(0.0, 360.0))
+                out.append(Config(task="transport", split=split, category=kind_type, shape_seed=seed,
+                                  mesh_index=index, copy=pose, rgba=rgba, yaw=yaw,
+                                  start_offset=tuple(float(x) for x in offset), goal=goal,
+                                  views=transport_views(WORKSPACE_CENTRE[:2] + offset), ingredient=kind))
     return tuple(out)
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from vglb.errors import VglbError
 from vglb.perception.geometry import MASK_BACKGROUND, MASK_OBJECT, MASK_ROBOT, MASK_TABLE, intrinsics
 from vglb.perception.views import View
-from vglb.sim.scene import OBJECT_BODY
+from vglb.sim.scene import OBJECT_BODY, PARTICLE_PREFIX
 
 
 def _opencv_extrinsics(glcam_left, glcam_right) -> np.ndarray:
@@ -119,7 +119,7 @@ def _geom_instances(model: mujoco.MjModel) -> np.ndarray:
     for g in range(model.ngeom):
         name = model.geom(g).name
         body = model.geom_bodyid[g]
-        if body == obj:
+        if body == obj or model.body(body).name.startswith(PARTICLE_PREFIX):  # a container's contents are the object's
             inst[g] = MASK_OBJECT
         elif model.body(body).name.startswith("panda_"):
             inst[g] = MASK_ROBOT

@@ -8,7 +8,7 @@ import functools
 
 import mujoco
 
-from vglb.objects.materials import TABLE_MATERIAL, friction
+from vglb.objects.materials import ROLLING, TABLE_MATERIAL, TORSIONAL, friction
 from vglb.objects.shapes import ObjectShape
 from vglb.sim.robot import (FLOOR_BITS, OBJECT_BITS, PAD_GEOMS, STIFF_SOLIMP, STIFF_SOLREF, TABLE_BITS,
                             load_panda_spec)
@@ -95,4 +95,55 @@ def build_model(shape: ObjectShape, pos, quat, timestep: float = TIMESTEP) -> mu
     spec = _base_spec().copy()
     spec.option.timestep = timestep
     add_object(spec, shape, pos, quat)
+    return spec.compile()
+
+
+# -- transport: a fixed plate and a portion of particles ----------------------------------------
+PLATE_BODY = "plate"
+PARTICLE_PREFIX = "particle"
+# Particles touch each other, the table and floor (bit 1), the arm's links (2), objects: the
+# container and the plate (4), and the fingertip pads (16). The plate is struck by objects,
+# particles and links, never by the table it is fixed on.
+PARTICLE_BITS = (32, 1 | 2 | 4 | 16 | 32)
+PLATE_BITS = (1 | 4, 2 | 4)
+
+
+def add_plate(spec: mujoco.MjSpec, shape: ObjectShape, pos) -> None:
+    """The plate, fixed to the table at `pos` (its base on the table top): a static body, as a
+    plate that the ingredient never moves (ours: a plate knocked aside would be a failure we
+    do not model)."""
+    body = spec.worldbody.add_body(name=PLATE_BODY, pos=list(pos))
+    for i, part in enumerate(shape.parts):
+        mesh = spec.add_mesh(name=f"{PLATE_BODY}_part{i}", uservert=part.vertices.astype(float).flatten().tolist())
+        geom = body.add_geom(name=f"{PLATE_BODY}_part{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name,
+                             rgba=list(part.rgba or shape.rgba))
+        geom.contype, geom.conaffinity = PLATE_BITS
+        geom.friction = list(friction("table", part.material))
+
+
+def add_particles(spec: mujoco.MjSpec, portion, positions) -> None:
+    """One free sphere per position. A particle's geom has priority over what it meets, so its
+    own friction (the grain's or bead's) governs its contacts with the container, plate and table."""
+    for i, p in enumerate(positions):
+        body = spec.worldbody.add_body(name=f"{PARTICLE_PREFIX}{i}", pos=[float(x) for x in p])
+        body.add_freejoint(name=f"{PARTICLE_PREFIX}{i}_joint")
+        geom = body.add_geom(name=f"{PARTICLE_PREFIX}{i}", type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                             size=[portion.radius, 0.0, 0.0], density=portion.density, rgba=list(portion.rgba))
+        geom.contype, geom.conaffinity = PARTICLE_BITS
+        geom.priority = 1
+        geom.condim = 3
+        geom.friction = [portion.friction, TORSIONAL, ROLLING]
+
+
+def build_transport_model(shape: ObjectShape, plate: ObjectShape, plate_pos, portion=None,
+                          particle_positions=(), timestep: float = TIMESTEP) -> mujoco.MjModel:
+    """The table-top scene with `shape` (the food, or the container) as the object, the plate
+    fixed at `plate_pos`, and the portion's particles at `particle_positions` (world; the env
+    moves them into the container at every reset)."""
+    spec = _base_spec().copy()
+    spec.option.timestep = timestep
+    add_object(spec, shape, (0, 0, 1), (1, 0, 0, 0))
+    add_plate(spec, plate, plate_pos)
+    if portion is not None:
+        add_particles(spec, portion, particle_positions)
     return spec.compile()

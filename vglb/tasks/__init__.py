@@ -2,8 +2,8 @@
 
 A TaskSpec says everything the rest of vglb needs to know about a task: its env, its step
 budget, which module holds its behavior library, where its behaviors get the object state
-from when evaluated, and how a failed episode is named. Adding a task (transport next) is
-one more `register_task` call; nothing else branches on task names.
+from when evaluated, and how a failed episode is named. Adding a task is one more
+`register_task` call; nothing else branches on task names.
 """
 from __future__ import annotations
 
@@ -14,7 +14,8 @@ from typing import Callable
 import gymnasium as gym
 
 from vglb.errors import VglbError
-from vglb.tasks.outcomes import GRASP_REASONS, PUSH_REASONS, EpisodeEnd, grasp_decided, grasp_reason, push_reason
+from vglb.tasks.outcomes import (GRASP_REASONS, PUSH_REASONS, TRANSPORT_REASONS, EpisodeEnd, grasp_decided, grasp_reason,
+                                 push_reason, transport_reason)
 
 
 @dataclass(frozen=True)
@@ -79,3 +80,6 @@ register_task(TaskSpec("grasp", "vglb/Grasp-v0", "vglb.tasks.tabletop:GraspEnv",
                        decided=grasp_decided))
 register_task(TaskSpec("push", "vglb/Push-v0", "vglb.tasks.tabletop:PushEnv", 100, "vglb.behaviors.push",
                        eval_source="ground_truth", closed_loop=True, failure_reasons=PUSH_REASONS, judge=push_reason))
+register_task(TaskSpec("transport", "vglb/Transport-v0", "vglb.tasks.transport:TransportEnv", 250,
+                       "vglb.behaviors.transport", eval_source="multiview", closed_loop=False,
+                       failure_reasons=TRANSPORT_REASONS, judge=transport_reason))

@@ -22,6 +22,10 @@ class EpisodeEnd:
     moved: float          # how far the object's centre moved in the table plane, m
     unreached: bool       # the behavior noted a target the arm could not bring the hand to
     blocked: bool = False  # the behavior's descent to its grasp point stopped short of it
+    # transport only (vglb.tasks.transport.TransportEnv.end_facts)
+    held: bool = False                # a finger touches the object at the end
+    on_plate: bool = False            # a rigid food rests on the plate
+    transferred: float | None = None  # fraction of the particles' mass on the plate (None: a rigid food)
 
 
 DECIDED_STEPS = 5  # control steps (0.2 s) a decided state must last before an episode ends early
@@ -59,6 +63,29 @@ def push_reason(end: EpisodeEnd) -> str:
     return "not_moved" if end.moved < NOT_MOVED else "off_goal"
 
 
+def transport_reason(end: EpisodeEnd) -> str:
+    """Why a transport failed: the grasp's causes first, then what went wrong at the plate."""
+    if end.success:
+        return "success"
+    if end.failure:
+        return end.failure
+    if end.unreached:
+        return "unreachable"
+    if end.blocked:
+        return "blocked"
+    if end.max_lift < LIFTED:
+        return "empty_grasp" if end.fingers_empty else "not_lifted"
+    if end.transferred is None:  # a rigid food
+        if end.on_plate:
+            return "not_released"  # on the plate, still in the hand
+        return "off_plate"         # dropped on the way, or put down beside the plate
+    if not end.held:
+        return "dropped"           # the container left the hand
+    return "not_transferred"       # under TRANSFERRED of the portion reached the plate
+
+
 ENV_FAILURES = ("physics_nan", "physics_unstable", "physics_blowup", "object_left_table", "collision")
 GRASP_REASONS = ("success", *ENV_FAILURES, "unreachable", "blocked", "empty_grasp", "not_lifted", "dropped", "off_goal")
 PUSH_REASONS = ("success", *ENV_FAILURES, "not_moved", "off_goal")
+TRANSPORT_REASONS = ("success", *ENV_FAILURES, "unreachable", "blocked", "empty_grasp", "not_lifted", "not_released",
+                     "off_plate", "dropped", "not_transferred")

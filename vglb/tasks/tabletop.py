@@ -153,7 +153,7 @@ class TableTopEnv(gym.Env):
         key = cfg.shape_key()
         if key != self._shape_key:  # compile only when the geometry changes
             self.shape = cfg.shape()
-            self.model = scene.build_model(self.shape, (0, 0, 1), (1, 0, 0, 0), self.timestep)
+            self.model = self._compile(cfg)
             self.data = mujoco.MjData(self.model)
             self.controller = PandaController(self.model, self.data, scene.CONTROL_DT)
             self.probe, self.reflex = HandProbe(self.model), CollisionReflex(self.model)
@@ -170,6 +170,10 @@ class TableTopEnv(gym.Env):
             self._shape_key = key
         mujoco.mj_resetData(self.model, self.data)
 
+    def _compile(self, cfg: Config) -> mujoco.MjModel:
+        """The scene of this config's object (self.shape)."""
+        return scene.build_model(self.shape, (0, 0, 1), (1, 0, 0, 0), self.timestep)
+
     def _place_object(self, cfg: Config) -> None:
         quat = initial_quat(cfg)
         rot = np.zeros(9)
@@ -182,8 +186,17 @@ class TableTopEnv(gym.Env):
         d.qpos[self.obj_qadr + 3:self.obj_qadr + 7] = quat
         self.controller.reset()
         self._apply_gripper_rule()
+        self._place_contents()
         self._settle()
         self.goal = np.array(cfg.goal, float)
+
+    def _place_contents(self) -> None:
+        """Put whatever the object holds in it (transport's particles), before it settles."""
+
+    def _resting(self) -> bool:
+        """Whether the scene has come to rest: the object slower than 5 mm/s and 0.05 rad/s."""
+        vel = self.data.qvel[self.obj_dofadr:self.obj_dofadr + 6]
+        return vel[:3] @ vel[:3] <= 0.005**2 and vel[3:] @ vel[3:] <= 0.05**2
 
     def _settle(self) -> None:
         """Let the object come to rest (at most SETTLE_MAX_S); where it rests is the start."""
@@ -192,8 +205,7 @@ class TableTopEnv(gym.Env):
         least, chunk, most = (int(round(s / self.timestep)) for s in (SETTLE_MIN_S, SETTLE_CHUNK_S, SETTLE_MAX_S))
         mujoco.mj_step(self.model, d, least)
         steps = least
-        vel = d.qvel[self.obj_dofadr:self.obj_dofadr + 6]
-        while steps < most and (vel[:3] @ vel[:3] > 0.005**2 or vel[3:] @ vel[3:] > 0.05**2):
+        while steps < most and not self._resting():
             mujoco.mj_step(self.model, d, chunk)
             steps += chunk
         mujoco.mj_forward(self.model, d)

@@ -1,0 +1,203 @@
+"""The 26 transport behaviors of supplement F.2: 13 grasps, each followed by a place or a pour.
+
+The grasps (F.2's three families; "front" is the object's side that faces the robot, -x, and
+left is the robot's left, +y):
+- top, wrist yaw 0 / 45 / 90 / 135 / 180 deg: straight down at the centre of the object's box,
+  the TCP at the box's mid-height (pads across its widest part: a pinch above it presses a round
+  food into the table, and the arm's collision reflex stops it) but at most TOP_MAX_DEPTH below
+  its top (the hand's body stays out of a tall object), fingers closing along world y turned by
+  the yaw (Table 2's convention, vglb.behaviors.grasp);
+- rim, at the left / front-left / front / front-right / right: straight down onto the object's
+  outer edge in that direction (where its points reach farthest), fingers straddling it RIM_INSET
+  inside that edge, RIM_DEPTH below the edge's top, closing across it, opened RIM_OPENING;
+- side, from the left / front-left / front: the hand horizontal, coming in from that side, fingers
+  closing horizontally across the object SIDE_REACH deep from its near face (at its centre if it is
+  smaller), at its centre height but never lower than SIDE_MIN_HEIGHT (the hand's body stays clear
+  of the table).
+Every grasp runs vglb.behaviors.grasp's phase machine (pre-grasp 8 cm back, descend, close, lift
+8 cm), on the object's centroid and box, observed once from the 5 views as F.2 does.
+
+Then, the choices F.2 leaves open (ours):
+- place: carry the object's centre (closed loop, as the grasp's carry) PLACE_ABOVE over the plate's
+  well centre, lower it until its bottom is PLACE_DROP above the well, open, retreat RETREAT up;
+- pour: carry the container so that its lip on the plate's side (the box's -y edge at its top) is
+  POUR_LIP_OFFSET short of the plate centre (on the start side), POUR_HEIGHT above the plate's
+  base; tilt hand and container about the horizontal axis through the lip across the
+  container-to-plate direction (world x) at POUR_SPEED to POUR_ANGLE, mouth toward the plate; hold
+  POUR_HOLD steps; turn back upright at the same speed and hold the container there.
+"""
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from vglb.behaviors.base import AbstractState, register
+from vglb.behaviors.grasp import EDGE_BAND, PlannedGrasp, _above_table
+from vglb.errors import VglbError
+from vglb.objects import ingredients
+from vglb.objects.catalogue import TRANSPORT_PLATE
+from vglb.sim.robot import FINGERTIP_BELOW_TCP, hand_rotation
+from vglb.world import TABLE_TOP
+
+TOP_YAWS = (0, 45, 90, 135, 180)
+SIDES = {"left": 90.0, "front-left": 135.0, "front": 180.0, "front-right": 225.0, "right": 270.0}
+RIM_SIDES = ("left", "front-left", "front", "front-right", "right")
+SIDE_SIDES = ("left", "front-left", "front")
+GRASPS = ([("top", y) for y in TOP_YAWS] + [("rim", s) for s in RIM_SIDES] + [("side", s) for s in SIDE_SIDES])
+
+TOP_MAX_DEPTH = 0.04   # m: a top grasp's TCP below the object's top, at most
+RIM_INSET = 0.006      # m: the fingers' centre inside the edge (a 2-6 mm wall's middle, or a food's edge)
+RIM_DEPTH = 0.015      # m: the fingertips below the edge's top
+RIM_OPENING = 0.5      # of each finger's 4 cm: 2 cm either side of the edge
+SIDE_REACH = 0.035     # m: how deep from the near face a side grasp takes the object
+SIDE_MIN_HEIGHT = 0.04  # m: a side grasp's TCP above the table (not cited: half the hand's depth and a margin)
+
+PLATE_WELL = np.array([TRANSPORT_PLATE[0], TRANSPORT_PLATE[1], TRANSPORT_PLATE[2] + ingredients.PLATE_T])
+PLACE_ABOVE, PLACE_DROP, RETREAT = 0.06, 0.01, 0.1  # m
+POUR_HEIGHT, POUR_LIP_OFFSET = 0.12, 0.03  # m
+POUR_ANGLE, POUR_SPEED = np.radians(120.0), np.radians(4.0)  # rad, rad per control step (100 deg/s)
+POUR_HOLD = 25  # control steps (1 s)
+TIMEOUT = {"carry": 60, "lower": 25, "open": 20, "retreat": 15}  # control steps
+SPEED = {"carry": 0.015, "lower": 0.01, "retreat": 0.015}  # m per control step
+
+
+def behavior_name(index: int) -> str:
+    action = "place" if index < len(GRASPS) else "pour"
+    family, param = GRASPS[index % len(GRASPS)]
+    return f"t{index:02d}_{action}_{family}_{'yaw' + str(param) if family == 'top' else param}"
+
+
+def _rot_x(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _quat(rot: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(rot).reshape(9))
+    return q
+
+
+class TransportBehavior(PlannedGrasp):
+    """One of F.2's grasps (`family`, `param`) then a place or a pour (`action`)."""
+
+    task = "transport"
+
+    def __init__(self, index: int):
+        if not 0 <= index < 2 * len(GRASPS):
+            raise VglbError(f"transport behavior index {index} out of range 0..{2 * len(GRASPS) - 1}")
+        self.index = index
+        self.action = "place" if index < len(GRASPS) else "pour"
+        self.family, self.param = GRASPS[index % len(GRASPS)]
+        self.name = behavior_name(index)
+
+    def params(self) -> dict:
+        return {"action": self.action, "grasp": self.family, ("yaw" if self.family == "top" else "side"): self.param,
+                "top_grasp": self.family != "side"}
+
+    # -- the grasp ---------------------------------------------------------------------------
+    def plan(self, state: AbstractState):
+        centre, lo, hi = state.box_centre, state.box_lo, state.box_hi
+        pts = state.object_points if state.object_points is not None and len(state.object_points) else None
+        if self.family == "top":
+            g = np.array([centre[0], centre[1], _above_table(max(centre[2], hi[2] - TOP_MAX_DEPTH))])
+            return g, np.array([0.0, 0.0, -1.0]), hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, float(self.param))
+        phi = np.radians(SIDES[self.param])
+        d = np.array([np.cos(phi), np.sin(phi), 0.0])
+        reach = self._reach(d, centre, lo, hi, pts)
+        if self.family == "rim":
+            g = centre + d * (reach - RIM_INSET)
+            top = hi[2]
+            if pts is not None:
+                near = pts[np.linalg.norm(pts[:, :2] - g[:2], axis=1) < EDGE_BAND]
+                top = near[:, 2].max() if len(near) else top
+            g[2] = _above_table(top - RIM_DEPTH + FINGERTIP_BELOW_TCP)
+            eta = np.degrees(phi) - 90.0  # fingers close along d, across the edge
+            return g, np.array([0.0, 0.0, -1.0]), hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, eta)
+        g = centre + d * max(0.0, reach - SIDE_REACH)
+        g[2] = max(centre[2], TABLE_TOP + SIDE_MIN_HEIGHT)
+        return g, -d, hand_rotation(d, 0.0, np.degrees(phi))  # fingers close horizontally, across d
+
+    @staticmethod
+    def _reach(d, centre, lo, hi, pts) -> float:
+        """How far the object reaches from its box centre along the horizontal direction d."""
+        if pts is not None:
+            return float(((pts[:, :2] - centre[:2]) @ d[:2]).max())
+        half = (hi - lo)[:2] / 2
+        return float(np.abs(half * d[:2]).sum())
+
+    def reset(self, state: AbstractState) -> None:
+        super().reset(state)
+        if self.family == "rim":
+            self.opening = min(self.opening, RIM_OPENING)
+        self.grasp_rot = hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, 0.0)  # replaced at the grasp
+        self.tilt = 0.0
+
+    # -- after the lift ------------------------------------------------------------------------
+    def _begin_transport(self, state: AbstractState) -> None:
+        """At the end of the lift: where the hand holds the object, and where it takes it."""
+        self.grasp_rot = np.zeros(9)
+        mujoco.mju_quat2Mat(self.grasp_rot, self.quat)
+        self.grasp_rot = self.grasp_rot.reshape(3, 3)
+        hand = state.gripper_pos
+        if self.action == "place":
+            bottom = state.object_pos[2] - state.box_lo[2]  # object centre above its lowest point
+            self.put = PLATE_WELL + np.array([0.0, 0.0, bottom + PLACE_DROP])
+        else:
+            lip = np.array([state.object_pos[0], state.box_lo[1], state.box_hi[2]])
+            self.lip_offset = lip - state.object_pos
+            self.pivot = PLATE_WELL + np.array([0.0, POUR_LIP_OFFSET, POUR_HEIGHT - ingredients.PLATE_T])
+            self.hand_from_pivot = hand - (state.object_pos + self.lip_offset)
+        self.phase, self.phase_steps = "carry", 0
+
+    def _object_offset(self, state: AbstractState) -> np.ndarray:
+        """The hand's offset from the object's centre (as observed now when live, else as taken)."""
+        return state.gripper_pos - state.object_pos if state.live else self.hold_offset
+
+    def act(self, state: AbstractState) -> np.ndarray:
+        if self.phase in ("approach", "descend", "close", "lift"):
+            action = super().act(state)
+            if self.phase == "carry":  # the grasp machine just finished its lift
+                self._begin_transport(state)
+            return action
+        self.phase_steps += 1
+        grip, p = -1.0, self.phase
+        if self.action == "place":
+            if p == "carry":
+                target = self.put + [0.0, 0.0, PLACE_ABOVE] + self._object_offset(state)
+                if self._goto(state, target, SPEED["carry"]) or self.phase_steps >= TIMEOUT[p]:
+                    self.phase, self.phase_steps = "lower", 0
+            elif p == "lower":
+                if self._goto(state, self.put + self._object_offset(state), SPEED[p]) or self.phase_steps >= TIMEOUT[p]:
+                    self.phase, self.phase_steps = "open", 0
+            elif p == "open":
+                grip = 1.0
+                if self.phase_steps >= TIMEOUT[p]:
+                    self.retreat_to = self.cmd + [0.0, 0.0, RETREAT]
+                    self.phase, self.phase_steps = "retreat", 0
+            else:  # retreat, then stay there open
+                grip = 1.0
+                self._goto(state, self.retreat_to, SPEED["retreat"])
+            return np.concatenate([self.cmd, self.quat, [grip]])
+        # pour
+        if p == "carry":
+            if self._goto(state, self.pivot + self.hand_from_pivot, SPEED[p]) or self.phase_steps >= TIMEOUT[p]:
+                self.phase, self.phase_steps = "tilt", 0
+        elif p == "tilt":
+            self.tilt = min(POUR_ANGLE, self.tilt + POUR_SPEED)
+            if self.tilt >= POUR_ANGLE:
+                self.phase, self.phase_steps = "hold", 0
+        elif p == "hold":
+            if self.phase_steps >= POUR_HOLD:
+                self.phase, self.phase_steps = "return", 0
+        else:  # return upright, then hold there
+            self.tilt = max(0.0, self.tilt - POUR_SPEED)
+        if p != "carry":
+            r = _rot_x(self.tilt)
+            self.cmd = self.pivot + r @ self.hand_from_pivot
+            self.quat = _quat(r @ self.grasp_rot)
+        return np.concatenate([self.cmd, self.quat, [grip]])
+
+
+for _i in range(2 * len(GRASPS)):
+    register("transport", behavior_name(_i), lambda i=_i: TransportBehavior(i))
