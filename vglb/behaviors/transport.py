@@ -2,14 +2,18 @@
 
 The grasps (F.2's three families; "front" is the object's side that faces the robot, -x, and
 left is the robot's left, +y):
-- top, wrist yaw 0 / 45 / 90 / 135 / 180 deg: straight down at the centre of the object's box,
+- top, wrist yaw 0 / 45 / 90 / 135 / 180 deg (turning clockwise seen from above, so that all five
+  are within the last joint's range; 0 and 180 close along the same line, the hand turned about):
+  straight down at the centre of the object's box,
   the TCP at the box's mid-height (pads across its widest part: a pinch above it presses a round
   food into the table, and the arm's collision reflex stops it) but at most TOP_MAX_DEPTH below
   its top (the hand's body stays out of a tall object), fingers closing along world y turned by
   the yaw (Table 2's convention, vglb.behaviors.grasp);
 - rim, at the left / front-left / front / front-right / right: straight down onto the object's
   outer edge in that direction (where its points reach farthest), fingers straddling it RIM_INSET
-  inside that edge, RIM_DEPTH below the edge's top, closing across it, opened RIM_OPENING;
+  inside that edge, RIM_DEPTH below the edge's top, closing across it, opened RIM_OPENING (the
+  inner finger goes 3.6 cm in: into a container clear of its far wall, past a narrow food or into
+  a bagel's hole);
 - side, from the left / front-left / front: the hand horizontal, coming in from that side, fingers
   closing horizontally across the object SIDE_REACH deep from its near face (at its centre if it is
   smaller), at its centre height but never lower than SIDE_MIN_HEIGHT (the hand's body stays clear
@@ -48,14 +52,14 @@ GRASPS = ([("top", y) for y in TOP_YAWS] + [("rim", s) for s in RIM_SIDES] + [("
 TOP_MAX_DEPTH = 0.04   # m: a top grasp's TCP below the object's top, at most
 RIM_INSET = 0.006      # m: the fingers' centre inside the edge (a 2-6 mm wall's middle, or a food's edge)
 RIM_DEPTH = 0.015      # m: the fingertips below the edge's top
-RIM_OPENING = 0.5      # of each finger's 4 cm: 2 cm either side of the edge
+RIM_OPENING = 0.75     # of each finger's 4 cm
 SIDE_REACH = 0.035     # m: how deep from the near face a side grasp takes the object
-SIDE_MIN_HEIGHT = 0.04  # m: a side grasp's TCP above the table (not cited: half the hand's depth and a margin)
+SIDE_MIN_HEIGHT = 0.06  # m: a side grasp's TCP above the table (ours, measured: at 4 cm the hand meets the table)
 
 PLATE_WELL = np.array([TRANSPORT_PLATE[0], TRANSPORT_PLATE[1], TRANSPORT_PLATE[2] + ingredients.PLATE_T])
 PLACE_ABOVE, PLACE_DROP, RETREAT = 0.06, 0.01, 0.1  # m
-POUR_HEIGHT, POUR_LIP_OFFSET = 0.12, 0.03  # m
-POUR_ANGLE, POUR_SPEED = np.radians(120.0), np.radians(4.0)  # rad, rad per control step (100 deg/s)
+POUR_HEIGHT, POUR_LIP_OFFSET = 0.16, 0.03  # m
+POUR_ANGLE, POUR_SPEED = np.radians(110.0), np.radians(4.0)  # rad, rad per control step (100 deg/s)
 POUR_HOLD = 25  # control steps (1 s)
 TIMEOUT = {"carry": 60, "lower": 25, "open": 20, "retreat": 15}  # control steps
 SPEED = {"carry": 0.015, "lower": 0.01, "retreat": 0.015}  # m per control step
@@ -65,6 +69,12 @@ def behavior_name(index: int) -> str:
     action = "place" if index < len(GRASPS) else "pour"
     family, param = GRASPS[index % len(GRASPS)]
     return f"t{index:02d}_{action}_{family}_{'yaw' + str(param) if family == 'top' else param}"
+
+
+def _wrist(eta: float) -> float:
+    """Of the two wrist yaws that close the fingers along the same line, the one in [-135, 45)
+    deg: the Panda's last joint (+-166 deg) then stays within 135 deg of the middle of its range."""
+    return (eta + 135.0) % 180.0 - 135.0
 
 
 def _rot_x(angle: float) -> np.ndarray:
@@ -90,6 +100,7 @@ class TransportBehavior(PlannedGrasp):
         self.action = "place" if index < len(GRASPS) else "pour"
         self.family, self.param = GRASPS[index % len(GRASPS)]
         self.name = behavior_name(index)
+        self.plate_well = PLATE_WELL.copy()  # where it places or pours (a test moves it off the plate)
 
     def params(self) -> dict:
         return {"action": self.action, "grasp": self.family, ("yaw" if self.family == "top" else "side"): self.param,
@@ -101,7 +112,7 @@ class TransportBehavior(PlannedGrasp):
         pts = state.object_points if state.object_points is not None and len(state.object_points) else None
         if self.family == "top":
             g = np.array([centre[0], centre[1], _above_table(max(centre[2], hi[2] - TOP_MAX_DEPTH))])
-            return g, np.array([0.0, 0.0, -1.0]), hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, float(self.param))
+            return g, np.array([0.0, 0.0, -1.0]), hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, -float(self.param))
         phi = np.radians(SIDES[self.param])
         d = np.array([np.cos(phi), np.sin(phi), 0.0])
         reach = self._reach(d, centre, lo, hi, pts)
@@ -112,11 +123,11 @@ class TransportBehavior(PlannedGrasp):
                 near = pts[np.linalg.norm(pts[:, :2] - g[:2], axis=1) < EDGE_BAND]
                 top = near[:, 2].max() if len(near) else top
             g[2] = _above_table(top - RIM_DEPTH + FINGERTIP_BELOW_TCP)
-            eta = np.degrees(phi) - 90.0  # fingers close along d, across the edge
+            eta = _wrist(np.degrees(phi) - 90.0)  # fingers close along d, across the edge
             return g, np.array([0.0, 0.0, -1.0]), hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, eta)
         g = centre + d * max(0.0, reach - SIDE_REACH)
         g[2] = max(centre[2], TABLE_TOP + SIDE_MIN_HEIGHT)
-        return g, -d, hand_rotation(d, 0.0, np.degrees(phi))  # fingers close horizontally, across d
+        return g, -d, hand_rotation(d, 0.0, _wrist(np.degrees(phi)))  # fingers close horizontally, across d
 
     @staticmethod
     def _reach(d, centre, lo, hi, pts) -> float:
@@ -142,11 +153,11 @@ class TransportBehavior(PlannedGrasp):
         hand = state.gripper_pos
         if self.action == "place":
             bottom = state.object_pos[2] - state.box_lo[2]  # object centre above its lowest point
-            self.put = PLATE_WELL + np.array([0.0, 0.0, bottom + PLACE_DROP])
+            self.put = self.plate_well + np.array([0.0, 0.0, bottom + PLACE_DROP])
         else:
             lip = np.array([state.object_pos[0], state.box_lo[1], state.box_hi[2]])
             self.lip_offset = lip - state.object_pos
-            self.pivot = PLATE_WELL + np.array([0.0, POUR_LIP_OFFSET, POUR_HEIGHT - ingredients.PLATE_T])
+            self.pivot = self.plate_well + np.array([0.0, POUR_LIP_OFFSET, POUR_HEIGHT - ingredients.PLATE_T])
             self.hand_from_pivot = hand - (state.object_pos + self.lip_offset)
         self.phase, self.phase_steps = "carry", 0
 

@@ -7,7 +7,7 @@ NAME, HELP = "bench", "benchmarks (timings as ratios within one run)"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("what", choices=("sim", "collect", "selector", "timestep"),
+    p.add_argument("what", choices=("sim", "collect", "selector", "timestep", "transport"),
                    help="timestep: not a timing; how many outcomes change at half the physics step")
     p.add_argument("--json", action="store_true")
     p.add_argument("--steps", type=int, default=3000, help="sim: control steps to time")
@@ -16,7 +16,8 @@ def add_arguments(p) -> None:
 def run(args) -> None:
     check_int("--steps", args.steps, 150, 10**7)
     result = {"sim": lambda: bench.bench_sim(control_steps=args.steps), "collect": bench.bench_collect,
-              "selector": bench.bench_selector, "timestep": bench.bench_timestep}[args.what]()
+              "selector": bench.bench_selector, "timestep": bench.bench_timestep,
+              "transport": bench.bench_transport}[args.what]()
     if args.json:
         print(json.dumps(result, indent=1))
     else:

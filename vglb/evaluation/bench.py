@@ -255,3 +255,40 @@ def bench_timestep(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) ->
         out[task] = {"rollouts": int(len(full)), "changed_fraction": float(np.mean(full != half)),
                      "success_rate": float(full.mean()), "success_rate_half_timestep": float(half.mean())}
     return out
+
+
+# (train config index, pour behavior) pairs of `vglb bench transport`: a granular and a
+# free-flowing portion, each poured by a behavior that transfers it (tests/test_transport.py).
+TRANSPORT_BENCH = ((57, "t18_pour_rim_left"), (100, "t19_pour_rim_front-left"))
+
+
+def bench_transport(repeats: int = 2) -> dict:
+    """Physics cost of the particles: the same pour rollout (config, behavior, seed) with its
+    portion and with the container empty, wall time and physics steps per second, and the
+    reset's settling alone; the ratio is what the particles cost."""
+    from vglb.tasks.transport import TransportEnv
+
+    configs = catalogue("transport", "train")
+    out = {"machine": _machine()}
+    envs = {True: TransportEnv(split="train", control="pose", render_views=False),
+            False: TransportEnv(split="train", control="pose", render_views=False, particles=False)}
+    for index, name in TRANSPORT_BENCH:
+        cfg = configs[index]
+        times, rates = {}, {}
+        for with_particles, env in envs.items():
+            best = None
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                r = run_rollout(env, make_behavior("transport", name), cfg, seed=0)
+                dt = time.perf_counter() - t0
+                best = dt if best is None or dt < best else best
+            times[with_particles], rates[with_particles] = best, r.physics_steps / best
+            if with_particles:
+                out[f"{cfg.ingredient}_particles"] = cfg.portion().count
+                out[f"{cfg.ingredient}_transferred"] = r.transferred
+        out[f"{cfg.ingredient}_rollout_s"] = times[True]
+        out[f"{cfg.ingredient}_empty_rollout_s"] = times[False]
+        out[f"{cfg.ingredient}_cost_ratio"] = times[True] / times[False]
+        out[f"{cfg.ingredient}_steps_per_s"] = rates[True]
+        out[f"{cfg.ingredient}_empty_steps_per_s"] = rates[False]
+    return out

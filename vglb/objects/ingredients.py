@@ -272,19 +272,43 @@ def carrier(name: str, seed: int) -> ObjectShape:
         parts = [Part(v, rho, material=material) for v, rho in build(rng)]
         return ObjectShape("rigid", parts, rgba, params=dict(kind=name, seed=int(seed))).centred()
     shape = container(rng, wide=(t == "free_flowing" or rng.random() < 0.4))
+    if len(portion_lattice(shape.params, _grain(name).diameter[1] / 2)) < PARTICLES_MIN:
+        shape = container(rng, wide=True)  # a jar too narrow for a portion of these grains
     shape.params.update(kind=name, seed=int(seed))
     return shape.centred()
 
 
 def particles(name: str, seed: int) -> Particles | None:
     """The portion in the container (None for a rigid food): a diameter in the grain's range and
-    PARTICLES_MIN-PARTICLES_MAX of them."""
+    PARTICLES_MIN-PARTICLES_MAX of them, fewer where the container's lattice holds fewer (large
+    grains in a narrow jar)."""
     if kind_type(name) == "rigid":
         return None
     g = _grain(name)
     rng = _rng(name + "/portion", seed)
     d = _u(rng, *g.diameter)
-    return Particles(int(rng.integers(PARTICLES_MIN, PARTICLES_MAX + 1)), d / 2, g.density, g.friction, g.rgba)
+    count = int(rng.integers(PARTICLES_MIN, PARTICLES_MAX + 1))
+    room = len(portion_lattice(carrier(name, seed).params, d / 2))
+    return Particles(min(count, room), d / 2, g.density, g.friction, g.rgba)
+
+
+LATTICE_GAP = 1.05  # lattice spacing over a particle's diameter
+
+
+def portion_lattice(params: dict, radius: float) -> np.ndarray:
+    """Where a portion's particles start, in the container's frame (bounding box centred): a
+    square lattice inside its base's inner radius, layer on layer (each offset by half a spacing)
+    up to the rim, lowest first."""
+    spacing = 2 * radius * LATTICE_GAP
+    inner = params["r_base"] - params["t"] / np.cos(np.pi / CONTAINER_SEGMENTS) - radius - 0.001
+    z, top, layer, out = -params["h"] / 2 + params["t"] + radius + 0.001, params["h"] / 2 - radius, 0, []
+    k = int(np.ceil(inner / spacing)) + 1
+    while z <= top:
+        shift = 0.5 * spacing * (layer % 2)
+        out += [(x * spacing + shift, y * spacing + shift, z) for x in range(-k, k + 1) for y in range(-k, k + 1)
+                if (x * spacing + shift) ** 2 + (y * spacing + shift) ** 2 <= inner**2]
+        z, layer = z + spacing, layer + 1
+    return np.array(out).reshape(-1, 3)
 
 
 def sources() -> dict:

@@ -13,13 +13,14 @@ Success, judged on the last state:
   particle's centre over the plate and below its rim plus one diameter) and the container is
   still in the hand. `info["transferred"]` keeps that fraction (the soft label).
 
-The particles are set on a lattice inside the container at every reset and settle with it
-(the scene is at rest before the episode starts).
+The particles are set on a lattice inside the container (ingredients.portion_lattice) at every
+reset and settle with it (the scene is at rest before the episode starts).
 """
 from __future__ import annotations
 
 import mujoco
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from vglb.errors import VglbError
 from vglb.objects import ingredients
@@ -30,14 +31,19 @@ from vglb.tasks.tabletop import MAX_OBJECT_SPEED, TableTopEnv
 TRANSFERRED = 0.8
 ON_PLATE_HEIGHT = ingredients.PLATE_RIM + 0.01  # m above the plate's base: resting on it, not held over it
 PARTICLE_REST_SPEED = 0.02  # m/s: the settled portion is slower than this
-LATTICE_GAP = 1.05  # lattice spacing over a particle's diameter
 
 
 class TransportEnv(TableTopEnv):
     task = "transport"
 
+    def __init__(self, *args, particles: bool = True, **kwargs):
+        """`particles` False: the containers stay empty (only for timing the same rollout without
+        particles, `vglb bench transport`; the granular configs then cannot succeed)."""
+        super().__init__(*args, **kwargs)
+        self.with_particles = bool(particles)
+
     def _compile(self, cfg: Config) -> mujoco.MjModel:
-        self.portion = cfg.portion()
+        self.portion = cfg.portion() if self.with_particles else None
         n = 0 if self.portion is None else self.portion.count
         model = scene.build_transport_model(self.shape, ingredients.plate_shape(), TRANSPORT_PLATE, self.portion,
                                             np.c_[np.zeros((n, 2)), 2.0 + 0.1 * np.arange(n)],  # apart until reset
@@ -48,21 +54,19 @@ class TransportEnv(TableTopEnv):
         self.particle_qadr = np.array([model.jnt_qposadr[j] for j in joints], int)
         self.particle_dofadr = np.array([model.jnt_dofadr[j] for j in joints], int)
         self.plate_xy = np.array(TRANSPORT_PLATE[:2])
+        # Each solid piece's faces (normals, offsets; inside where n.x + b < 0), in its body's frame.
+        self._faces = {"container": [ConvexHull(part.vertices).equations for part in self.shape.parts],
+                       "plate": [ConvexHull(part.vertices).equations for part in ingredients.plate_shape().parts]}
         return model
 
     # -- reset -------------------------------------------------------------------------------
     def _place_contents(self) -> None:
         if self.portion is None:
             return
-        p = self.shape.params
-        r = self.portion.radius
-        # The container's inside at its base, in its own frame (centred on its bounding box).
-        inner = p["r_base"] - p["t"] / np.cos(np.pi / ingredients.CONTAINER_SEGMENTS) - r - 0.001
-        floor, top = -p["h"] / 2 + p["t"] + r + 0.001, p["h"] / 2 - r
-        local = lattice(self.portion.count, inner, floor, top, 2 * r * LATTICE_GAP)
-        if local is None:
-            raise VglbError(f"{self.portion.count} particles of {2000 * r:.1f} mm do not fit in config "
-                            f"{self.config.id}'s container")
+        local = ingredients.portion_lattice(self.shape.params, self.portion.radius)[:self.portion.count]
+        if len(local) < self.portion.count:
+            raise VglbError(f"{self.portion.count} particles of {2000 * self.portion.radius:.1f} mm do not fit "
+                            f"in config {self.config.id}'s container")
         d = self.data
         mujoco.mj_kinematics(self.model, d)
         world = local @ d.xmat[self.obj_body].reshape(3, 3).T + d.xpos[self.obj_body]
@@ -106,6 +110,20 @@ class TransportEnv(TableTopEnv):
         local = (self.particle_positions() - d.xpos[self.obj_body]) @ d.xmat[self.obj_body].reshape(3, 3)
         return (np.linalg.norm(local[:, :2], axis=1) < sp["r_top"]) & (np.abs(local[:, 2]) < sp["h"] / 2)
 
+    def breaches(self) -> np.ndarray:
+        """Which particles have their centre inside a container or plate piece, or below the table
+        top: a particle can only get there through a wall (the physics failed to stop it)."""
+        p = self.particle_positions()
+        bad = p[:, 2] < scene.TABLE_TOP
+        d = self.data
+        frames = {"container": (d.xpos[self.obj_body], d.xmat[self.obj_body].reshape(3, 3)),
+                  "plate": (np.asarray(TRANSPORT_PLATE, float), np.eye(3))}
+        for which, (pos, rot) in frames.items():
+            local = (p - pos) @ rot
+            for eq in self._faces[which]:
+                bad |= np.all(local @ eq[:, :3].T + eq[:, 3] < 0.0, axis=1)
+        return bad
+
     def on_plate(self) -> bool:
         lo, _ = self.object_box()
         centre = self.object_pos()
@@ -123,25 +141,9 @@ class TransportEnv(TableTopEnv):
         info = super()._info(obs)
         moved = self.transferred()
         if moved is None:
-            ok = self.on_plate() and not self.held()
+            ok = self.config.category == "rigid" and self.on_plate() and not self.held()
         else:
             ok = moved >= TRANSFERRED and self.held()
         info["is_success"] = self.failure is None and ok
         info["transferred"] = moved
         return info
-
-
-def lattice(n: int, radius: float, floor: float, top: float, spacing: float) -> np.ndarray | None:
-    """The first n points of a square lattice of `spacing` inside a vertical cylinder of `radius`
-    from `floor` to `top` (layers offset by half a spacing), lowest layers first; None when
-    fewer fit."""
-    out = []
-    z, layer = floor, 0
-    while z <= top and len(out) < n:
-        shift = 0.5 * spacing * (layer % 2)
-        k = int(np.ceil(radius / spacing)) + 1
-        grid = [(x * spacing + shift, y * spacing + shift, z) for x in range(-k, k + 1) for y in range(-k, k + 1)]
-        out += [g for g in grid if g[0] ** 2 + g[1] ** 2 <= radius**2]
-        z += spacing
-        layer += 1
-    return np.array(out[:n]) if len(out) >= n else None
