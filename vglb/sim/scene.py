@@ -132,6 +132,10 @@ def add_particles(spec: mujoco.MjSpec, portion, positions) -> None:
         geom.contype, geom.conaffinity = PARTICLE_BITS
         geom.priority = 1
         geom.condim = 3
+        # MuJoCo's default contact softness (solref 0.02 s) lets a grain that falls 16 cm onto the
+        # plate sink through its 5 mm base (tests/test_transport.py watches every step): the
+        # particles' contacts are as stiff as the hand's stops.
+        geom.solref, geom.solimp = STIFF_SOLREF, STIFF_SOLIMP
         geom.friction = [portion.friction, TORSIONAL, ROLLING]
 
 

@@ -112,9 +112,10 @@ class TransportEnv(TableTopEnv):
 
     def breaches(self) -> np.ndarray:
         """Which particles have their centre inside a container or plate piece, or below the table
-        top: a particle can only get there through a wall (the physics failed to stop it)."""
+        top over the table: a particle can only get there through a solid (the physics failed to
+        stop it); one that fell off the table's edge is not counted."""
         p = self.particle_positions()
-        bad = p[:, 2] < scene.TABLE_TOP
+        bad = (p[:, 2] < scene.TABLE_TOP) & np.array([scene.on_table(xy) for xy in p[:, :2]])
         d = self.data
         frames = {"container": (d.xpos[self.obj_body], d.xmat[self.obj_body].reshape(3, 3)),
                   "plate": (np.asarray(TRANSPORT_PLATE, float), np.eye(3))}

@@ -1,0 +1,162 @@
+"""The transport task (supplement F): catalogue, ingredients, the pour's physics and the 26 behaviors."""
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+
+import vglb.behaviors  # noqa: F401  (registers the libraries)
+from vglb.behaviors.base import behavior_names, make_behavior
+from vglb.behaviors.rollout import run_rollout
+from vglb.objects import ingredients
+from vglb.objects.catalogue import catalogue, counts, transport_kinds
+from vglb.sim import physics
+from vglb.tasks.outcomes import EpisodeEnd, transport_reason
+from vglb.tasks.transport import TRANSFERRED, TransportEnv
+
+POUR_CONFIG, POUR_BEHAVIOR = 57, "t18_pour_rim_left"  # train: chickpeas in a narrow jar, poured from the left rim
+
+
+@pytest.fixture(scope="module")
+def train_env():
+    env = TransportEnv(split="train", control="pose", render_views=False)
+    yield env
+    env.close()
+
+
+def test_the_catalogue_is_supplement_f1s():
+    assert len(catalogue("transport", "train")) == 135 and len(catalogue("transport", "test")) == 45
+    assert counts("transport", "train") == {"rigid": 45, "granular": 45, "free_flowing": 45}
+    for t, (n_train, n_test) in {"rigid": (15, 5), "granular": (15, 5), "free_flowing": (9, 3)}.items():
+        train, test = transport_kinds(t, "train"), transport_kinds(t, "test")
+        assert (len(train), len(test)) == (n_train, n_test) and not set(train) & set(test)
+    ids = [c.id for s in ("train", "test") for c in catalogue("transport", s)]
+    assert len(set(ids)) == len(ids)
+
+
+def test_every_portion_fits_its_container_and_starts_inside_it():
+    for split in ("train", "test"):
+        for c in catalogue("transport", split):
+            p = c.portion()
+            if c.category == "rigid":
+                assert p is None
+                continue
+            lattice = ingredients.portion_lattice(c.shape().params, p.radius)
+            assert 9 <= p.count <= ingredients.PARTICLES_MAX and len(lattice) >= p.count
+
+
+def test_the_env_is_registered_and_settles_a_portion_in_its_container():
+    env = gym.make("vglb/Transport-v0", control="pose", render_views=False).unwrapped
+    cfg = catalogue("transport", "train")[POUR_CONFIG]
+    env.reset(seed=0, options={"config": cfg})
+    assert env.portion.count == cfg.portion().count
+    assert env.in_container().all() and not env.breaches().any()
+    assert env.transferred() == 0.0
+    env.close()
+
+
+def test_the_judge_names_the_first_cause():
+    base = dict(success=False, failure=None, max_lift=0.1, final_lift=0.1, fingers_empty=False, moved=0.3,
+                unreached=False)
+    assert transport_reason(EpisodeEnd(**base, on_plate=True, held=True)) == "not_released"
+    assert transport_reason(EpisodeEnd(**base, on_plate=False)) == "off_plate"
+    assert transport_reason(EpisodeEnd(**base, held=False, transferred=0.9)) == "dropped"
+    assert transport_reason(EpisodeEnd(**base, held=True, transferred=0.5)) == "not_transferred"
+    assert transport_reason(EpisodeEnd(**{**base, "max_lift": 0.0, "fingers_empty": True})) == "empty_grasp"
+
+
+def _pour(env, cfg, offset=(0.0, 0.0, 0.0)):
+    b = make_behavior("transport", POUR_BEHAVIOR)
+    b.plate_well = b.plate_well + np.asarray(offset)
+    return run_rollout(env, b, cfg, seed=0)
+
+
+@pytest.fixture(scope="module")
+def watched_pour(train_env):
+    """The pour onto the plate, every physics step checked: how many particles were ever inside a
+    wall (or under the table), and how many left the container sideways below its rim."""
+    env, cfg = train_env, catalogue("transport", "train")[POUR_CONFIG]
+    seen = {"breaches": 0, "through_wall": 0, "steps": 0}
+    step = mujoco.mj_step
+    state = {"inside": None}
+
+    def checked_step(model, data, *args):
+        step(model, data, *args)
+        if getattr(env, "data", None) is not data or env.portion is None:
+            return
+        seen["steps"] += 1
+        seen["breaches"] = max(seen["breaches"], int(env.breaches().sum()))
+        sp = env.shape.params
+        local = (env.particle_positions() - data.xpos[env.obj_body]) @ data.xmat[env.obj_body].reshape(3, 3)
+        radial, z = np.linalg.norm(local[:, :2], axis=1), local[:, 2]
+        inside = (radial < sp["r_base"] - sp["t"]) & (np.abs(z) < sp["h"] / 2 - env.portion.radius)
+        if state["inside"] is not None:  # was well inside, now outside the wall, yet below the rim
+            out = state["inside"] & (radial > sp["r_top"] + env.portion.radius) & (z < sp["h"] / 2 - sp["t"])
+            seen["through_wall"] += int(out.sum())
+        state["inside"] = inside
+
+    physics.mujoco.mj_step = checked_step
+    try:
+        r = _pour(env, cfg)
+    finally:
+        physics.mujoco.mj_step = step
+    return r, seen
+
+
+def test_a_pour_over_the_plate_transfers_the_portion(watched_pour):
+    r, _ = watched_pour
+    assert r.success and r.transferred >= TRANSFERRED, r
+
+
+def test_no_particle_passes_through_a_wall_or_the_plate_during_a_pour(watched_pour):
+    r, seen = watched_pour
+    assert seen["steps"] > 4000  # the whole episode was watched, step by step
+    assert seen["breaches"] == 0 and seen["through_wall"] == 0, seen
+
+
+def test_a_pour_20_cm_off_the_plate_transfers_almost_nothing(train_env):
+    # 20 cm beyond the plate, away from the robot (measured: 2 of 21 chickpeas bounce onto the plate;
+    # 20 cm to its right, 8 of 21 do, the pour being toward the plate's side)
+    r = _pour(train_env, catalogue("transport", "train")[POUR_CONFIG], offset=(0.2, 0.0, 0.0))
+    assert not r.success and r.transferred < 0.1, r
+
+
+# (split, config index) where each behavior transfers its ingredient (found by running the
+# library on a sample of configs; the comment names the ingredient). Not yet seen to succeed on
+# any config sampled (so not here): t13-t17 (pour after a top grasp; t15 and t16 transferred
+# 0.76 and 0.57 of chickpeas) and t24, t25 (pour after a side grasp from the front-left, front).
+DESIGNED_FOR = {
+    "t00_place_top_yaw0": ("train", 0),  # apple
+    "t01_place_top_yaw45": ("train", 0),
+    "t02_place_top_yaw90": ("train", 0),
+    "t03_place_top_yaw135": ("train", 0),
+    "t04_place_top_yaw180": ("train", 0),
+    "t05_place_rim_left": ("train", 9),  # banana
+    "t06_place_rim_front-left": ("train", 42),  # bagel
+    "t07_place_rim_front": ("train", 42),
+    "t08_place_rim_front-right": ("train", 42),
+    "t09_place_rim_right": ("train", 9),
+    "t10_place_side_left": ("test", 6),  # juice box (no train food is tall enough for a side grasp)
+    "t11_place_side_front-left": ("test", 6),
+    "t12_place_side_front": ("test", 6),
+    "t18_pour_rim_left": ("train", 45),  # kidney beans
+    "t19_pour_rim_front-left": ("train", 45),
+    "t20_pour_rim_front": ("train", 45),
+    "t21_pour_rim_front-right": ("train", 45),
+    "t22_pour_rim_right": ("train", 110),  # olive oil (beads)
+    "t23_pour_side_left": ("train", 45),
+}
+
+
+@pytest.mark.parametrize("name", sorted(DESIGNED_FOR))
+def test_each_behavior_succeeds_on_a_config_it_is_designed_for(name):
+    split, index = DESIGNED_FOR[name]
+    env = TransportEnv(split=split, control="pose", render_views=False)
+    r = run_rollout(env, make_behavior("transport", name), catalogue("transport", split)[index], seed=0)
+    env.close()
+    assert r.success, (name, r.reason, r.transferred)
+
+
+def test_the_library_has_f2s_26_behaviors():
+    names = behavior_names("transport")
+    assert len(names) == 26
+    assert sum("_place_" in n for n in names) == 13 and sum("_pour_" in n for n in names) == 13
