@@ -27,6 +27,9 @@ def add_arguments(p) -> None:
                    help="only these behaviors (comma-separated); table2: the paper's 30 grasps; first:N: the library's "
                         "first N (a collection started before later behaviors were appended resumes so, e.g. first:36 "
                         "for the 36 grasps before g36); default the whole library")
+    p.add_argument("--heuristics", action="store_true",
+                   help="transport: label supplement F.3's obvious failures without running them (reason "
+                        "'inferred:...'; vglb.labels.heuristics)")
     p.add_argument("--reuse", metavar="DIR",
                    help="an earlier collection of the same world, task and split: take its pairs of the behaviors "
                         "whose parameters are unchanged (and its observations) instead of running them again")
@@ -62,15 +65,20 @@ def run(args) -> None:
     if args.split is None and args.meshes is None:
         raise VglbError("give --split (the catalogue's train or test), or --meshes")
     split = args.split or "test"
+    if args.heuristics and args.task != "transport":
+        raise VglbError("--heuristics are supplement F.3's, for --task transport only")
     job = CollectJob(task=args.task, split=split, configs=mesh_configs_of(args, args.task, split),
                      out=str(output_dir(args.out)), repeats=args.repeats,
                      limit=args.limit, source=args.source, extra_views=args.extra_views,
                      early_end=not args.full_length, reuse=args.reuse,
-                     behaviors=behaviors_of(args.task, args.behaviors), runner=runner(args))
+                     behaviors=behaviors_of(args.task, args.behaviors), runner=runner(args),
+                     heuristics=args.heuristics)
     summary = collect(job)
     c = summary["counts"]
     print(f"{args.out}: {c['configs_done']}/{c['configs']} configs, {c['pairs_done']} pairs, "
           f"{c['rollouts']} rollouts" + (", finalised" if summary["finalised"] else ""))
+    if c.get("inferred_pairs"):
+        print(f"{c['inferred_pairs']} pairs inferred (supplement F.3's heuristics), not run")
     if "oracle" in summary:
         print(f"oracle {summary['oracle']['success_rate']:.3f}   best fixed {summary['best_fixed']['behavior']} "
               f"{summary['best_fixed']['success_rate']:.3f}")

@@ -31,6 +31,7 @@ from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import VglbError, check_int
 from vglb.jobs import Runner
 from vglb.labels import dataset as ds
+from vglb.labels.heuristics import inferred_failure
 from vglb.objects.catalogue import SPLITS, Config, catalogue, check_configs
 from vglb.paths import atomic_path
 from vglb.perception.views import sample_views
@@ -48,6 +49,11 @@ def label_config(job: dict) -> dict:
     env = cached_env(cfg.task, cfg.split, job["image_size"])
     pairs = []
     for name in job["behaviors"]:
+        why = inferred_failure(cfg, name) if job.get("heuristics") else None
+        if why is not None:  # F.3: labelled a failure without a run
+            pairs.append({"config_id": cfg.id, "behavior": name, "successes": 0, "rollouts": 0, "reasons": [why],
+                          "seeds": [], "steps": 0, "physics": [], "artefacts": 0, "physics_steps": 0})
+            continue
         outcomes = []
         for k in range(job["repeats"]):
             seed = rollout_seed(cfg.id, name, k)
@@ -59,7 +65,10 @@ def label_config(job: dict) -> dict:
         pairs.append({"config_id": cfg.id, "behavior": name, "successes": sum(o.success for o in outcomes),
                       "rollouts": len(outcomes), "reasons": [o.reason for o in outcomes],
                       "seeds": [o.seed for o in outcomes], "steps": int(sum(o.steps for o in outcomes)),
-                      "physics": [o.physics for o in outcomes], "artefacts": sum(o.artefact for o in outcomes),
+                      # transport keeps each rollout's transferred fraction (the soft label) beside its physics
+                      "physics": [o.physics if o.transferred is None else {**o.physics, "transferred": o.transferred}
+                                  for o in outcomes],
+                      "artefacts": sum(o.artefact for o in outcomes),
                       "physics_steps": int(sum(o.physics_steps for o in outcomes))})
     obs = None
     if job["observe"]:
@@ -180,6 +189,7 @@ class CollectJob:
     reuse: str | None = None
     runner: Runner = Runner()
     configs: tuple | None = None
+    heuristics: bool = False  # supplement F.3's inferred failures (vglb.labels.heuristics), transport only
 
     def __post_init__(self):
         task_spec(self.task)
@@ -210,6 +220,11 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
     manifest = ds.new_manifest(job.task, job.split, job.repeats, library, [c.id for c in configs], job.source,
                                job.extra_views, job.image_size, EARLY_STOP_FAILURES, job.early_end)
     out = Path(job.out)
+    if job.heuristics:
+        manifest["heuristics"] = True
+    if (out / ds.MANIFEST).is_file() and ds.read_manifest(out).get("heuristics", False) != job.heuristics:
+        raise VglbError(f"{out} was collected {'with' if not job.heuristics else 'without'} --heuristics; "
+                        "give the same option or another directory")
     ds.prepare_dir(out, manifest, configs)
     if ds.is_finalised(out) and ds.intact(out):
         return ds.info(out)
@@ -238,7 +253,7 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
                 jobs.append({"config": c.to_dict(), "behaviors": todo, "repeats": job.repeats,
                              "source": job.source, "observe": c.id not in observed,
                              "extra_views": job.extra_views, "image_size": job.image_size,
-                             "early_end": job.early_end})
+                             "early_end": job.early_end, "heuristics": job.heuristics})
         bar = _Progress(total_pairs=len(configs) * len(names), done_pairs=len(done), enabled=progress)
         try:
             for result in job.runner.map(label_config, jobs):

@@ -11,8 +11,11 @@ columns, is still read):
     labels.parquet     one row per (config, behavior): config_id, behavior, successes,
                        rollouts, success_rate, reasons (list of str), seeds (list of int),
                        steps (control steps run), physics (JSON: per rollout, the hand's
-                       extremes, vglb.sim.physics.PhysicsRecord), artefacts (successes beyond the
-                       Franka Hand's limits: PhysicsRecord.artefact)
+                       extremes, vglb.sim.physics.PhysicsRecord, and for transport the fraction of
+                       the portion on the plate, "transferred"), artefacts (successes beyond the
+                       Franka Hand's limits: PhysicsRecord.artefact). A pair labelled by supplement
+                       F.3's heuristics (`vglb collect --heuristics`) has no rollouts and the
+                       single reason "inferred:<why>" (vglb.labels.heuristics)
     observations.h5    per config, at reset: rgb [N,V,H,W,3] uint8, depth [N,V,H,W] float32 (m,
                        0 = no hit), mask [N,V,H,W] uint8 (0 background, 1 object, 2 robot,
                        3 table), K [N,V,3,3], extrinsics [N,V,4,4] (camera-to-world, OpenCV),
@@ -403,7 +406,9 @@ def info(out: Path) -> dict:
     summary = {"format": FORMAT, "schema_version": m["schema_version"], "task": m["task"], "split": m["split"],
                "finalised": bool(m.get("finalised")), "repeats": m["repeats"], "state_source": m["state_source"],
                "counts": {"configs": len(m["config_ids"]), "configs_done": len(done_ids), "behaviors": len(names),
-                          "pairs_done": len(rows), "rollouts": int(sum(r["rollouts"] for r in rows))}}
+                          "pairs_done": len(rows), "rollouts": int(sum(r["rollouts"] for r in rows)),
+                          "inferred_pairs": sum(any(x.startswith("inferred:") for x in r["reasons"][:1])
+                                                for r in rows)}}
     if not done_ids:
         return summary
     mat = np.array([[rate[(i, n)] for n in names] for i in done_ids])
