@@ -160,3 +160,36 @@ def test_the_library_has_f2s_26_behaviors():
     names = behavior_names("transport")
     assert len(names) == 26
     assert sum("_place_" in n for n in names) == 13 and sum("_pour_" in n for n in names) == 13
+
+
+def test_heuristic_labels_equal_the_run_labels_on_a_sample(train_env):
+    """F.3's inferred failures: 4 of each reason, drawn with a fixed seed from every train pair the
+    heuristics label, each run (one rollout, the collection's seed): none succeeds."""
+    from vglb.behaviors.rollout import rollout_seed
+    from vglb.labels.heuristics import inferred_failure
+
+    configs = catalogue("transport", "train")
+    inferred: dict = {}
+    for c in configs:
+        for name in behavior_names("transport"):
+            why = inferred_failure(c, name)
+            if why:
+                inferred.setdefault(why, []).append((c, name))
+    assert set(inferred) == {"inferred:place_of_a_portion", "inferred:wider_than_the_stroke"}
+    assert len(inferred["inferred:place_of_a_portion"]) == 90 * 13  # every place on every portion
+    rng = np.random.default_rng(0)
+    for why, pairs in inferred.items():
+        for k in rng.choice(len(pairs), 4, replace=False):
+            c, name = pairs[k]
+            r = run_rollout(train_env, make_behavior("transport", name), c, seed=rollout_seed(c.id, name, 0))
+            assert not r.success, (why, c.ingredient, name, r.reason)
+
+
+def test_no_heuristic_labels_a_pour_of_a_portion_or_another_task():
+    from vglb.labels.heuristics import inferred_failure
+
+    portion = catalogue("transport", "train")[45]
+    assert portion.category == "granular"
+    assert all(inferred_failure(portion, n) is None for n in behavior_names("transport") if "_pour_" in n)
+    grasp = catalogue("grasp", "train")[0]
+    assert inferred_failure(grasp, behavior_names("grasp")[0]) is None
