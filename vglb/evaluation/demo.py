@@ -48,7 +48,7 @@ def run_demo(out: Path, seed: int = 0, n_objects: int = 6, selector=None, worker
         cfg = configs[i]
         env.reset(seed=0, options={"config": cfg})
         pic = write_image(out / f"views_{cfg.category}_{cfg.id}.png",
-                          views_sheet(env.observe_views(protocol_views("random", cfg.id, 3))))
+                          views_sheet(env.observe_views(protocol_views("random", cfg.id, 3, cfg.camera_views()[0].lookat))))
         pictures.append(pic.name)
     env.close()
     summary = {"task": task, "seed": seed, "selector": str(selector), "configs": [configs[i].id for i in indices],

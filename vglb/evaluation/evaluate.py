@@ -191,7 +191,7 @@ def evaluate_config(job: dict) -> dict:
     rates = job["rates"]  # {behavior: labelled success rate} or None
     records = []
     for protocol in job["protocols"]:
-        views = protocol_views(protocol, cfg.id, job["n_views"])
+        views = protocol_views(protocol, cfg.id, job["n_views"], cfg.camera_views()[0].lookat)
         env.reset(seed=0, options={"config": cfg})
         sample = views_sample(env.observe_views(views), goal=env.goal)  # the goal is the task's, known to the robot
         choices, codes, decide_ms, p_success = {}, {}, {}, {}

@@ -17,19 +17,23 @@ from vglb.perception.views import TRAINING_RANGES, UNSEEN_RANGES, View, paper_vi
 PROTOCOLS = ("random", "unseen", "front")
 
 
-def protocol_views(protocol: str, config_id: str, n_views: int) -> list:
-    """The cameras of one config under one protocol: a pure function of its arguments."""
+def protocol_views(protocol: str, config_id: str, n_views: int, lookat=None) -> list:
+    """The cameras of one config under one protocol: a pure function of its arguments. `lookat`:
+    the point they are centred on (default the workspace centre, where the grasp and push
+    configs' own views look; a transport config's look at where its ingredient starts)."""
     if protocol not in PROTOCOLS:
         raise VglbError(f"unknown view protocol {protocol!r}; choose from: {', '.join(PROTOCOLS)}")
+    look = {} if lookat is None else {"lookat": tuple(float(x) for x in lookat)}
     if protocol == "front":
-        return [paper_views()[2]]
+        v = paper_views()[2]
+        return [View(v.azimuth, v.elevation, v.distance, **look)]
     rng = np.random.default_rng([int(config_id, 16) % 2**32, PROTOCOLS.index(protocol)])
-    if protocol == "random":
-        return sample_views(rng, n_views, **TRAINING_RANGES)
+    ranges = TRAINING_RANGES if protocol == "random" else UNSEEN_RANGES
+    views = [View(v.azimuth, v.elevation, v.distance, **look) for v in sample_views(rng, n_views, **ranges)]
     if protocol == "unseen":
-        views = sample_views(rng, n_views, **UNSEEN_RANGES)
         signs = rng.choice([-1.0, 1.0], n_views)
         return [View(s * v.azimuth, v.elevation, v.distance, v.lookat) for s, v in zip(signs, views)]
+    return views
 
 
 def spread_indices(task: str, split: str, n: int) -> list[int]:
