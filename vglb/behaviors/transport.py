@@ -4,11 +4,11 @@ The grasps (F.2's three families; "front" is the object's side that faces the ro
 left is the robot's left, +y):
 - top, wrist yaw 0 / 45 / 90 / 135 / 180 deg (turning clockwise seen from above, so that all five
   are within the last joint's range; 0 and 180 close along the same line, the hand turned about):
-  straight down at the centre of the object's box,
-  the TCP at the box's mid-height (pads across its widest part: a pinch above it presses a round
-  food into the table, and the arm's collision reflex stops it) but at most TOP_MAX_DEPTH below
-  its top (the hand's body stays out of a tall object), fingers closing along world y turned by
-  the yaw (Table 2's convention, vglb.behaviors.grasp);
+  straight down at the centre of the object's box, the TCP at the box's mid-height (pads across
+  its widest part: a pinch above it presses a round food into the table, and the arm's collision
+  reflex stops it) but at most TOP_MAX_DEPTH below its top (the hand's body stays out of a tall
+  object), fingers closing along world y turned by the yaw (Table 2's convention,
+  vglb.behaviors.grasp);
 - rim, at the left / front-left / front / front-right / right: straight down onto the object's
   outer edge in that direction (where its points reach farthest), fingers straddling it RIM_INSET
   inside that edge, RIM_DEPTH below the edge's top, closing across it, opened RIM_OPENING (the
@@ -61,7 +61,7 @@ PLACE_ABOVE, PLACE_DROP, RETREAT = 0.06, 0.01, 0.1  # m
 POUR_HEIGHT, POUR_LIP_OFFSET = 0.16, 0.03  # m
 POUR_ANGLE, POUR_SPEED = np.radians(110.0), np.radians(4.0)  # rad, rad per control step (100 deg/s)
 POUR_HOLD = 25  # control steps (1 s)
-TIMEOUT = {"carry": 60, "lower": 25, "open": 20, "retreat": 15}  # control steps
+TIMEOUT = {"carry": 60, "lower": 25, "open": 20}  # control steps
 SPEED = {"carry": 0.015, "lower": 0.01, "retreat": 0.015}  # m per control step
 
 
