@@ -120,38 +120,43 @@ def test_a_pour_20_cm_off_the_plate_transfers_almost_nothing(train_env):
     assert not r.success and r.transferred < 0.1, r
 
 
-# (split, config index) where each behavior transfers its ingredient (found by running the
-# library on a sample of configs; the comment names the ingredient). Not yet seen to succeed on
-# any config sampled (so not here): t13-t17 (pour after a top grasp; t15 and t16 transferred
-# 0.76 and 0.57 of chickpeas) and t24, t25 (pour after a side grasp from the front-left, front).
+# (split, config index, rollout seed) where each behavior transfers its ingredient (found by
+# running the library on a sample of configs, or in the train labels; the comment names the
+# ingredient). Never seen to succeed on a container or a food they suit (so not here): t13 and t17
+# (pour after a top grasp at yaw 0 and 180; t13's one train success is a lemon that fell out of the
+# hand onto the plate) and t24, t25 (pour after a side grasp from the front-left, front).
 DESIGNED_FOR = {
-    "t00_place_top_yaw0": ("train", 0),  # apple
-    "t01_place_top_yaw45": ("train", 0),
-    "t02_place_top_yaw90": ("train", 0),
-    "t03_place_top_yaw135": ("train", 0),
-    "t04_place_top_yaw180": ("train", 0),
-    "t05_place_rim_left": ("train", 9),  # banana
-    "t06_place_rim_front-left": ("train", 42),  # bagel
-    "t07_place_rim_front": ("train", 42),
-    "t08_place_rim_front-right": ("train", 42),
-    "t09_place_rim_right": ("train", 9),
-    "t10_place_side_left": ("test", 6),  # juice box (no train food is tall enough for a side grasp)
-    "t11_place_side_front-left": ("test", 6),
-    "t12_place_side_front": ("test", 6),
-    "t18_pour_rim_left": ("train", 45),  # kidney beans
-    "t19_pour_rim_front-left": ("train", 45),
-    "t20_pour_rim_front": ("train", 45),
-    "t21_pour_rim_front-right": ("train", 45),
-    "t22_pour_rim_right": ("train", 110),  # olive oil (beads)
-    "t23_pour_side_left": ("train", 45),
+    "t00_place_top_yaw0": ("train", 0, 0),  # apple
+    "t01_place_top_yaw45": ("train", 0, 0),
+    "t02_place_top_yaw90": ("train", 0, 0),
+    "t03_place_top_yaw135": ("train", 0, 0),
+    "t04_place_top_yaw180": ("train", 0, 0),
+    "t05_place_rim_left": ("train", 9, 0),  # banana
+    "t06_place_rim_front-left": ("train", 42, 0),  # bagel
+    "t07_place_rim_front": ("train", 42, 0),
+    "t08_place_rim_front-right": ("train", 42, 0),
+    "t09_place_rim_right": ("train", 9, 0),
+    "t10_place_side_left": ("test", 6, 0),  # juice box (no train food is tall enough for a side grasp)
+    "t11_place_side_front-left": ("test", 6, 0),
+    "t12_place_side_front": ("test", 6, 0),
+    "t18_pour_rim_left": ("train", 45, 0),  # kidney beans
+    "t19_pour_rim_front-left": ("train", 45, 0),
+    "t20_pour_rim_front": ("train", 45, 0),
+    "t21_pour_rim_front-right": ("train", 45, 0),
+    "t22_pour_rim_right": ("train", 110, 0),  # olive oil (beads)
+    "t23_pour_side_left": ("train", 45, 0),
+    # seen to succeed in the train labels (seed: that rollout's), once in 1-3 rollouts
+    "t14_pour_top_yaw45": ("train", 59, 1048515010),  # chickpeas
+    "t15_pour_top_yaw90": ("train", 48, 3811734752),  # black beans
+    "t16_pour_top_yaw135": ("train", 57, 1093052964),  # chickpeas
 }
 
 
 @pytest.mark.parametrize("name", sorted(DESIGNED_FOR))
 def test_each_behavior_succeeds_on_a_config_it_is_designed_for(name):
-    split, index = DESIGNED_FOR[name]
+    split, index, seed = DESIGNED_FOR[name]
     env = TransportEnv(split=split, control="pose", render_views=False)
-    r = run_rollout(env, make_behavior("transport", name), catalogue("transport", split)[index], seed=0)
+    r = run_rollout(env, make_behavior("transport", name), catalogue("transport", split)[index], seed=seed)
     env.close()
     assert r.success, (name, r.reason, r.transferred)
 
