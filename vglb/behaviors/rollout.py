@@ -88,7 +88,7 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
                      fingers_empty=bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY)),
                      moved=float(np.linalg.norm(env.object_pos()[:2] - start[:2])),
                      unreached=bool(notes.get("unreached")), blocked=bool(notes.get("blocked")),
-                     **(env.end_facts() if hasattr(env, "end_facts") else {}))
+                     **env.end_facts())
     rec = monitor.record
     return Rollout(end.success, spec.judge(end), t + 1, float(info["distance"]), max_lift, int(seed),
                    int(round(env.data.time / env.model.opt.timestep)), rec.to_dict(), end.success and rec.artefact(),

@@ -791,6 +791,21 @@ APPLE_DENSITY = (700.0, 850.0)   # whole apples 0.70-0.85 g/cm^3 (air spaces 18-
 BANANA_DENSITY = (980.0, 1110.0)  # banana fruit 0.98-1.11 g/cm^3 (mean 1.03)
 
 
+def banana_clouds(rng) -> tuple:
+    """A banana's convex pieces along a bend in the xy plane, its density, and its drawn
+    parameters (fruit() documents the sizes; transport's banana is the same)."""
+    length, d = _u(rng, 0.15, 0.23), _u(rng, 0.032, 0.038)
+    bend = np.radians(_u(rng, 25, 45))
+    n_seg = 6
+    radius = length / bend  # an arc of that length and bend, in the xy plane
+    angles = np.linspace(-bend / 2, bend / 2, n_seg + 1)
+    pts = np.c_[radius * np.sin(angles), radius * (1 - np.cos(angles)), np.zeros(n_seg + 1)]
+    # Apothems: full in the middle, a third of it at the tips.
+    a = d / 2 * np.cos(np.pi / 8) * (1 - (2 / 3) * np.abs(np.linspace(-1, 1, n_seg + 1)) ** 2)
+    clouds = [_prism_along(pts[k], pts[k + 1], a[k], a[k + 1]) for k in range(n_seg)]
+    return clouds, _u(rng, *BANANA_DENSITY), dict(length=length, d=d, bend=float(bend))
+
+
 def fruit(rng) -> ObjectShape:
     """A fruit as it lies on the table: an apple or an orange on its flattened base, or a banana
     on its side.
@@ -807,18 +822,9 @@ def fruit(rng) -> ObjectShape:
     """
     kind = ("apple", "orange", "banana")[int(rng.integers(3))]
     if kind == "banana":
-        length, d = _u(rng, 0.15, 0.23), _u(rng, 0.032, 0.038)
-        bend = np.radians(_u(rng, 25, 45))
-        n_seg = 6
-        radius = length / bend  # an arc of that length and bend, in the xy plane
-        angles = np.linspace(-bend / 2, bend / 2, n_seg + 1)
-        pts = np.c_[radius * np.sin(angles), radius * (1 - np.cos(angles)), np.zeros(n_seg + 1)]
-        # Apothems: full in the middle, a third of it at the tips.
-        a = d / 2 * np.cos(np.pi / 8) * (1 - (2 / 3) * np.abs(np.linspace(-1, 1, n_seg + 1)) ** 2)
-        clouds = [_prism_along(pts[k], pts[k + 1], a[k], a[k + 1]) for k in range(n_seg)]
-        rho = _u(rng, *BANANA_DENSITY)
+        clouds, rho, params = banana_clouds(rng)
         parts = [Part(v, rho, material="fruit") for v in clouds]
-        return ObjectShape("fruit", parts, params=dict(kind=kind, length=length, d=d, bend=float(bend)))
+        return ObjectShape("fruit", parts, params=dict(kind=kind, **params))
     if kind == "apple":
         d, squash = _u(rng, 0.070, 0.083), _u(rng, 0.85, 0.95)
     else:

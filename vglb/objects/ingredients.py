@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vglb.errors import VglbError
-from vglb.objects.generators import _cone_wall, _disc, _prism_along, generate
+from vglb.objects.generators import _cone_wall, _disc, _prism_along, _u, banana_clouds, generate
 from vglb.objects.shapes import ObjectShape, Part, box, capsule, ellipsoid, ring_of_boxes
 
 TYPES = ("rigid", "granular", "free_flowing")
@@ -92,10 +92,6 @@ FREE_FLOWING = [
 ]
 
 
-def _u(rng, lo, hi) -> float:
-    return float(rng.uniform(lo, hi))
-
-
 # --- rigid foods -----------------------------------------------------------------------------
 # Each: (name, builder(rng) -> list of (cloud, density), material, rgba, source). Sizes in m.
 
@@ -131,14 +127,8 @@ def _block(lx, ly, lz, density):
 
 
 def _banana(rng):
-    length, d = _u(rng, 0.15, 0.23), _u(rng, 0.032, 0.038)
-    bend = np.radians(_u(rng, 25, 45))
-    radius = length / bend
-    ang = np.linspace(-bend / 2, bend / 2, 7)
-    pts = np.c_[radius * np.sin(ang), radius * (1 - np.cos(ang)), np.zeros(7)]
-    a = d / 2 * np.cos(np.pi / 8) * (1 - (2 / 3) * np.abs(np.linspace(-1, 1, 7)) ** 2)
-    rho = _u(rng, 980.0, 1110.0)
-    return [(_prism_along(pts[k], pts[k + 1], a[k], a[k + 1]), rho) for k in range(6)]
+    clouds, rho, _ = banana_clouds(rng)
+    return [(v, rho) for v in clouds]
 
 
 def _bagel(rng):

@@ -280,6 +280,11 @@ class TableTopEnv(gym.Env):
     def _gripper_command(self, grip: float) -> float:
         return min(max((float(grip) + 1.0) / 2.0, 0.0), 1.0)
 
+    def end_facts(self) -> dict:
+        """Task-specific facts of the last state for the judge (vglb.tasks.outcomes.EpisodeEnd);
+        grasp and push need none."""
+        return {}
+
     def _check_failure(self, t0: float) -> str | None:
         d = self.data
         # MuJoCo checks every step for NaN / huge values and, when it finds one, warns and

@@ -45,7 +45,8 @@ class TransportEnv(TableTopEnv):
     def _compile(self, cfg: Config) -> mujoco.MjModel:
         self.portion = cfg.portion() if self.with_particles else None
         n = 0 if self.portion is None else self.portion.count
-        model = scene.build_transport_model(self.shape, ingredients.plate_shape(), TRANSPORT_PLATE, self.portion,
+        plate = ingredients.plate_shape()
+        model = scene.build_transport_model(self.shape, plate, TRANSPORT_PLATE, self.portion,
                                             np.c_[np.zeros((n, 2)), 2.0 + 0.1 * np.arange(n)],  # apart until reset
                                             self.timestep)
         ids = [model.body(f"{scene.PARTICLE_PREFIX}{i}").id for i in range(n)]
@@ -56,7 +57,7 @@ class TransportEnv(TableTopEnv):
         self.plate_xy = np.array(TRANSPORT_PLATE[:2])
         # Each solid piece's faces (normals, offsets; inside where n.x + b < 0), in its body's frame.
         self._faces = {"container": [ConvexHull(part.vertices).equations for part in self.shape.parts],
-                       "plate": [ConvexHull(part.vertices).equations for part in ingredients.plate_shape().parts]}
+                       "plate": [ConvexHull(part.vertices).equations for part in plate.parts]}
         return model
 
     # -- reset -------------------------------------------------------------------------------
