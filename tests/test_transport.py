@@ -13,7 +13,16 @@ from vglb.sim import physics
 from vglb.tasks.outcomes import EpisodeEnd, transport_reason
 from vglb.tasks.transport import TRANSFERRED, TransportEnv
 
-POUR_CONFIG, POUR_BEHAVIOR = 57, "t18_pour_rim_left"  # train: chickpeas in a narrow jar, poured from the left rim
+POUR_BEHAVIOR = "t18_pour_rim_left"
+
+
+def config(split: str, ingredient: str, pose: int = 0):
+    """The catalogue's config of this ingredient in this pose."""
+    return next(c for c in catalogue("transport", split) if c.ingredient == ingredient and c.copy == pose)
+
+
+def pour_config():
+    return config("train", "chickpeas")  # a narrow jar, poured from the left rim
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +55,7 @@ def test_every_portion_fits_its_container_and_starts_inside_it():
 
 def test_the_env_is_registered_and_settles_a_portion_in_its_container():
     env = gym.make("vglb/Transport-v0", control="pose", render_views=False).unwrapped
-    cfg = catalogue("transport", "train")[POUR_CONFIG]
+    cfg = pour_config()
     env.reset(seed=0, options={"config": cfg})
     assert env.portion.count == cfg.portion().count
     assert env.in_container().all() and not env.breaches().any()
@@ -74,7 +83,7 @@ def _pour(env, cfg, offset=(0.0, 0.0, 0.0)):
 def watched_pour(train_env):
     """The pour onto the plate, every physics step checked: how many particles were ever inside a
     wall (or under the table), and how many left the container sideways below its rim."""
-    env, cfg = train_env, catalogue("transport", "train")[POUR_CONFIG]
+    env, cfg = train_env, pour_config()
     seen = {"breaches": 0, "through_wall": 0, "steps": 0}
     step = mujoco.mj_step
     state = {"inside": None}
@@ -116,7 +125,7 @@ def test_no_particle_passes_through_a_wall_or_the_plate_during_a_pour(watched_po
 def test_a_pour_20_cm_off_the_plate_transfers_almost_nothing(train_env):
     # 20 cm beyond the plate, away from the robot (measured: 2 of 21 chickpeas bounce onto the plate;
     # 20 cm to its right, 8 of 21 do, the pour being toward the plate's side)
-    r = _pour(train_env, catalogue("transport", "train")[POUR_CONFIG], offset=(0.2, 0.0, 0.0))
+    r = _pour(train_env, pour_config(), offset=(0.2, 0.0, 0.0))
     assert not r.success and r.transferred < 0.1, r
 
 
@@ -125,38 +134,38 @@ def test_a_pour_20_cm_off_the_plate_transfers_almost_nothing(train_env):
 # ingredient). Never seen to succeed on a container or a food they suit (so not here): t13 and t17
 # (pour after a top grasp at yaw 0 and 180; t13's one train success is a lemon that fell out of the
 # hand onto the plate) and t24, t25 (pour after a side grasp from the front-left, front).
-DESIGNED_FOR = {
-    "t00_place_top_yaw0": ("train", 0, 0),  # apple
-    "t01_place_top_yaw45": ("train", 0, 0),
-    "t02_place_top_yaw90": ("train", 0, 0),
-    "t03_place_top_yaw135": ("train", 0, 0),
-    "t04_place_top_yaw180": ("train", 0, 0),
-    "t05_place_rim_left": ("train", 9, 0),  # banana
-    "t06_place_rim_front-left": ("train", 42, 0),  # bagel
-    "t07_place_rim_front": ("train", 42, 0),
-    "t08_place_rim_front-right": ("train", 42, 0),
-    "t09_place_rim_right": ("train", 9, 0),
-    "t10_place_side_left": ("test", 6, 0),  # juice box (no train food is tall enough for a side grasp)
-    "t11_place_side_front-left": ("test", 6, 0),
-    "t12_place_side_front": ("test", 6, 0),
-    "t18_pour_rim_left": ("train", 45, 0),  # kidney beans
-    "t19_pour_rim_front-left": ("train", 45, 0),
-    "t20_pour_rim_front": ("train", 45, 0),
-    "t21_pour_rim_front-right": ("train", 45, 0),
-    "t22_pour_rim_right": ("train", 110, 0),  # olive oil (beads)
-    "t23_pour_side_left": ("train", 45, 0),
+DESIGNED_FOR = {  # behavior: (split, ingredient, pose, rollout seed)
+    "t00_place_top_yaw0": ("train", "apple", 0, 0),
+    "t01_place_top_yaw45": ("train", "apple", 0, 0),
+    "t02_place_top_yaw90": ("train", "apple", 0, 0),
+    "t03_place_top_yaw135": ("train", "apple", 0, 0),
+    "t04_place_top_yaw180": ("train", "apple", 0, 0),
+    "t05_place_rim_left": ("test", "banana", 0, 0),
+    "t06_place_rim_front-left": ("train", "bagel", 0, 0),
+    "t07_place_rim_front": ("train", "bagel", 0, 0),
+    "t08_place_rim_front-right": ("train", "bagel", 0, 0),
+    "t09_place_rim_right": ("test", "banana", 0, 0),
+    "t10_place_side_left": ("train", "juice_box", 0, 0),
+    "t11_place_side_front-left": ("train", "juice_box", 0, 0),
+    "t12_place_side_front": ("train", "juice_box", 0, 0),
+    "t18_pour_rim_left": ("train", "kidney_beans", 0, 0),
+    "t19_pour_rim_front-left": ("train", "kidney_beans", 0, 0),
+    "t20_pour_rim_front": ("train", "kidney_beans", 0, 0),
+    "t21_pour_rim_front-right": ("train", "kidney_beans", 0, 0),
+    "t22_pour_rim_right": ("train", "olive_oil", 0, 0),  # beads
+    "t23_pour_side_left": ("train", "kidney_beans", 0, 0),
     # seen to succeed in the train labels (seed: that rollout's), once in 1-3 rollouts
-    "t14_pour_top_yaw45": ("train", 59, 1048515010),  # chickpeas
-    "t15_pour_top_yaw90": ("train", 48, 3811734752),  # black beans
-    "t16_pour_top_yaw135": ("train", 57, 1093052964),  # chickpeas
+    "t14_pour_top_yaw45": ("train", "chickpeas", 2, 1048515010),
+    "t15_pour_top_yaw90": ("train", "black_beans", 0, 3811734752),
+    "t16_pour_top_yaw135": ("train", "chickpeas", 0, 1093052964),
 }
 
 
 @pytest.mark.parametrize("name", sorted(DESIGNED_FOR))
 def test_each_behavior_succeeds_on_a_config_it_is_designed_for(name):
-    split, index, seed = DESIGNED_FOR[name]
+    split, ingredient, pose, seed = DESIGNED_FOR[name]
     env = TransportEnv(split=split, control="pose", render_views=False)
-    r = run_rollout(env, make_behavior("transport", name), catalogue("transport", split)[index], seed=seed)
+    r = run_rollout(env, make_behavior("transport", name), config(split, ingredient, pose), seed=seed)
     env.close()
     assert r.success, (name, r.reason, r.transferred)
 
@@ -193,7 +202,7 @@ def test_heuristic_labels_equal_the_run_labels_on_a_sample(train_env):
 def test_no_heuristic_labels_a_pour_of_a_portion_or_another_task():
     from vglb.labels.heuristics import inferred_failure
 
-    portion = catalogue("transport", "train")[45]
+    portion = config("train", "kidney_beans")
     assert portion.category == "granular"
     assert all(inferred_failure(portion, n) is None for n in behavior_names("transport") if "_pour_" in n)
     grasp = catalogue("grasp", "train")[0]

@@ -258,19 +258,26 @@ def _xl_catalogue(task: str, split: str, n_meshes: int = XL_MESHES) -> tuple:
 
 
 # Transport (supplement F.1): 75 % of each type's kinds train, the rest test; rigid and granular
-# kinds in 3 poses, free-flowing in 5: 135 train and 45 test configs. A pose is a yaw and a start
-# on the robot's left (+y); the plate is on its right, fixed (TRANSPORT_PLATE).
+# kinds in 3 poses, free-flowing in 5: 135 train and 45 test configs. Every fourth kind of a type's
+# list is a test kind, so each group of the list (fruit, vegetables, bread, packaged food; beans,
+# nuts, pasta, cereal) is in both splits. A pose is a yaw and a start on the robot's left (+y);
+# the plate is on its right, fixed (TRANSPORT_PLATE).
 TRANSPORT_POSES = {"rigid": 3, "granular": 3, "free_flowing": 5}
-TRANSPORT_TRAIN_FRACTION = 0.75
+TRANSPORT_TEST_EVERY = 4
 TRANSPORT_START = np.array([0.0, 0.17])  # from WORKSPACE_CENTRE
 TRANSPORT_START_RANGE = 0.04
 TRANSPORT_PLATE = (float(WORKSPACE_CENTRE[0]), -0.2, float(WORKSPACE_CENTRE[2]))  # the plate's base centre
 
 
 def transport_kinds(kind_type: str, split: str) -> list[str]:
-    names = ingredients.kinds(kind_type)
-    n_train = int(round(TRANSPORT_TRAIN_FRACTION * len(names)))
-    return names[:n_train] if split == "train" else names[n_train:]
+    return [k for _, k in _indexed_transport_kinds(kind_type, split)]
+
+
+def _indexed_transport_kinds(kind_type: str, split: str) -> list[tuple[int, str]]:
+    """(index in the type's list, kind): the index seeds the kind's container and colour."""
+    test = split == "test"
+    return [(i, k) for i, k in enumerate(ingredients.kinds(kind_type))
+            if (i % TRANSPORT_TEST_EVERY == TRANSPORT_TEST_EVERY - 1) == test]
 
 
 def transport_views(start_xy) -> list[dict]:
@@ -285,7 +292,7 @@ def _transport_catalogue(split: str) -> tuple:
     out = []
     goal = (TRANSPORT_PLATE[0], TRANSPORT_PLATE[1], TRANSPORT_PLATE[2] + ingredients.PLATE_T)
     for kind_type, poses in TRANSPORT_POSES.items():
-        for index, kind in enumerate(transport_kinds(kind_type, split)):
+        for index, kind in _indexed_transport_kinds(kind_type, split):
             seed = shape_seed(split, index)
             rgba = ingredients.carrier(kind, seed).rgba
             for pose in range(poses):
