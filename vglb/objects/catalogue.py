@@ -264,6 +264,10 @@ def _xl_catalogue(task: str, split: str, n_meshes: int = XL_MESHES) -> tuple:
 # the plate is on its right, fixed (TRANSPORT_PLATE).
 TRANSPORT_POSES = {"rigid": 3, "granular": 3, "free_flowing": 5}
 TRANSPORT_TEST_EVERY = 4
+# train-xl (ours, the issue's larger procedural catalogue): TRANSPORT_XL_VARIANTS more shapes of
+# every training kind (a food's size and shape, a container's size, wall and portion, all drawn
+# from the kind's seeded ranges), each once in a random pose.
+TRANSPORT_XL_VARIANTS = 10
 TRANSPORT_START = np.array([0.0, 0.17])  # from WORKSPACE_CENTRE
 TRANSPORT_START_RANGE = 0.04
 TRANSPORT_PLATE = (float(WORKSPACE_CENTRE[0]), -0.2, float(WORKSPACE_CENTRE[2]))  # the plate's base centre
@@ -287,23 +291,33 @@ def transport_views(start_xy) -> list[dict]:
 
 
 def _transport_catalogue(split: str) -> tuple:
-    if split not in ("train", "test"):
-        raise VglbError(f"transport has the splits train and test (supplement F.1), not {split!r}")
+    if split not in ("train", "test", "train-xl"):
+        raise VglbError(f"transport has the splits train and test (supplement F.1) and train-xl, not {split!r}")
+    if split == "train-xl":
+        return _transport_xl_catalogue()
     out = []
-    goal = (TRANSPORT_PLATE[0], TRANSPORT_PLATE[1], TRANSPORT_PLATE[2] + ingredients.PLATE_T)
     for kind_type, poses in TRANSPORT_POSES.items():
         for index, kind in _indexed_transport_kinds(kind_type, split):
-            seed = shape_seed(split, index)
-            rgba = ingredients.carrier(kind, seed).rgba
             for pose in range(poses):
-                rng = _rng("transport", split, kind, pose)
-                offset = TRANSPORT_START + rng.uniform(-TRANSPORT_START_RANGE, TRANSPORT_START_RANGE, 2)
-                yaw = float(rng.uniform(0.0, 360.0))
-                out.append(Config(task="transport", split=split, category=kind_type, shape_seed=seed,
-                                  mesh_index=index, copy=pose, rgba=rgba, yaw=yaw,
-                                  start_offset=tuple(float(x) for x in offset), goal=goal,
-                                  views=transport_views(WORKSPACE_CENTRE[:2] + offset), ingredient=kind))
+                out.append(_transport_config(split, kind_type, kind, index, shape_seed(split, index), pose))
     return tuple(out)
+
+
+def _transport_xl_catalogue() -> tuple:
+    """Variant v of every training kind in turn (so any prefix, `--limit N`, spans the kinds)."""
+    kinds = [(t, i, k) for t in TRANSPORT_POSES for i, k in _indexed_transport_kinds(t, "train")]
+    return tuple(_transport_config("train-xl", t, k, i, shape_seed("train-xl", v * len(kinds) + n), 0)
+                 for v in range(TRANSPORT_XL_VARIANTS) for n, (t, i, k) in enumerate(kinds))
+
+
+def _transport_config(split: str, kind_type: str, kind: str, index: int, seed: int, pose: int) -> Config:
+    goal = (TRANSPORT_PLATE[0], TRANSPORT_PLATE[1], TRANSPORT_PLATE[2] + ingredients.PLATE_T)
+    rng = _rng("transport", split, kind, pose) if split != "train-xl" else _rng("transport", split, kind, seed)
+    offset = TRANSPORT_START + rng.uniform(-TRANSPORT_START_RANGE, TRANSPORT_START_RANGE, 2)
+    yaw = float(rng.uniform(0.0, 360.0))
+    return Config(task="transport", split=split, category=kind_type, shape_seed=seed, mesh_index=index, copy=pose,
+                  rgba=ingredients.carrier(kind, seed).rgba, yaw=yaw, start_offset=tuple(float(x) for x in offset),
+                  goal=goal, views=transport_views(WORKSPACE_CENTRE[:2] + offset), ingredient=kind)
 
 
 def _shape_colour(category: str, seed: int) -> tuple:

@@ -28,6 +28,7 @@ from vglb.objects.shapes import ObjectShape, Part, box, capsule, ellipsoid, ring
 
 TYPES = ("rigid", "granular", "free_flowing")
 PARTICLES_MIN, PARTICLES_MAX = 20, 30
+PORTION_FLOOR = 9  # fewest particles a container holds (large grains in a small wide bowl)
 
 _BEAN = ("organic bean grains 17.55 x 9.75 x 5.83 mm, true density 1110-1285 kg/m^3, static friction on "
          "stainless steel 0.30-0.34, glass 0.29-0.32 (J. Food Agric. Environ. 11(1) 2013), "
@@ -262,10 +263,17 @@ def carrier(name: str, seed: int) -> ObjectShape:
         parts = [Part(v, rho, material=material) for v, rho in build(rng)]
         return ObjectShape("rigid", parts, rgba, params=dict(kind=name, seed=int(seed))).centred()
     shape = container(rng, wide=(t == "free_flowing" or rng.random() < 0.4))
-    if len(portion_lattice(shape.params, _grain(name).diameter[1] / 2)) < PARTICLES_MIN:
+    largest = _grain(name).diameter[1] / 2
+    if len(portion_lattice(shape.params, largest)) < PARTICLES_MIN:
         shape = container(rng, wide=True)  # a jar too narrow for a portion of these grains
+    while len(portion_lattice(shape.params, _portion_diameter(name, seed) / 2)) < PORTION_FLOOR:
+        shape = container(rng, wide=True)  # rare: a small bowl and large grains
     shape.params.update(kind=name, seed=int(seed))
     return shape.centred()
+
+
+def _portion_diameter(name: str, seed: int) -> float:
+    return _u(_rng(name + "/portion", seed), *_grain(name).diameter)
 
 
 def particles(name: str, seed: int) -> Particles | None:
@@ -276,7 +284,7 @@ def particles(name: str, seed: int) -> Particles | None:
         return None
     g = _grain(name)
     rng = _rng(name + "/portion", seed)
-    d = _u(rng, *g.diameter)
+    d = _u(rng, *g.diameter)  # as _portion_diameter draws it
     count = int(rng.integers(PARTICLES_MIN, PARTICLES_MAX + 1))
     room = len(portion_lattice(carrier(name, seed).params, d / 2))
     return Particles(min(count, room), d / 2, g.density, g.friction, g.rgba)
