@@ -312,7 +312,7 @@ def _transport_xl_catalogue() -> tuple:
 
 def _transport_config(split: str, kind_type: str, kind: str, index: int, seed: int, pose: int) -> Config:
     goal = (TRANSPORT_PLATE[0], TRANSPORT_PLATE[1], TRANSPORT_PLATE[2] + ingredients.PLATE_T)
-    rng = _rng("transport", split, kind, pose) if split != "train-xl" else _rng("transport", split, kind, seed)
+    rng = _rng("transport", split, kind, seed if split == "train-xl" else pose)  # xl: one pose per shape
     offset = TRANSPORT_START + rng.uniform(-TRANSPORT_START_RANGE, TRANSPORT_START_RANGE, 2)
     yaw = float(rng.uniform(0.0, 360.0))
     return Config(task="transport", split=split, category=kind_type, shape_seed=seed, mesh_index=index, copy=pose,
