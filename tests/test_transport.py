@@ -133,6 +133,32 @@ def test_no_particle_passes_through_a_wall_or_the_plate_during_a_pour(watched_po
     assert seen["breaches"] == 0 and seen["through_wall"] == 0, seen
 
 
+def _container_at_tilt(env, source: str) -> np.ndarray:
+    """Where the container is when the pour starts to tilt, the behaviors on `source`'s state."""
+    from vglb.behaviors.rollout import StateSource
+
+    env.reset(seed=0, options={"config": pour_config()})
+    src = StateSource(source, noise=0.0, noise_rng=np.random.default_rng(0))
+    state = src.reset(env)
+    b = make_behavior("transport", POUR_BEHAVIOR)
+    b.reset(state)
+    for _ in range(250):
+        env.step(b.act(state))
+        if b.phase == "tilt":
+            return env.object_pos().copy()
+        state = src.state(env)
+    raise AssertionError(f"the pour never tilted (phase {b.phase})")
+
+
+def test_a_pour_on_a_state_observed_once_goes_where_one_on_a_live_state_does():
+    """The evaluation's multi-view state is observed before the grasp: the pour must take the
+    container from where the hand holds it, not from where it stood (once 8 cm too high)."""
+    env = TransportEnv(split="train", control="pose", render_views=True)
+    live, once = _container_at_tilt(env, "ground_truth"), _container_at_tilt(env, "multiview")
+    env.close()
+    assert np.linalg.norm(live - once) < 0.015, (live, once)
+
+
 def test_a_pour_20_cm_off_the_plate_transfers_almost_nothing(train_env):
     # 20 cm beyond the plate, away from the robot (measured: 2 of 21 chickpeas bounce onto the plate;
     # 20 cm to its right, 8 of 21 do, the pour being toward the plate's side)

@@ -158,7 +158,10 @@ class TransportBehavior(PlannedGrasp):
             lip = np.array([state.object_pos[0], state.box_lo[1], state.box_hi[2]])
             self.lip_offset = lip - state.object_pos
             self.pivot = self.plate_well + np.array([0.0, POUR_LIP_OFFSET, POUR_HEIGHT - ingredients.PLATE_T])
-            self.hand_from_pivot = hand - (state.object_pos + self.lip_offset)
+            # Where the container is now: observed when live; else (observed once, before the
+            # grasp) where the hand holds it, not where it stood before the lift.
+            held_at = state.object_pos if state.live else hand - self.hold_offset
+            self.hand_from_pivot = hand - (held_at + self.lip_offset)
         self.phase, self.phase_steps = "carry", 0
 
     def _object_offset(self, state: AbstractState) -> np.ndarray:
