@@ -59,7 +59,7 @@ def test_negative_scale_is_refused(tmp_path):
 
 def test_demo_runs_each_tasks_shipped_selector_end_to_end(tmp_path):
     vglb("demo", "--out", str(tmp_path), "--objects", "2")
-    for task in ("grasp", "push"):
+    for task in ("grasp", "push", "transport"):
         out = tmp_path / task
         summary = json.loads((out / "demo.json").read_text())
         assert summary["task"] == task and summary["selector"].endswith(f"selector_{task}.pt")
