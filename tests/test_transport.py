@@ -236,6 +236,23 @@ def test_heuristic_labels_equal_the_run_labels_on_a_sample(train_env):
             assert not r.success, (why, c.ingredient, name, r.reason)
 
 
+def test_the_stroke_heuristic_measures_the_line_the_fingers_close_on():
+    """A zucchini whose whole body spans 8.8 cm along the closing line at yaw 45 but whose middle
+    fits between the fingers: not inferred, and the grasp and place succeed when run (a run once
+    contradicted the whole-object rule here); in its other two poses it is inferred, and collides."""
+    from vglb.behaviors.rollout import rollout_seed
+    from vglb.labels.heuristics import inferred_failure
+
+    env = TransportEnv(split="train", control="pose", render_views=False)
+    name = "t01_place_top_yaw45"
+    for pose, fits in ((1, True), (0, False)):
+        c = config("train", "zucchini", pose)
+        assert (inferred_failure(c, name) is None) == fits
+        r = run_rollout(env, make_behavior("transport", name), c, seed=rollout_seed(c.id, name, 0))
+        assert r.success == fits, (pose, r.reason)
+    env.close()
+
+
 def test_no_heuristic_labels_a_pour_of_a_portion_or_another_task():
     from vglb.labels.heuristics import inferred_failure
 

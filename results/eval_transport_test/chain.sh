@@ -5,9 +5,10 @@
 #   vglb collect --task transport --split test --repeats 3 --heuristics --workers 2 --out data/labels/transport_test
 # The 3D selector is trained twice (hard labels, success rates as soft labels); the one with the
 # higher held-out-kind validation success (train labels only; a tie keeps hard labels) is the one
-# evaluated, a rule fixed before any test result. The evaluation in this folder is the last
-# command run again (same selectors, same labels) after the fix to pours on a state observed
-# once; the chain's first run (out/eval_transport_test_k4, before it) is in docs/transport.md.
+# evaluated, a rule fixed before any test result. (Run first on labels whose "wider than the
+# stroke" heuristic measured the whole object, and before the fix to pours on a state observed
+# once: those runs are in docs/transport.md. The labels were then collected again with
+# `--reuse` of those, and this chain run again: the results in this folder.)
 set -euo pipefail
 V=.venv/bin/vglb
 $V train --task transport --data data/labels/transport_train --out out/selector_transport_hard.pt --epochs 60 --device cpu
@@ -26,5 +27,5 @@ PY
 echo "chosen on validation: $best"
 cp out/selector_transport_$best.pt out/selector_transport.pt
 $V evaluate --task transport --split test --selector out/selector_transport.pt --selector-2d out/selector_transport_2d.pt \
-    --labels data/labels/transport_test --train-labels data/labels/transport_train --out out/eval_transport_test_k4_fix \
+    --labels data/labels/transport_test --train-labels data/labels/transport_train --out out/eval_transport_test \
     --videos 4 --workers 2

@@ -31,7 +31,7 @@ from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import VglbError, check_int
 from vglb.jobs import Runner
 from vglb.labels import dataset as ds
-from vglb.labels.heuristics import inferred_failure
+from vglb.labels.heuristics import INFERRED, inferred_failure
 from vglb.objects.catalogue import SPLITS, Config, catalogue, check_configs
 from vglb.paths import atomic_path
 from vglb.perception.views import sample_views
@@ -283,8 +283,9 @@ def reuse_pairs(journal: Journal, obs_dir: Path, src: Path, manifest: dict) -> t
     same = {b["name"] for b in json.loads(json.dumps(manifest["behaviors"])) if params.get(b["name"], ()) == b["params"]}
     wanted = set(manifest["config_ids"])
     done = journal.done_pairs()
+    # Inferred labels are not copied: the collection infers its own (the heuristics may have changed).
     take = [r for r in rows if r["behavior"] in same and r["config_id"] in wanted
-            and (r["config_id"], r["behavior"]) not in done]
+            and (r["config_id"], r["behavior"]) not in done and not r["reasons"][0].startswith(INFERRED)]
     journal.copy_pairs(take)
     seen = 0
     if old["image_size"] == manifest["image_size"] and old["extra_views"] == manifest["extra_views"]:

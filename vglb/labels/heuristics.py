@@ -4,8 +4,11 @@
 long objects, we label obviously infeasible grasping angles as failures." Ours, precisely:
 - a pick-and-place behavior on a granular or free-flowing ingredient: placing the container
   never puts its contents on the plate;
-- a top grasp on a rigid food whose extent along the fingers' closing line, as it lies at the
-  start, is wider than the hand's 8 cm stroke: the open fingers come down onto it.
+- a top grasp on a rigid food that, as it lies at the start, reaches farther than half the
+  hand's 8 cm stroke from the grasp centre (its box's centre) along the fingers' closing line,
+  anywhere across the fingers' width: an open finger comes down onto it. (Measured along the
+  line through the centre, not over the whole object: a zucchini lying at 45 deg to the
+  closing line spans 14 cm along it, yet its 5 cm body fits between the fingers.)
 Labels so inferred are failures with reason "inferred:<why>" and no rollout; `vglb collect
 --heuristics` uses them, and tests/test_transport.py checks on a sample that a run agrees.
 """
@@ -29,6 +32,33 @@ def _closing_axis(yaw_deg: float) -> np.ndarray:
     return np.array([np.sin(t), np.cos(t)])
 
 
+# Half a fingertip's width across the closing line: the pad meshes' bounds are 2.1 x 2.7 cm.
+FINGER_HALF_WIDTH = 0.01
+
+
+def _reach_along(parts_xy: list, centre: np.ndarray, u: np.ndarray) -> float:
+    """How far the object reaches from `centre` along +-u, over the band of the fingers' width:
+    each convex part's 2D hull cut by the lines through the band's middle and edges."""
+    from scipy.spatial import ConvexHull
+
+    n = np.array([-u[1], u[0]])
+    reach = 0.0
+    for xy in parts_xy:
+        hull = xy[ConvexHull(xy).vertices] - centre
+        edges = np.roll(hull, -1, axis=0) - hull
+        for offset in (-FINGER_HALF_WIDTH, 0.0, FINGER_HALF_WIDTH):
+            # The line offset*n + t*u cut by each hull edge: the t of every crossing.
+            p = hull - offset * n
+            cross_e = edges[:, 0] * u[1] - edges[:, 1] * u[0]
+            ok = np.abs(cross_e) > 1e-12
+            s = (p[ok, 1] * u[0] - p[ok, 0] * u[1]) / cross_e[ok]
+            inside = (s >= 0.0) & (s <= 1.0)
+            t = (p[ok][inside] + s[inside, None] * edges[ok][inside]) @ u
+            if len(t):
+                reach = max(reach, float(np.abs(t).max()))
+    return reach
+
+
 def inferred_failure(cfg: Config, behavior: str) -> str | None:
     """The reason F.3's heuristics label this pair a failure without running it, or None."""
     if cfg.task != "transport":
@@ -42,6 +72,8 @@ def inferred_failure(cfg: Config, behavior: str) -> str | None:
         return None
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, initial_quat(cfg))
-    xy = (cfg.shape().vertices @ rot.reshape(3, 3).T)[:, :2]
-    span = np.ptp(xy @ _closing_axis(float(b.param)))
-    return INFERRED + "wider_than_the_stroke" if span > STROKE else None
+    parts = [(p.vertices @ rot.reshape(3, 3).T)[:, :2] for p in cfg.shape().parts]
+    every = np.concatenate(parts)
+    centre = (every.min(0) + every.max(0)) / 2
+    reach = _reach_along(parts, centre, _closing_axis(float(b.param)))
+    return INFERRED + "wider_than_the_stroke" if reach > STROKE / 2 else None
