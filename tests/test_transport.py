@@ -214,8 +214,10 @@ def test_the_library_has_f2s_26_behaviors():
 
 
 def test_heuristic_labels_equal_the_run_labels_on_a_sample(train_env):
-    """F.3's inferred failures: 4 of each reason, drawn with a fixed seed from every train pair the
-    heuristics label, each run (one rollout, the collection's seed): none succeeds."""
+    """F.3's inferred failures: 4 places of a portion and 12 top grasps wider than the stroke,
+    drawn with a fixed seed from every train pair the heuristics label, each run (one rollout,
+    the collection's seed): none succeeds. (With 4 of each, a whole-object stroke rule passed
+    here while 17 of its 38 pairs it should not have inferred succeed when run.)"""
     from vglb.behaviors.rollout import rollout_seed
     from vglb.labels.heuristics import inferred_failure
 
@@ -230,7 +232,7 @@ def test_heuristic_labels_equal_the_run_labels_on_a_sample(train_env):
     assert len(inferred["inferred:place_of_a_portion"]) == 90 * 13  # every place on every portion
     rng = np.random.default_rng(0)
     for why, pairs in inferred.items():
-        for k in rng.choice(len(pairs), 4, replace=False):
+        for k in rng.choice(len(pairs), 4 if why == "inferred:place_of_a_portion" else 12, replace=False):
             c, name = pairs[k]
             r = run_rollout(train_env, make_behavior("transport", name), c, seed=rollout_seed(c.id, name, 0))
             assert not r.success, (why, c.ingredient, name, r.reason)

@@ -5,8 +5,8 @@ long objects, we label obviously infeasible grasping angles as failures." Ours, 
 - a pick-and-place behavior on a granular or free-flowing ingredient: placing the container
   never puts its contents on the plate;
 - a top grasp on a rigid food that, as it lies at the start, reaches farther than half the
-  hand's 8 cm stroke from the grasp centre (its box's centre) along the fingers' closing line,
-  anywhere across the fingers' width: an open finger comes down onto it. (Measured along the
+  hand's 8 cm stroke plus half a finger from the grasp centre (its box's centre) along the
+  fingers' closing line, anywhere across the fingers' width: an open finger comes down on it. (Measured along the
   line through the centre, not over the whole object: a zucchini lying at 45 deg to the
   closing line spans 14 cm along it, yet its 5 cm body fits between the fingers.)
 Labels so inferred are failures with reason "inferred:<why>" and no rollout; `vglb collect
@@ -32,7 +32,11 @@ def _closing_axis(yaw_deg: float) -> np.ndarray:
     return np.array([np.sin(t), np.cos(t)])
 
 
-# Half a fingertip's width across the closing line: the pad meshes' bounds are 2.1 x 2.7 cm.
+# Half a fingertip's width across the closing line, and half its thickness along it: the pad
+# meshes' bounds are 2.1 x 2.7 cm. "Obviously infeasible" (F.3): the middle of an open finger
+# comes down on the food, FINGER_HALF_WIDTH past the inner face at half the stroke; a food that
+# only reaches under a finger's inner edge is pushed aside as often as not (a bread roll 2 mm
+# under it succeeded when run).
 FINGER_HALF_WIDTH = 0.01
 
 
@@ -76,4 +80,4 @@ def inferred_failure(cfg: Config, behavior: str) -> str | None:
     every = np.concatenate(parts)
     centre = (every.min(0) + every.max(0)) / 2
     reach = _reach_along(parts, centre, _closing_axis(float(b.param)))
-    return INFERRED + "wider_than_the_stroke" if reach > STROKE / 2 else None
+    return INFERRED + "wider_than_the_stroke" if reach > STROKE / 2 + FINGER_HALF_WIDTH else None
