@@ -214,10 +214,11 @@ def test_the_library_has_f2s_26_behaviors():
 
 
 def test_heuristic_labels_equal_the_run_labels_on_a_sample(train_env):
-    """F.3's inferred failures: 4 places of a portion and 12 top grasps wider than the stroke,
-    drawn with a fixed seed from every train pair the heuristics label, each run (one rollout,
-    the collection's seed): none succeeds. (With 4 of each, a whole-object stroke rule passed
-    here while 17 of its 38 pairs it should not have inferred succeed when run.)"""
+    """F.3's inferred failures, each run (one rollout, the collection's seed, to the point where
+    the episode is decided): every top grasp of the train split inferred wider than the stroke
+    (132; about 30 s, as most collide at once) and 4 places of a portion drawn with a fixed
+    seed: none succeeds. (A sample of 4 stroke pairs once passed a whole-object rule under
+    which 17 of 38 pairs it should not have inferred succeed when run.)"""
     from vglb.behaviors.rollout import rollout_seed
     from vglb.labels.heuristics import inferred_failure
 
@@ -231,11 +232,12 @@ def test_heuristic_labels_equal_the_run_labels_on_a_sample(train_env):
     assert set(inferred) == {"inferred:place_of_a_portion", "inferred:wider_than_the_stroke"}
     assert len(inferred["inferred:place_of_a_portion"]) == 90 * 13  # every place on every portion
     rng = np.random.default_rng(0)
-    for why, pairs in inferred.items():
-        for k in rng.choice(len(pairs), 4 if why == "inferred:place_of_a_portion" else 12, replace=False):
-            c, name = pairs[k]
-            r = run_rollout(train_env, make_behavior("transport", name), c, seed=rollout_seed(c.id, name, 0))
-            assert not r.success, (why, c.ingredient, name, r.reason)
+    portions = inferred["inferred:place_of_a_portion"]
+    run = [portions[k] for k in rng.choice(len(portions), 4, replace=False)] + inferred["inferred:wider_than_the_stroke"]
+    for c, name in run:
+        r = run_rollout(train_env, make_behavior("transport", name), c, seed=rollout_seed(c.id, name, 0),
+                        early_end=True)
+        assert not r.success, (inferred_failure(c, name), c.ingredient, name, r.reason)
 
 
 def test_the_stroke_heuristic_measures_the_line_the_fingers_close_on():
