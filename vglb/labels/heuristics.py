@@ -6,11 +6,12 @@ long objects, we label obviously infeasible grasping angles as failures." Ours, 
   never puts its contents on the plate;
 - a top grasp on a rigid food that, as it lies at the start, reaches farther than half the
   hand's 8 cm stroke plus half a finger from the grasp centre (its box's centre) along the
-  fingers' closing line, anywhere across the fingers' width: an open finger comes down on it. (Measured along the
-  line through the centre, not over the whole object: a zucchini lying at 45 deg to the
-  closing line spans 14 cm along it, yet its 5 cm body fits between the fingers.)
+  fingers' closing line, anywhere across the fingers' width: an open finger comes down on it.
+  (Measured along the line through the centre, not over the whole object: a zucchini lying at
+  45 deg to the closing line spans 14 cm along it, yet its 5 cm body fits between the fingers.)
 Labels so inferred are failures with reason "inferred:<why>" and no rollout; `vglb collect
---heuristics` uses them, and tests/test_transport.py checks on a sample that a run agrees.
+--heuristics` uses them, and tests/test_transport.py checks that a run agrees (on every train
+pair of the stroke rule and a sample of places of a portion).
 """
 from __future__ import annotations
 
