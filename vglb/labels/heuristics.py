@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from scipy.spatial import ConvexHull
 
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.transport import TransportBehavior
@@ -44,21 +45,20 @@ FINGER_HALF_WIDTH = 0.01
 def _reach_along(parts_xy: list, centre: np.ndarray, u: np.ndarray) -> float:
     """How far the object reaches from `centre` along +-u, over the band of the fingers' width:
     each convex part's 2D hull cut by the lines through the band's middle and edges."""
-    from scipy.spatial import ConvexHull
-
     n = np.array([-u[1], u[0]])
     reach = 0.0
     for xy in parts_xy:
         hull = xy[ConvexHull(xy).vertices] - centre
         edges = np.roll(hull, -1, axis=0) - hull
+        cross = edges[:, 0] * u[1] - edges[:, 1] * u[0]
+        ok = np.abs(cross) > 1e-12  # edges parallel to the line never cross it
+        hull, edges, cross = hull[ok], edges[ok], cross[ok]
         for offset in (-FINGER_HALF_WIDTH, 0.0, FINGER_HALF_WIDTH):
             # The line offset*n + t*u cut by each hull edge: the t of every crossing.
             p = hull - offset * n
-            cross_e = edges[:, 0] * u[1] - edges[:, 1] * u[0]
-            ok = np.abs(cross_e) > 1e-12
-            s = (p[ok, 1] * u[0] - p[ok, 0] * u[1]) / cross_e[ok]
+            s = (p[:, 1] * u[0] - p[:, 0] * u[1]) / cross
             inside = (s >= 0.0) & (s <= 1.0)
-            t = (p[ok][inside] + s[inside, None] * edges[ok][inside]) @ u
+            t = (p[inside] + s[inside, None] * edges[inside]) @ u
             if len(t):
                 reach = max(reach, float(np.abs(t).max()))
     return reach

@@ -298,25 +298,29 @@ def _transport_catalogue(split: str) -> tuple:
     out = []
     for kind_type, poses in TRANSPORT_POSES.items():
         for index, kind in _indexed_transport_kinds(kind_type, split):
-            for pose in range(poses):
-                out.append(_transport_config(split, kind_type, kind, index, shape_seed(split, index), pose))
+            seed = shape_seed(split, index)
+            rgba = ingredients.carrier(kind, seed).rgba  # built once per kind, not per pose
+            out.extend(_transport_config(split, kind_type, kind, index, seed, pose, rgba) for pose in range(poses))
     return tuple(out)
 
 
 def _transport_xl_catalogue() -> tuple:
     """Variant v of every training kind in turn (so any prefix, `--limit N`, spans the kinds)."""
     kinds = [(t, i, k) for t in TRANSPORT_POSES for i, k in _indexed_transport_kinds(t, "train")]
-    return tuple(_transport_config("train-xl", t, k, i, shape_seed("train-xl", v * len(kinds) + n), 0)
-                 for v in range(TRANSPORT_XL_VARIANTS) for n, (t, i, k) in enumerate(kinds))
+    seeds = [(shape_seed("train-xl", v * len(kinds) + n), t, i, k)
+             for v in range(TRANSPORT_XL_VARIANTS) for n, (t, i, k) in enumerate(kinds)]
+    return tuple(_transport_config("train-xl", t, k, i, seed, 0, ingredients.carrier(k, seed).rgba)
+                 for seed, t, i, k in seeds)
 
 
-def _transport_config(split: str, kind_type: str, kind: str, index: int, seed: int, pose: int) -> Config:
+def _transport_config(split: str, kind_type: str, kind: str, index: int, seed: int, pose: int,
+                      rgba: tuple) -> Config:
     goal = (TRANSPORT_PLATE[0], TRANSPORT_PLATE[1], TRANSPORT_PLATE[2] + ingredients.PLATE_T)
     rng = _rng("transport", split, kind, seed if split == "train-xl" else pose)  # xl: one pose per shape
     offset = TRANSPORT_START + rng.uniform(-TRANSPORT_START_RANGE, TRANSPORT_START_RANGE, 2)
     yaw = float(rng.uniform(0.0, 360.0))
     return Config(task="transport", split=split, category=kind_type, shape_seed=seed, mesh_index=index, copy=pose,
-                  rgba=ingredients.carrier(kind, seed).rgba, yaw=yaw, start_offset=tuple(float(x) for x in offset),
+                  rgba=rgba, yaw=yaw, start_offset=tuple(float(x) for x in offset),
                   goal=goal, views=transport_views(WORKSPACE_CENTRE[:2] + offset), ingredient=kind)
 
 

@@ -266,14 +266,18 @@ def carrier(name: str, seed: int) -> ObjectShape:
     largest = _grain(name).diameter[1] / 2
     if len(portion_lattice(shape.params, largest)) < PARTICLES_MIN:
         shape = container(rng, wide=True)  # a jar too narrow for a portion of these grains
-    while len(portion_lattice(shape.params, _portion_diameter(name, seed) / 2)) < PORTION_FLOOR:
+    radius = _portion_draws(name, seed)[0] / 2
+    while len(portion_lattice(shape.params, radius)) < PORTION_FLOOR:
         shape = container(rng, wide=True)  # rare: a small bowl and large grains
     shape.params.update(kind=name, seed=int(seed))
     return shape.centred()
 
 
-def _portion_diameter(name: str, seed: int) -> float:
-    return _u(_rng(name + "/portion", seed), *_grain(name).diameter)
+def _portion_draws(name: str, seed: int) -> tuple[float, int]:
+    """A portion's grain diameter and the count it asks for (before the container's room)."""
+    rng = _rng(name + "/portion", seed)
+    d = _u(rng, *_grain(name).diameter)
+    return d, int(rng.integers(PARTICLES_MIN, PARTICLES_MAX + 1))
 
 
 def particles(name: str, seed: int) -> Particles | None:
@@ -283,9 +287,7 @@ def particles(name: str, seed: int) -> Particles | None:
     if kind_type(name) == "rigid":
         return None
     g = _grain(name)
-    rng = _rng(name + "/portion", seed)
-    d = _u(rng, *g.diameter)  # as _portion_diameter draws it
-    count = int(rng.integers(PARTICLES_MIN, PARTICLES_MAX + 1))
+    d, count = _portion_draws(name, seed)
     room = len(portion_lattice(carrier(name, seed).params, d / 2))
     return Particles(min(count, room), d / 2, g.density, g.friction, g.rgba)
 
