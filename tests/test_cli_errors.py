@@ -188,6 +188,51 @@ def test_a_worker_killed_mid_job_ends_the_run_with_a_clear_error():
     assert "die" not in got
 
 
+WORKERS_SCRIPT = """
+import os, sys, time
+from vglb.jobs import Runner
+
+def job(x):
+    open(os.path.join(sys.argv[1], str(os.getpid())), "w").close()
+    time.sleep(60)
+    return x
+
+if __name__ == "__main__":
+    for _ in Runner(workers=2).map(job, [1, 2, 3, 4]):
+        pass
+"""
+
+
+def test_the_pool_workers_die_with_a_killed_main_process(tmp_path):
+    """kill -9 of the main process (no finally runs there) does not leave its workers running
+    their jobs, orphaned."""
+    script, pids = tmp_path / "run.py", tmp_path / "pids"
+    script.write_text(WORKERS_SCRIPT)
+    pids.mkdir()
+    p = subprocess.Popen([sys.executable, str(script), str(pids)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while len(list(pids.iterdir())) < 2 and time.time() < deadline:
+        time.sleep(0.2)
+    workers = [int(f.name) for f in pids.iterdir()]
+    assert len(workers) == 2
+    p.kill()
+    p.wait()
+
+    def alive(pid):  # running: not gone and not a zombie waiting for its new parent to reap it
+        try:
+            return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+        except (FileNotFoundError, ProcessLookupError):
+            return False
+
+    deadline = time.time() + 20
+    while any(alive(w) for w in workers) and time.time() < deadline:
+        time.sleep(0.2)
+    left = [w for w in workers if alive(w)]
+    for w in left:
+        os.kill(w, signal.SIGKILL)
+    assert not left
+
+
 def test_an_unreachable_ray_cluster_is_a_clear_error_not_a_hang():
     from vglb.errors import VglbError
     from vglb.jobs import Runner

@@ -102,7 +102,27 @@ def _exit_text(code: int) -> str:
 def _worker_init() -> None:
     os.environ["OMP_NUM_THREADS"] = "1"  # one core per worker process (read when torch loads)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the main process's to handle
+    _die_with_parent()
     import vglb  # noqa: F401  (GL backend chosen before MuJoCo loads)
+
+
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _die_with_parent() -> None:
+    """A worker whose main process dies (a kill, kill -9 included: no finally runs there) is
+    sent SIGTERM by the kernel instead of running on, orphaned, through its jobs. Linux only
+    (elsewhere the pool's own shutdown is all there is)."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):
+        return
+    if os.getppid() == 1:  # the parent died before prctl took effect
+        os._exit(1)
 
 
 def _check_address(address: str) -> None:
