@@ -186,3 +186,20 @@ def test_the_fingertips_reach_below_the_tcp_as_the_controllers_assume():
         world = v @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
         assert abs((tcp[2] - world[:, 2].min()) - FINGERTIP_BELOW_TCP) < 3e-4
     assert model.geom(PAD_GEOMS[0]).type == mujoco.mjtGeom.mjGEOM_MESH
+
+
+def test_the_palm_stays_above_the_tcp_as_the_transport_top_grasps_assume():
+    """PALM_ABOVE_TCP (the transport top grasps' depth limit) is the lowest point of the hand's
+    body (not its fingers) above the TCP, with the hand pointing down at home."""
+    from vglb.sim.physics import _scene
+    from vglb.sim.robot import PALM_ABOVE_TCP
+
+    model, data, ctrl, tcp = _scene(None)
+    hand = model.body("panda_hand").id
+    lowest = []
+    for g in range(model.ngeom):
+        if model.geom_bodyid[g] == hand and model.geom_contype[g] | model.geom_conaffinity[g]:
+            mesh = model.geom_dataid[g]
+            v = model.mesh_vert[model.mesh_vertadr[mesh]:model.mesh_vertadr[mesh] + model.mesh_vertnum[mesh]]
+            lowest.append((v @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g])[:, 2].min())
+    assert lowest and abs((min(lowest) - tcp[2]) - PALM_ABOVE_TCP) < 3e-4

@@ -166,11 +166,11 @@ def test_a_pour_20_cm_off_the_plate_transfers_almost_nothing(train_env):
     assert not r.success and r.transferred < 0.1, r
 
 
-# (split, config index, rollout seed) where each behavior transfers its ingredient (found by
-# running the library on a sample of configs, or in the train labels; the comment names the
-# ingredient). Never seen to succeed on a container or a food they suit (so not here): t13 and t17
-# (pour after a top grasp at yaw 0 and 180; t13's one train success is a lemon that fell out of the
-# hand onto the plate) and t24, t25 (pour after a side grasp from the front-left, front).
+# (split, ingredient, pose, rollout seed) where each behavior transfers its ingredient (found by
+# running the library on a sample of configs, or in the train labels). Never seen to succeed on a
+# container or a food it suits (so not here): t24, the pour after a side grasp from the
+# front-left (its one train success is a juice box that fell from the hand onto the plate; the
+# tilt drives joint 5 to its limit, docs/transport.md).
 DESIGNED_FOR = {  # behavior: (split, ingredient, pose, rollout seed: 0, or a seed the train labels saw succeed)
     "t00_place_top_yaw0": ("train", "apple", 0, 0),
     "t01_place_top_yaw45": ("train", "apple", 0, 0),
@@ -185,16 +185,19 @@ DESIGNED_FOR = {  # behavior: (split, ingredient, pose, rollout seed: 0, or a se
     "t10_place_side_left": ("train", "juice_box", 0, 1073824497),
     "t11_place_side_front-left": ("train", "juice_box", 0, 201705649),
     "t12_place_side_front": ("train", "juice_box", 0, 1076392262),
+    "t13_pour_top_yaw0": ("train", "chickpeas", 0, 0),
+    "t17_pour_top_yaw180": ("train", "chickpeas", 0, 0),
     "t18_pour_rim_left": ("train", "kidney_beans", 0, 0),
     "t19_pour_rim_front-left": ("train", "kidney_beans", 0, 0),
     "t20_pour_rim_front": ("train", "kidney_beans", 0, 0),
     "t21_pour_rim_front-right": ("train", "kidney_beans", 0, 0),
     "t22_pour_rim_right": ("train", "olive_oil", 0, 0),  # beads
     "t23_pour_side_left": ("train", "kidney_beans", 0, 0),
-    # seen to succeed in the train labels (seed: that rollout's), once in 1-3 rollouts
+    # seen to succeed in all 3 train-label rollouts (seed: one of them)
     "t14_pour_top_yaw45": ("train", "chickpeas", 2, 1048515010),
-    "t15_pour_top_yaw90": ("train", "black_beans", 0, 3811734752),
+    "t15_pour_top_yaw90": ("train", "penne", 2, 1284248085),
     "t16_pour_top_yaw135": ("train", "chickpeas", 0, 1093052964),
+    "t25_pour_side_front": ("train", "kidney_beans", 1, 221368457),
 }
 
 

@@ -6,9 +6,10 @@ left is the robot's left, +y):
   are within the last joint's range; 0 and 180 close along the same line, the hand turned about):
   straight down at the centre of the object's box, the TCP at the box's mid-height (pads across
   its widest part: a pinch above it presses a round food into the table, and the arm's collision
-  reflex stops it) but at most TOP_MAX_DEPTH below its top (the hand's body stays out of a tall
-  object), fingers closing along world y turned by the yaw (Table 2's convention,
-  vglb.behaviors.grasp);
+  reflex stops it) but at most TOP_MAX_DEPTH below its top: the palm's underside, flat across
+  the hand's 20 cm, is PALM_ABOVE_TCP above the TCP and must stay TOP_PALM_CLEARANCE above the
+  top (a container's rim or a box's lid under it trips the reflex on closing), fingers closing
+  along world y turned by the yaw (Table 2's convention, vglb.behaviors.grasp);
 - rim, at the left / front-left / front / front-right / right: straight down onto the object's
   outer edge in that direction (where its points reach farthest), fingers straddling it RIM_INSET
   inside that edge, RIM_DEPTH below the edge's top, closing across it, opened RIM_OPENING (the
@@ -17,7 +18,12 @@ left is the robot's left, +y):
 - side, from the left / front-left / front: the hand horizontal, coming in from that side, fingers
   closing horizontally across the object SIDE_REACH deep from its near face (at its centre if it is
   smaller), at its centre height but never lower than SIDE_MIN_HEIGHT (the hand's body stays clear
-  of the table).
+  of the table). Before a pour whose tilt turns the hand about its own axis by more than
+  PRE_ROLL_ABOVE (from the front and front-left), the hand first turns half a turn the other way
+  about that axis, TURN_RAISE above the pre-grasp point (the hand's body swings 10 cm about its
+  axis: lower, it meets the table) and then goes down to it: the fingers close on the same line,
+  and the last joint (+-166 deg), which the grasp leaves 1.4-2.3 rad short of its limit in the
+  sense the pour turns it (measured), has the room for the pour's turn.
 Every grasp runs vglb.behaviors.grasp's phase machine (pre-grasp 8 cm back, descend, close, lift
 8 cm), on the object's centroid and box, observed once from the 5 views as F.2 does.
 
@@ -40,7 +46,7 @@ from vglb.behaviors.grasp import EDGE_BAND, PlannedGrasp, _above_table
 from vglb.errors import VglbError
 from vglb.objects import ingredients
 from vglb.objects.catalogue import TRANSPORT_PLATE
-from vglb.sim.robot import FINGERTIP_BELOW_TCP, hand_rotation
+from vglb.sim.robot import FINGERTIP_BELOW_TCP, PALM_ABOVE_TCP, hand_rotation
 from vglb.world import TABLE_TOP
 
 TOP_YAWS = (0, 45, 90, 135, 180)
@@ -49,7 +55,8 @@ RIM_SIDES = ("left", "front-left", "front", "front-right", "right")
 SIDE_SIDES = ("left", "front-left", "front")
 GRASPS = ([("top", y) for y in TOP_YAWS] + [("rim", s) for s in RIM_SIDES] + [("side", s) for s in SIDE_SIDES])
 
-TOP_MAX_DEPTH = 0.04   # m: a top grasp's TCP below the object's top, at most
+TOP_PALM_CLEARANCE = 0.01  # m: covers the 3 mm perception noise and the hand's 2-5 mm lag on the descent (measured)
+TOP_MAX_DEPTH = PALM_ABOVE_TCP - TOP_PALM_CLEARANCE  # m: a top grasp's TCP below the object's top, at most
 RIM_INSET = 0.006      # m: the fingers' centre inside the edge (a 2-6 mm wall's middle, or a food's edge)
 RIM_DEPTH = 0.015      # m: the fingertips below the edge's top
 RIM_OPENING = 0.75     # of each finger's 4 cm
@@ -61,7 +68,9 @@ PLACE_ABOVE, PLACE_DROP, RETREAT = 0.06, 0.01, 0.1  # m
 POUR_HEIGHT, POUR_LIP_OFFSET = 0.16, 0.03  # m
 POUR_ANGLE, POUR_SPEED = np.radians(110.0), np.radians(4.0)  # rad, rad per control step (100 deg/s)
 POUR_HOLD = 25  # control steps (1 s)
-TIMEOUT = {"carry": 60, "lower": 25, "open": 20}  # control steps
+PRE_ROLL_ABOVE = np.radians(45.0)  # rad: the pour's turn of the hand about its own axis beyond which it pre-rolls
+TURN_RAISE = 0.12  # m above the pre-grasp point where the hand pre-rolls
+TIMEOUT = {"carry": 60, "lower": 25, "open": 20, "down": 30}  # control steps
 SPEED = {"carry": 0.015, "lower": 0.01, "retreat": 0.015}  # m per control step
 
 
@@ -103,8 +112,22 @@ class TransportBehavior(PlannedGrasp):
         self.plate_well = PLATE_WELL.copy()  # where it places or pours (a test moves it off the plate)
 
     def params(self) -> dict:
-        return {"action": self.action, "grasp": self.family, ("yaw" if self.family == "top" else "side"): self.param,
-                "top_grasp": self.family != "side"}
+        p = {"action": self.action, "grasp": self.family, ("yaw" if self.family == "top" else "side"): self.param,
+             "top_grasp": self.family != "side"}
+        if self.family == "top":
+            p["max_depth"] = round(TOP_MAX_DEPTH, 4)
+        if self._pre_roll_sense():
+            p["pre_roll_deg"] = 180
+        return p
+
+    def _pre_roll_sense(self) -> float:
+        """-1 or +1: the sense (about the approach) the hand turns half a turn in before the
+        grasp, opposite to the pour's turn about it; 0: no pre-roll. The pour turns the hand by
+        POUR_ANGLE about world x, of which (x . approach) about its own axis."""
+        if self.action != "pour" or self.family != "side":
+            return 0.0
+        along = -np.cos(np.radians(SIDES[self.param]))  # x . approach (the approach is -d)
+        return -float(np.sign(along)) if abs(along) * POUR_ANGLE > PRE_ROLL_ABOVE else 0.0
 
     # -- the grasp ---------------------------------------------------------------------------
     def plan(self, state: AbstractState):
@@ -143,6 +166,34 @@ class TransportBehavior(PlannedGrasp):
             self.opening = min(self.opening, RIM_OPENING)
         self.grasp_rot = hand_rotation(np.array([0.0, 1.0, 0.0]), 90.0, 0.0)  # replaced at the grasp
         self.tilt = 0.0
+        self.pre_roll = self._pre_roll_sense() * np.pi  # rad still to turn before the descent
+        if self.pre_roll:
+            self.pregrasp_below = self.pregrasp.copy()  # where the hand goes down to after the turn
+            self.pregrasp = self.pregrasp + np.array([0.0, 0.0, TURN_RAISE])  # where the approach ends
+
+    def _pre_roll_step(self, state: AbstractState) -> np.ndarray:
+        """One step of the pre-roll: "turn" about the hand's axis at POUR_SPEED, then "down" to
+        the pre-grasp point; then the grasp's descent."""
+        open_ = 2.0 * self.opening - 1.0
+        if self.phase == "turn":
+            step = float(np.clip(self.pre_roll, -POUR_SPEED, POUR_SPEED))
+            self.pre_roll -= step
+            rot = np.zeros(9)
+            mujoco.mju_quat2Mat(rot, self.quat)
+            turn, quat = np.zeros(4), np.zeros(4)
+            mujoco.mju_axisAngle2Quat(turn, rot.reshape(3, 3)[:, 2], step)
+            mujoco.mju_mulQuat(quat, turn, self.quat)
+            self.quat = quat
+            if abs(self.pre_roll) < 1e-9:
+                self.pre_roll = 0.0
+                self.phase, self.phase_steps = "down", 0
+        else:
+            self.phase_steps += 1
+            reached = self._goto(state, self.pregrasp_below, SPEED["carry"])
+            if reached or self.phase_steps >= TIMEOUT["down"]:
+                self.pregrasp = self.pregrasp_below
+                self.phase, self.phase_steps = "descend", 0
+        return np.concatenate([self.cmd, self.quat, [open_]])
 
     # -- after the lift ------------------------------------------------------------------------
     def _begin_transport(self, state: AbstractState) -> None:
@@ -169,9 +220,13 @@ class TransportBehavior(PlannedGrasp):
         return state.gripper_pos - state.object_pos if state.live else self.hold_offset
 
     def act(self, state: AbstractState) -> np.ndarray:
+        if self.phase in ("turn", "down"):
+            return self._pre_roll_step(state)
         if self.phase in ("approach", "descend", "close", "lift"):
             action = super().act(state)
-            if self.phase == "carry":  # the grasp machine just finished its lift
+            if self.phase == "descend" and self.pre_roll:  # above the pre-grasp point: turn first
+                self.phase, self.phase_steps = "turn", 0
+            elif self.phase == "carry":  # the grasp machine just finished its lift
                 self._begin_transport(state)
             return action
         self.phase_steps += 1

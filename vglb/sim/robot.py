@@ -30,6 +30,10 @@ CONTACT_SENSOR = "robot_contact"
 # How far the fingertips reach below the TCP along the approach (the finger collision mesh's
 # lowest point, 8.85 mm; tests/test_physics.py measures it on the model).
 FINGERTIP_BELOW_TCP = 0.0089
+# How far the hand's body (its collision hull, the palm's flat underside across its whole 20 cm
+# length) stays above the TCP along the approach: 37.4 mm; a surface higher than this above the
+# TCP, under the hand, meets the palm (tests/test_physics.py measures it on the model).
+PALM_ABOVE_TCP = 0.0374
 # Collision bits (contype, conaffinity). Two geoms touch when either's contype meets the
 # other's conaffinity: the table touches links and pads; objects touch links and the floor;
 # pads and the table meet objects through explicit pairs only.
