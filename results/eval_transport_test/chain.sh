@@ -8,9 +8,13 @@
 # evaluated, a rule fixed before any test result. (Run first on labels whose "wider than the
 # stroke" heuristic measured the whole object, and before the fix to pours on a state observed
 # once: those runs are in docs/transport.md. The labels were then collected again with
-# `--reuse` of those, and this chain run again: the results in this folder.)
+# `--reuse` of those, and this chain run again. 2026-12-21: the labels collected again by
+# `--reuse` after the top grasps' palm clearance and the side pours' pre-roll, and this chain
+# run a fourth time: the results in this folder.)
 set -euo pipefail
 V=.venv/bin/vglb
+# The evaluation refuses an --out that holds another run: say so before 15 min of training.
+if [ -e out/eval_transport_test ]; then echo "chain.sh: move out/eval_transport_test aside first" >&2; exit 1; fi
 $V train --task transport --data data/labels/transport_train --out out/selector_transport_hard.pt --epochs 60 --device cpu
 $V train --task transport --data data/labels/transport_train --out out/selector_transport_soft.pt --epochs 60 --device cpu --soft-labels
 $V train --task transport --data data/labels/transport_train --out out/selector_transport_2d.pt --epochs 60 --device cpu --encoder 2d
