@@ -170,6 +170,13 @@ def test_early_ended_rollouts_give_the_labels_of_full_length_ones():
     assert any(p["successes"] for p in full) and any(not p["successes"] for p in full)  # both kinds in the sample
 
 
+def _mesh_in_world(model, data, g):
+    """A mesh geom's vertices in the world frame."""
+    mesh = model.geom_dataid[g]
+    v = model.mesh_vert[model.mesh_vertadr[mesh]:model.mesh_vertadr[mesh] + model.mesh_vertnum[mesh]]
+    return v @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
+
+
 def test_the_fingertips_reach_below_the_tcp_as_the_controllers_assume():
     """FINGERTIP_BELOW_TCP (the top-grasp clamp's margin) is the finger collision mesh's lowest
     point below the TCP, with the hand pointing down at home."""
@@ -180,10 +187,7 @@ def test_the_fingertips_reach_below_the_tcp_as_the_controllers_assume():
 
     model, data, ctrl, tcp = _scene(None)
     for name in PAD_GEOMS:
-        g = model.geom(name).id
-        mesh = model.geom_dataid[g]
-        v = model.mesh_vert[model.mesh_vertadr[mesh]:model.mesh_vertadr[mesh] + model.mesh_vertnum[mesh]]
-        world = v @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
+        world = _mesh_in_world(model, data, model.geom(name).id)
         assert abs((tcp[2] - world[:, 2].min()) - FINGERTIP_BELOW_TCP) < 3e-4
     assert model.geom(PAD_GEOMS[0]).type == mujoco.mjtGeom.mjGEOM_MESH
 
@@ -199,7 +203,5 @@ def test_the_palm_stays_above_the_tcp_as_the_transport_top_grasps_assume():
     lowest = []
     for g in range(model.ngeom):
         if model.geom_bodyid[g] == hand and model.geom_contype[g] | model.geom_conaffinity[g]:
-            mesh = model.geom_dataid[g]
-            v = model.mesh_vert[model.mesh_vertadr[mesh]:model.mesh_vertadr[mesh] + model.mesh_vertnum[mesh]]
-            lowest.append((v @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g])[:, 2].min())
+            lowest.append(_mesh_in_world(model, data, g)[:, 2].min())
     assert lowest and abs((min(lowest) - tcp[2]) - PALM_ABOVE_TCP) < 3e-4

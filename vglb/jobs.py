@@ -18,6 +18,7 @@ from vglb.errors import VglbError
 BACKENDS = ("local", "ray")
 RAY_CONNECT_TIMEOUT = 10.0  # s to wait for a Ray cluster's address to answer
 RESUME = "the finished jobs are kept: run the same command again to resume"
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
 def available_cpus() -> int:
@@ -106,9 +107,6 @@ def _worker_init() -> None:
     import vglb  # noqa: F401  (GL backend chosen before MuJoCo loads)
 
 
-PR_SET_PDEATHSIG = 1  # linux/prctl.h
-
-
 def _die_with_parent() -> None:
     """A worker whose main process dies (a kill, kill -9 included: no finally runs there) is
     sent SIGTERM by the kernel instead of running on, orphaned, through its jobs. Linux only
@@ -117,7 +115,7 @@ def _die_with_parent() -> None:
     import ctypes.util
 
     try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     except (OSError, AttributeError):
         return
