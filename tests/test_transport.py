@@ -167,10 +167,7 @@ def test_a_pour_20_cm_off_the_plate_transfers_almost_nothing(train_env):
 
 
 # (split, ingredient, pose, rollout seed) where each behavior transfers its ingredient (found by
-# running the library on a sample of configs, or in the train labels). Never seen to succeed on a
-# container or a food it suits (so not here): t24, the pour after a side grasp from the
-# front-left (its one train success is a juice box that fell from the hand onto the plate; the
-# tilt drives joint 5 to its limit, docs/transport.md).
+# running the library on a sample of configs, or in the train labels).
 DESIGNED_FOR = {  # behavior: (split, ingredient, pose, rollout seed: 0, or a seed the train labels saw succeed)
     "t00_place_top_yaw0": ("train", "apple", 0, 0),
     "t01_place_top_yaw45": ("train", "apple", 0, 0),
@@ -193,6 +190,7 @@ DESIGNED_FOR = {  # behavior: (split, ingredient, pose, rollout seed: 0, or a se
     "t21_pour_rim_front-right": ("train", "kidney_beans", 0, 0),
     "t22_pour_rim_right": ("train", "olive_oil", 0, 0),  # beads
     "t23_pour_side_left": ("train", "kidney_beans", 0, 0),
+    "t24_pour_side_front-left": ("train", "kidney_beans", 0, 0),
     # seen to succeed in all 3 train-label rollouts (seed: one of them)
     "t14_pour_top_yaw45": ("train", "chickpeas", 2, 1048515010),
     "t15_pour_top_yaw90": ("train", "penne", 2, 1284248085),

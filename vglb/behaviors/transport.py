@@ -19,7 +19,7 @@ left is the robot's left, +y):
   closing horizontally across the object SIDE_REACH deep from its near face (at its centre if it is
   smaller), at its centre height but never lower than SIDE_MIN_HEIGHT (the hand's body stays clear
   of the table). Before a pour whose tilt turns the hand about its own axis by more than
-  PRE_ROLL_ABOVE (from the front and front-left), the hand first turns half a turn the other way
+  PRE_ROLL_ABOVE (from the front), the hand first turns half a turn the other way
   about that axis, TURN_RAISE above the pre-grasp point (the hand's body swings 10 cm about its
   axis: lower, it meets the table) and then goes down to it: the fingers close on the same line,
   and the last joint (+-166 deg), which the grasp leaves 1.4-2.3 rad short of its limit in the
@@ -32,9 +32,13 @@ Then, the choices F.2 leaves open (ours):
   well centre, lower it until its bottom is PLACE_DROP above the well, open, retreat RETREAT up;
 - pour: carry the container so that its lip on the plate's side (the box's -y edge at its top) is
   POUR_LIP_OFFSET short of the plate centre (on the start side), POUR_HEIGHT above the plate's
-  base; tilt hand and container about the horizontal axis through the lip across the
-  container-to-plate direction (world x) at POUR_SPEED to POUR_ANGLE, mouth toward the plate; hold
-  POUR_HOLD steps; turn back upright at the same speed and hold the container there.
+  base (a side pour from the front-left turns the container on the way by CARRY_YAW about its
+  vertical axis, at POUR_SPEED, so that the hand points along -y as from the left: with the hand
+  still pointing in from the front-left, the tilt drives joint 5 into its limit on every arm
+  branch the carry can reach, pre-rolled or not, measured); tilt hand and container about the
+  horizontal axis through the lip across the container-to-plate direction (world x) at POUR_SPEED
+  to POUR_ANGLE, mouth toward the plate; hold POUR_HOLD steps; turn back upright at the same speed
+  and hold the container there.
 """
 from __future__ import annotations
 
@@ -70,6 +74,7 @@ POUR_ANGLE, POUR_SPEED = np.radians(110.0), np.radians(4.0)  # rad, rad per cont
 POUR_HOLD = 25  # control steps (1 s)
 PRE_ROLL_ABOVE = np.radians(45.0)  # rad: the pour's turn of the hand about its own axis beyond which it pre-rolls
 TURN_RAISE = 0.12  # m above the pre-grasp point where the hand pre-rolls
+CARRY_YAW = {"front-left": np.radians(-45.0)}  # rad: side pours that turn the container about its vertical axis on the carry
 TIMEOUT = {"carry": 60, "lower": 25, "open": 20, "down": 30}  # control steps
 SPEED = {"carry": 0.015, "lower": 0.01, "retreat": 0.015}  # m per control step
 
@@ -89,6 +94,11 @@ def _wrist(eta: float) -> float:
 def _rot_x(angle: float) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _rot_z(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _quat(rot: np.ndarray) -> np.ndarray:
@@ -118,6 +128,8 @@ class TransportBehavior(PlannedGrasp):
             p["max_depth"] = round(TOP_MAX_DEPTH, 4)
         if self._pre_roll_sense():
             p["pre_roll_deg"] = 180
+        if self._carry_yaw():
+            p["carry_yaw_deg"] = round(float(np.degrees(self._carry_yaw())), 1)
         return p
 
     def _pre_roll_sense(self) -> float:
@@ -126,8 +138,11 @@ class TransportBehavior(PlannedGrasp):
         POUR_ANGLE about world x, of which (x . approach) about its own axis."""
         if self.action != "pour" or self.family != "side":
             return 0.0
-        along = -np.cos(np.radians(SIDES[self.param]))  # x . approach (the approach is -d)
+        along = -np.cos(np.radians(SIDES[self.param]) + self._carry_yaw())  # x . approach at the pour (the approach is -d)
         return -float(np.sign(along)) if abs(along) * POUR_ANGLE > PRE_ROLL_ABOVE else 0.0
+
+    def _carry_yaw(self) -> float:
+        return CARRY_YAW.get(self.param, 0.0) if self.action == "pour" and self.family == "side" else 0.0
 
     # -- the grasp ---------------------------------------------------------------------------
     def plan(self, state: AbstractState):
@@ -206,13 +221,20 @@ class TransportBehavior(PlannedGrasp):
             bottom = state.object_pos[2] - state.box_lo[2]  # object centre above its lowest point
             self.put = self.plate_well + np.array([0.0, 0.0, bottom + PLACE_DROP])
         else:
+            self.yaw = self._carry_yaw()
+            turn = _rot_z(self.yaw)
             lip = np.array([state.object_pos[0], state.box_lo[1], state.box_hi[2]])
             self.lip_offset = lip - state.object_pos
+            if self.yaw:  # the box turns with the container about its vertical axis through its centre
+                half = (state.box_hi - state.box_lo) / 2
+                centre = turn @ (state.box_centre - state.object_pos)
+                self.lip_offset[1] = centre[1] - abs(np.sin(self.yaw)) * half[0] - abs(np.cos(self.yaw)) * half[1]
             self.pivot = self.plate_well + np.array([0.0, POUR_LIP_OFFSET, POUR_HEIGHT - ingredients.PLATE_T])
             # Where the container is now: observed when live; else (observed once, before the
             # grasp) where the hand holds it, not where it stood before the lift.
             held_at = state.object_pos if state.live else hand - self.hold_offset
-            self.hand_from_pivot = hand - (held_at + self.lip_offset)
+            self.hand_from_pivot = turn @ (hand - held_at) - self.lip_offset if self.yaw else hand - (held_at + self.lip_offset)
+            self.yawed = 0.0
         self.phase, self.phase_steps = "carry", 0
 
     def _object_offset(self, state: AbstractState) -> np.ndarray:
@@ -250,7 +272,13 @@ class TransportBehavior(PlannedGrasp):
             return np.concatenate([self.cmd, self.quat, [grip]])
         # pour
         if p == "carry":
-            if self._goto(state, self.pivot + self.hand_from_pivot, SPEED[p]) or self.phase_steps >= TIMEOUT[p]:
+            if self.yawed != self.yaw:
+                self.yawed = float(np.clip(self.yaw, self.yawed - POUR_SPEED, self.yawed + POUR_SPEED))
+                self.quat = _quat(_rot_z(self.yawed) @ self.grasp_rot)
+            arrived = self._goto(state, self.pivot + self.hand_from_pivot, SPEED[p])
+            if (arrived and self.yawed == self.yaw) or self.phase_steps >= TIMEOUT[p]:
+                if self.yaw:
+                    self.grasp_rot = _rot_z(self.yaw) @ self.grasp_rot
                 self.phase, self.phase_steps = "tilt", 0
         elif p == "tilt":
             self.tilt = min(POUR_ANGLE, self.tilt + POUR_SPEED)
