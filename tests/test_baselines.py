@@ -145,6 +145,75 @@ def test_behavior_cloning_reduces_its_loss_and_its_policy_runs(demos, tmp_path):
     _assert_same_episode(_run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))[0], first)
 
 
+def test_the_phased_head_reproduces_a_phase_switch_on_a_synthetic_trajectory():
+    """A trajectory whose action jumps where a state feature crosses a threshold (as the push
+    experts' do on arriving at a waypoint): the phased head, trained on it, switches phase at
+    the step it should and acts as labelled on both sides."""
+    import torch
+    import torch.nn.functional as F
+
+    from vglb.baselines.experts import STATE_IN
+    from vglb.baselines.policies import ImagePolicy, action_loss
+
+    torch.manual_seed(0)
+    T, switch = 100, 60
+    t = np.arange(T)
+    x = np.zeros((T, STATE_IN), np.float32)
+    x[:, 0] = np.maximum(0.3 * (1 - t / switch), 0.0) + 0.01  # distance to the waypoint, 1 cm once there
+    x[:, 1] = np.where(t >= switch, (t - switch) / 40.0, 0.0)  # the object's progress once pushed
+    phase = np.where(x[:, 0] > 0.0101, 0, 2)  # "above" until it arrives, then "push"
+    acts = np.array([[0.8, -0.4, -0.6, 1.0, 0.0], [0, 0, 0, 0, 0], [0.2, 0.5, 0.0, 0.0, 1.0], [0, 0, 0, 0, 0]], np.float32)
+    y = acts[phase]
+    model = ImagePolicy(head="phased")
+    model.norm.fit(x)
+    kp = torch.zeros(T, 64)
+    xs, ys, ph = torch.as_tensor(x), torch.as_tensor(y), torch.as_tensor(phase)
+    opt = torch.optim.Adam(model.mlp.parameters(), lr=1e-3)
+    for _ in range(600):
+        logits, actions = model.outputs(xs, kp)
+        loss = action_loss(actions[torch.arange(T), ph], ys) + F.cross_entropy(logits, ph)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    with torch.no_grad():
+        logits, _ = model.outputs(xs, kp)
+        acted = model(xs, kp).numpy()
+    first = int(np.argmax(phase == 2))
+    assert first == switch  # the synthetic switch is where it was built
+    predicted = logits.argmax(1).numpy()
+    assert (predicted[:first - 1] == 0).all() and (predicted[first + 1:] == 2).all(), predicted
+    far = np.abs(t - first) >= 2
+    assert np.abs(acted - y)[far].max() < 0.05
+    jump = acted[first + 2] - acted[first - 2]
+    np.testing.assert_allclose(jump, y[first] - y[first - 1], atol=0.1)  # a jump, not a blend
+
+
+def test_demos_repeat_per_config_with_phases_and_can_perturb_their_execution(tmp_path):
+    from vglb.baselines.bc import DemosJob, collect_demos, load_demos, train_bc
+    from vglb.baselines.experts import MEMORYLESS_SCALE, PHASES
+    from vglb.baselines.policies import load_policy
+    from vglb.jobs import Runner
+    from vglb.objects.catalogue import catalogue
+
+    bowl = [c for c in catalogue("push", "train") if c.category == "bowl"][:1]
+    job = dict(out=str(tmp_path / "d"), tries=2, memoryless=True, noise=0.005, runner=Runner(workers=1))
+    s = collect_demos(DemosJob(**job, repeats=2), bowl, progress=False)
+    assert s["demos"] + s["no_demo"] == 2 and s["demos"] >= 1
+    assert (tmp_path / "d" / f"{bowl[0].id}_1.npz").exists() or s["no_demo"]
+    s = collect_demos(DemosJob(**job, repeats=3), bowl, progress=False)  # more repeats: adds the third
+    assert s["demos"] + s["no_demo"] == 3
+    d = load_demos(tmp_path / "d", "front")
+    seeds = {json.loads(str(np.load(f)["meta"]))["seed"] for f in (tmp_path / "d").glob("*.npz")}
+    assert len(seeds) == s["demos"]  # each from seeds of its own
+    assert d["phases"].shape == d["labels"].shape[:2] and set(np.unique(d["phases"])) <= set(range(len(PHASES)))
+    assert PHASES.index("push") in d["phases"] and np.abs(d["labels"]).max() <= 1
+    with pytest.raises(VglbError, match="other settings"):  # the noise is part of what the demos are
+        collect_demos(DemosJob(**{**job, "noise": 0.0}), bowl, progress=False)
+    train_bc(tmp_path / "d", tmp_path / "bc.pt", epochs=1, batch=8, head="phased", log=lambda _: None)
+    payload = load_policy(tmp_path / "bc.pt")[2]
+    assert payload["train_args"]["action_scale"] == MEMORYLESS_SCALE and payload["train_args"]["head"] == "phased"
+
+
 def test_demos_and_policies_of_an_older_action_space_are_refused(demos, tmp_path):
     from vglb.baselines.bc import load_demos, train_bc
     from vglb.baselines.policies import load_policy

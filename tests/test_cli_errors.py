@@ -79,6 +79,8 @@ CASES = [
     (["train-behavior", "--task", "push", "--subset", "can", "--iterations", "0", "--out", "lib.json"], "--iterations"),
     (["demos", "--task", "push", "--workers", "0", "--out", "d"], "--workers"),
     (["demos", "--task", "push", "--tries", "0", "--out", "d"], "--tries"),
+    (["demos", "--task", "push", "--repeats", "0", "--out", "d"], "--repeats"),
+    (["demos", "--task", "push", "--noise", "0.5", "--out", "d"], "--noise"),
     (["evaluate", "--task", "grasp", "--selector", S, "--workers", "-2", "--out", "e"], "--workers"),
     (["evaluate", "--task", "grasp", "--selector", S, "--videos", "-1", "--out", "e"], "--videos"),
     (["evaluate", "--task", "grasp", "--selector", S, "--spread", "5", "--limit", "3", "--out", "e"], "--spread"),

@@ -3,7 +3,10 @@ with camera frames, and the policy fitted to them.
 
 Each demonstration stores the frames of two cameras: the paper's front (0 deg) view and one
 random view inside the training ranges, so single-view and multi-view training (Table 3) use
-the same demos. Loss 1.0 L2 + 0.1 L1 on the action + 0.1 L2 on the object position.
+the same demos, and the expert's phase at each step (for the phased head). `repeats` demos per
+config (the paper's 9,225 are 15 for each of its 615 training configs), each from rollout
+seeds of its own. Loss 1.0 L2 + 0.1 L1 on the action + 0.1 L2 on the object position (the
+phased head adds the cross-entropy of the phase, its action loss on the demo's phase).
 """
 from __future__ import annotations
 
@@ -17,11 +20,11 @@ import torch
 import torch.nn.functional as F
 from tqdm import tqdm
 
-from vglb.baselines.experts import IMAGE_EVERY, STATE_IN, expert_name, run_episode
+from vglb.baselines.experts import IMAGE_EVERY, STATE_IN, expert_name, label_scale, run_episode
 from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, action_loss, image_tensor, save_policy
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
-from vglb.errors import VglbError, check_int
+from vglb.errors import VglbError, check_float, check_int
 from vglb.jobs import Runner, torch_device
 from vglb.objects.catalogue import SPLITS, Config, catalogue
 from vglb.paths import atomic_path, refuse_foreign_dir
@@ -32,8 +35,13 @@ from vglb.world import WORLD_VERSION
 DEMO_REPEAT = 2000    # rollout seeds of demonstrations: repeat indices no labels or evaluation use
 VIEW_KINDS = ("front", "random")
 MANIFEST, DEMOS_FORMAT = "demos.json", "vglb-demos"  # the job's settings, written first: the directory's mark
-DEMOS_VERSION = 2  # 2: labels in the action space of policy version 2 (whole wrist yaw, 0.25 m steps)
-NO_DEMO = "no_demo.json"  # the configs no expert succeeded on
+DEMOS_VERSION = 3  # 2: labels in the action space of policy version 2 (whole wrist yaw, 0.25 m steps); 3: phases
+NO_DEMO = "no_demo.json"  # the demos (file stems) no expert succeeded in
+
+
+def demo_stem(config_id: str, repeat: int) -> str:
+    """A demo's file stem: the config id for the first, then <id>_<repeat>."""
+    return config_id if repeat == 0 else f"{config_id}_{repeat}"
 
 
 def _demo_job(job: dict) -> dict:
@@ -47,29 +55,37 @@ def _demo_job(job: dict) -> dict:
         return (np.stack([o["rgb"] for o in obs]),
                 np.stack([np.round(o["depth"] * 1000).clip(0, 65535).astype(np.uint16) for o in obs]))
 
-    tried = []
+    tried, repeat = [], job["repeat"]
     for name in (expert_name(cfg), "p24_general"):
         for k in range(job["tries"]):
-            seed = rollout_seed(cfg.id, name, DEMO_REPEAT + k)
-            ep = run_episode(env, cfg, seed, make_behavior("push", name), frame=frame)
+            seed = rollout_seed(cfg.id, name, DEMO_REPEAT + repeat * job["tries"] + k)
+            ep = run_episode(env, cfg, seed, make_behavior("push", name), frame=frame, memoryless=job["memoryless"],
+                             noise=job["noise"])
             tried.append(name)
             if ep["success"] and len(ep["inputs"]) % IMAGE_EVERY == 0:
-                return {"config_id": cfg.id, "expert": name, "seed": seed, "tries": len(tried),
-                        "inputs": ep["inputs"], "labels": ep["labels"], "objects": ep["objects"],
+                return {"config_id": cfg.id, "repeat": repeat, "expert": name, "seed": seed, "tries": len(tried),
+                        "inputs": ep["inputs"], "labels": ep["labels"], "objects": ep["objects"], "phases": ep["phases"],
                         "rgb": np.stack([f[0] for f in ep["frames"]]), "depth_mm": np.stack([f[1] for f in ep["frames"]]),
                         "views": [v.to_dict() for v in views]}
-    return {"config_id": cfg.id, "expert": None, "tries": len(tried)}
+    return {"config_id": cfg.id, "repeat": repeat, "expert": None, "tries": len(tried)}
 
 
 @dataclass(frozen=True)
 class DemosJob:
-    """What `vglb demos` does: one successful expert demonstration per push config of `split`
-    (or of its first `limit`), up to `tries` rollouts of each expert."""
+    """What `vglb demos` does: `repeats` successful expert demonstrations per push config of
+    `split` (or of its first `limit`), up to `tries` rollouts of each expert for each.
+    `memoryless`: the experts act (and label) with their phase read off the state
+    (PushController.memoryless_act), so that each label is a function of what a policy sees.
+    `noise` (m): the executed targets are perturbed by that much per axis, the labels not
+    (experts.run_episode)."""
 
     out: str
     split: str = "train"
     limit: int | None = None
     tries: int = 3
+    repeats: int = 1
+    memoryless: bool = False
+    noise: float = 0.0
     runner: Runner = Runner()
 
     def __post_init__(self):
@@ -78,20 +94,22 @@ class DemosJob:
         if self.limit is not None:
             check_int("--limit", self.limit, 1)
         check_int("--tries", self.tries, 1, 20)
+        check_int("--repeats", self.repeats, 1, 100)
+        check_float("--noise", self.noise, 0.0, 0.05)
 
     def configs(self) -> list:
         return catalogue("push", self.split)[:self.limit]
 
 
 def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = True) -> dict:
-    """One successful expert demonstration per config (front + one random view per frame),
-    each in its own file OUT/<config id>.npz: run again to resume. `configs`: instead of the
-    job's (a chosen few). Returns a summary."""
+    """`repeats` successful expert demonstrations per config (front + one random view per
+    frame), each in its own file OUT/<demo_stem>.npz: run again to resume (or with more
+    repeats to add to them). `configs`: instead of the job's (a chosen few). Returns a summary."""
     out = Path(job.out)
     refuse_foreign_dir(out, MANIFEST, "a demonstrations directory")
     out.mkdir(parents=True, exist_ok=True)
     manifest = {"format": DEMOS_FORMAT, "version": DEMOS_VERSION, "world": WORLD_VERSION, "split": job.split,
-                "tries": job.tries}
+                "tries": job.tries, "memoryless": job.memoryless, "noise": job.noise}
     if (out / MANIFEST).exists():
         try:
             old = json.loads((out / MANIFEST).read_text())
@@ -108,49 +126,47 @@ def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = T
         failed = set(json.loads(failed_file.read_text())) if failed_file.exists() else set()
     except (json.JSONDecodeError, UnicodeDecodeError, TypeError) as err:
         raise VglbError(f"{failed_file} is damaged ({err}); use a new --out or remove the directory") from err
-    jobs = [{"config": c.to_dict(), "tries": job.tries} for c in configs
-            if not (out / f"{c.id}.npz").exists() and c.id not in failed]
+    # repeat-major: an interrupted collection holds whole rounds of the configs
+    wanted = [(r, c) for r in range(job.repeats) for c in configs]
+    jobs = [{"config": c.to_dict(), "tries": job.tries, "repeat": r, "memoryless": job.memoryless, "noise": job.noise}
+            for r, c in wanted
+            if not (out / f"{demo_stem(c.id, r)}.npz").exists() and demo_stem(c.id, r) not in failed]
     t0 = time.perf_counter()
-    bar = tqdm(total=len(configs), initial=len(configs) - len(jobs), unit="demo", disable=not progress)
+    bar = tqdm(total=len(wanted), initial=len(wanted) - len(jobs), unit="demo", disable=not progress)
     for r in job.runner.map(_demo_job, jobs):
+        stem = demo_stem(r["config_id"], r["repeat"])
         if r["expert"] is None:
-            failed.add(r["config_id"])
+            failed.add(stem)
             with atomic_path(failed_file) as tmp:
                 Path(tmp).write_text(json.dumps(sorted(failed)))
         else:
-            meta = {k: r[k] for k in ("config_id", "expert", "seed", "tries", "views")}
-            with atomic_path(out / f"{r['config_id']}.npz") as tmp:
+            meta = {k: r[k] for k in ("config_id", "repeat", "expert", "seed", "tries", "views")}
+            with atomic_path(out / f"{stem}.npz") as tmp:
                 with open(tmp, "wb") as f:
                     np.savez_compressed(f, inputs=r["inputs"], labels=r["labels"], objects=r["objects"], rgb=r["rgb"],
-                                        depth_mm=r["depth_mm"], meta=json.dumps(meta))
+                                        depth_mm=r["depth_mm"], phases=r["phases"], meta=json.dumps(meta))
         bar.update(1)
     bar.close()
     return {"demos": len(list(out.glob("*.npz"))), "no_demo": len(failed), "seconds": round(time.perf_counter() - t0, 1)}
 
 
-def load_demos(directory, view: str):
-    """Stacked demonstrations of one camera: inputs [N, T, 21], labels [N, T, 5], objects [N, F, 3]
-    (the object's position at each frame), rgb [N, F, H, W, 3] uint8 and depth_mm [N, F, H, W]
-    uint16 (kept so until a batch needs them), config_ids."""
+def load_demos(directory, view: str, pick=None):
+    """Stacked demonstrations of one camera: inputs [N, T, 21], labels [N, T, 5], phases [N, T]
+    (int8, PHASES), objects [N, F, 3] (the object's position at each frame), rgb [N, F, H, W, 3]
+    uint8 and depth_mm [N, F, H, W] uint16 (kept so until a batch needs them), config_ids.
+    `pick`: indices into the directory's demos in name order, loaded in that order (all: None;
+    at 2 MB a demo and camera, 9,225 do not fit this machine's memory)."""
     if view not in VIEW_KINDS:
         raise VglbError(f"unknown demo view {view!r}; choose one of: {', '.join(VIEW_KINDS)}")
-    files = sorted(Path(directory).glob("*.npz"))
-    if not files:
-        raise VglbError(f"no demonstrations in {directory}; collect them with 'vglb demos --task push --out {directory}'")
-    try:
-        made = json.loads((Path(directory) / MANIFEST).read_text())
-    except (OSError, ValueError) as err:
-        raise VglbError(f"{directory} has no readable {MANIFEST} ({err}); make the demonstrations with 'vglb demos'") from err
-    if made.get("version") != DEMOS_VERSION or made.get("world") != WORLD_VERSION:
-        raise VglbError(f"{directory} holds demonstrations of version {made.get('version')}, world {made.get('world', 1)}; "
-                        f"this vglb trains on version {DEMOS_VERSION}, world {WORLD_VERSION}: make them again with "
-                        "'vglb demos' into a new --out")
+    files = demo_files(directory)
+    if pick is not None:
+        files = [files[i] for i in pick]
     v = VIEW_KINDS.index(view)
-    keys = {"inputs": [], "labels": [], "objects": [], "rgb": [], "depth_mm": [], "config_ids": []}
+    keys = {"inputs": [], "labels": [], "phases": [], "objects": [], "rgb": [], "depth_mm": [], "config_ids": []}
     for f in files:
         try:
             with np.load(f) as z:
-                for k in ("inputs", "labels", "objects"):
+                for k in ("inputs", "labels", "phases", "objects"):
                     keys[k].append(z[k])
                 keys["rgb"].append(z["rgb"][:, v])
                 keys["depth_mm"].append(z["depth_mm"][:, v])
@@ -164,21 +180,41 @@ def load_demos(directory, view: str):
     return {k: (np.stack(v_) if k != "config_ids" else v_) for k, v_ in keys.items()}
 
 
+def demo_files(directory) -> list[Path]:
+    """The demonstrations in `directory`, in name order, once its manifest says this vglb made them."""
+    files = sorted(Path(directory).glob("*.npz"))
+    if not files:
+        raise VglbError(f"no demonstrations in {directory}; collect them with 'vglb demos --task push --out {directory}'")
+    try:
+        made = json.loads((Path(directory) / MANIFEST).read_text())
+    except (OSError, ValueError) as err:
+        raise VglbError(f"{directory} has no readable {MANIFEST} ({err}); make the demonstrations with 'vglb demos'") from err
+    if made.get("version") != DEMOS_VERSION or made.get("world") != WORLD_VERSION:
+        raise VglbError(f"{directory} holds demonstrations of version {made.get('version')}, world {made.get('world', 1)}; "
+                        f"this vglb trains on version {DEMOS_VERSION}, world {WORLD_VERSION}: make them again with "
+                        "'vglb demos' into a new --out")
+    return files
+
+
 def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 32, lr: float = 1e-3,
              seed: int = 0, val_fraction: float = 0.1, max_demos: int | None = None, device: str = "auto",
-             log=print) -> dict:
-    """Behavior cloning of Abstract 3D + Image on the demos of one camera kind; best validation
-    epoch kept. `device`: where the network trains (vglb.jobs.torch_device); saved on the CPU."""
+             head: str = "paper", log=print) -> dict:
+    """Behavior cloning of Abstract 3D + Image on the demos of one camera kind (`max_demos`
+    drawn with `seed`: a smaller number takes a prefix of a larger one's), with the paper's or
+    the phased head; best validation epoch kept. `device`: where the network trains
+    (vglb.jobs.torch_device); saved on the CPU."""
     dev = torch_device(device)
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
-    d = load_demos(demos_dir, view)
-    n = len(d["inputs"]) if max_demos is None else min(max_demos, len(d["inputs"]))
-    order = rng.permutation(len(d["inputs"]))[:n]
+    n_all = len(demo_files(demos_dir))
+    scale = label_scale(json.loads((Path(demos_dir) / MANIFEST).read_text())["memoryless"])
+    n = n_all if max_demos is None else min(max_demos, n_all)
+    d = load_demos(demos_dir, view, pick=rng.permutation(n_all)[:n])
+    order = np.arange(n)
     n_val = max(1, int(round(n * val_fraction))) if n >= 4 else 0
     val, train = order[:n_val], order[n_val:]
-    model = ImagePolicy()
+    model = ImagePolicy(head=head)
     model.norm.fit(d["inputs"][train].reshape(-1, STATE_IN))
     obj_norm = Normaliser(3).fit(d["objects"][train].reshape(-1, 3)).to(dev)
     model.to(dev)
@@ -192,10 +228,19 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
         kp = model.keypoints(img)
         steps = (k[:, None] * IMAGE_EVERY + np.arange(IMAGE_EVERY)[None]).reshape(-1)
         rows = np.repeat(i, IMAGE_EVERY)
-        pred = model(torch.as_tensor(d["inputs"][rows, steps], device=dev), kp.repeat_interleave(IMAGE_EVERY, 0))
-        a = action_loss(pred, torch.as_tensor(d["labels"][rows, steps], device=dev))
+        inputs, held = torch.as_tensor(d["inputs"][rows, steps], device=dev), kp.repeat_interleave(IMAGE_EVERY, 0)
+        labels = torch.as_tensor(d["labels"][rows, steps], device=dev)
+        if head == "paper":
+            acted = model(inputs, held)
+            fit = action_loss(acted, labels)
+        else:  # the phase's cross-entropy, and the action loss of the demo's phase
+            phase = torch.as_tensor(d["phases"][rows, steps], dtype=torch.long, device=dev)
+            logits, actions = model.outputs(inputs, held)
+            fit = action_loss(actions[torch.arange(len(phase)), phase], labels) + F.cross_entropy(logits, phase)
+            acted = actions[torch.arange(len(phase)), logits.argmax(1)]
         aux = F.mse_loss(model.aux(kp), obj_norm(torch.as_tensor(d["objects"][i, k], device=dev)))
-        return a + 0.1 * aux, a, aux
+        # the loss of the action the policy would take: the validation measure of either head
+        return fit + 0.1 * aux, action_loss(acted.detach(), labels)
 
     history, best, best_state, t0 = [], None, None, time.process_time()
     for epoch in range(epochs):
@@ -203,7 +248,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
         perm = rng.permutation(len(frames))
         losses = []
         for b in range(0, len(perm), batch):
-            loss, _, _ = batch_loss([frames[j] for j in perm[b:b + batch]])
+            loss, _ = batch_loss([frames[j] for j in perm[b:b + batch]])
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -219,7 +264,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
             best, best_state = history[-1]["val_action_loss"], {k: v.clone() for k, v in model.state_dict().items()}
     model.load_state_dict(best_state)
     model.cpu()
-    args = {"demos": str(demos_dir), "view": view, "epochs": epochs, "batch": batch, "lr": lr, "seed": seed,
+    args = {"demos": str(demos_dir), "view": view, "head": head, "action_scale": scale, "epochs": epochs, "batch": batch, "lr": lr, "seed": seed,
             "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "image", model, args, history)
     return {"model": model, "history": history, **args}

@@ -16,7 +16,7 @@ import time
 import numpy as np
 import torch
 
-from vglb.baselines.experts import expert_name, policy_input, run_episode, to_pose
+from vglb.baselines.experts import MEMORYLESS_SCALE, expert_name, policy_input, run_episode, to_pose
 from vglb.baselines.policies import IMAGE_SIZE, ContextPolicy, action_loss, context_code, save_policy
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
@@ -52,7 +52,7 @@ def train_dagger(selector_path, out, configs: list, iterations: int = 20, episod
             def act(state, t, code=code):
                 with torch.no_grad():
                     a = model(torch.as_tensor(policy_input(state))[None], code[None])[0].numpy()
-                return to_pose(a, state)
+                return to_pose(a, state, MEMORYLESS_SCALE)
 
             ep = run_episode(env, cfg, rollout_seed(cfg.id, "dagger", it * 1000 + e), make_behavior("push", expert_name(cfg)),
                              act=act, beta=beta, memoryless=True)
@@ -78,6 +78,6 @@ def train_dagger(selector_path, out, configs: list, iterations: int = 20, episod
         log(json.dumps(history[-1]))
     args = {"selector": str(selector_path), "iterations": iterations, "episodes": episodes,
             "steps_per_iter": steps_per_iter, "batch": batch, "lr": lr, "n_views": n_views, "seed": seed,
-            "configs": len(configs), "cpu_seconds": round(time.process_time() - t0, 1)}
+            "configs": len(configs), "action_scale": MEMORYLESS_SCALE, "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "context", model, args, history, selector=payload)
     return {"model": model, "history": history, **args}

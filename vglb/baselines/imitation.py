@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from vglb.baselines.bc import VIEW_KINDS, train_bc
+from vglb.baselines.policies import HEADS
 from vglb.baselines.dagger import train_dagger
 from vglb.errors import VglbError, check_int
 from vglb.jobs import DEVICES
@@ -19,7 +20,7 @@ KINDS = ("bc", "dagger")
 @dataclass(frozen=True)
 class TrainPolicyJob:
     """What `vglb train-policy` does. bc: Abstract 3D + Image from `demos` (the camera `view`),
-    `epochs` epochs, the first `limit` demos; dagger: Contextual 3D on `selector`'s 3D code,
+    with the paper's or the phased `head`, `epochs` epochs, `limit` demos (drawn with `seed`); dagger: Contextual 3D on `selector`'s 3D code,
     `iterations` x `episodes` rollouts on the first `limit` training configs. `device`: where
     BC's image network trains; DAgger's small MLP trains on the CPU between its rollouts."""
 
@@ -27,6 +28,7 @@ class TrainPolicyJob:
     out: str
     demos: str | None = None
     view: str = "front"
+    head: str = "paper"
     epochs: int = 8
     selector: str | None = None
     iterations: int = 20
@@ -44,6 +46,8 @@ class TrainPolicyJob:
             raise VglbError("--kind dagger needs --selector CKPT (a push selector: vglb train --task push)")
         if self.view not in VIEW_KINDS:
             raise VglbError(f"unknown demo view {self.view!r}; choose one of: {', '.join(VIEW_KINDS)}")
+        if self.head not in HEADS:
+            raise VglbError(f"unknown policy head {self.head!r}; choose one of: {', '.join(HEADS)}")
         check_int("--epochs", self.epochs, 1)
         check_int("--iterations", self.iterations, 1)
         check_int("--episodes", self.episodes, 1)
@@ -57,6 +61,6 @@ class TrainPolicyJob:
 def train_policy(job: TrainPolicyJob, log=print) -> dict:
     if job.kind == "bc":
         return train_bc(job.demos, job.out, view=job.view, epochs=job.epochs, seed=job.seed, max_demos=job.limit,
-                        device=job.device, log=log)
+                        device=job.device, head=job.head, log=log)
     return train_dagger(job.selector, job.out, catalogue("push", "train")[:job.limit], iterations=job.iterations,
                         episodes=job.episodes, seed=job.seed, log=log)

@@ -3,7 +3,10 @@
 Abstract 3D + Image (E.4, "image" kind): a 128 x 128 RGB-D camera frame every IMAGE_EVERY
 control steps (the policy holds the last frame in between); 4 conv layers, a spatial softmax
 (keypoints), an auxiliary head predicting the object position from the keypoints, keypoints +
-state through 3 fully connected layers. Contextual 3D (E.5, "context" kind): multi-view RGB-D
+state through 3 fully connected layers. Its head is the paper's (`head="paper"`: one action)
+or phased (`"phased"`: the logits of the expert's phase, vglb.baselines.experts.PHASES, and an
+action for each; it acts with the likeliest phase's), which does not average the actions of
+phases that meet at the same state (the experts are phase machines whose action jumps there). Contextual 3D (E.5, "context" kind): multi-view RGB-D
 observed once at the start, encoded by a push selector's frozen 3D encoder (its code is the
 context), code + state through an MLP 64/32.
 """
@@ -16,7 +19,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from vglb.baselines.experts import ACTION_DIM, IMAGE_EVERY, STATE_IN, policy_input, to_pose
+from vglb.baselines.experts import ACTION_DIM, ACTION_SCALE, IMAGE_EVERY, PHASES, STATE_IN, policy_input, to_pose
 from vglb.behaviors.base import VisualPolicy
 from vglb.errors import VglbError
 from vglb.paths import read_checkpoint, write_checkpoint
@@ -49,18 +52,25 @@ class Normaliser(nn.Module):
         return (x - self.mean) / self.std
 
 
+HEADS = ("paper", "phased")
+
+
 class ImagePolicy(nn.Module):
     """Abstract 3D + Image: conv x 4 -> spatial softmax -> (object-position head) + state -> FC x 3."""
 
-    def __init__(self, channels: int = 32, hidden: int = 256):
+    def __init__(self, channels: int = 32, hidden: int = 256, head: str = "paper"):
         super().__init__()
+        if head not in HEADS:
+            raise VglbError(f"unknown policy head {head!r}; choose one of: {', '.join(HEADS)}")
+        self.head = head
         c = channels
         self.conv = nn.Sequential(nn.Conv2d(4, c, 5, 2, 2), nn.ReLU(), nn.Conv2d(c, c, 3, 2, 1), nn.ReLU(),
                                   nn.Conv2d(c, c, 3, 2, 1), nn.ReLU(), nn.Conv2d(c, c, 3, 1, 1))
         self.aux = nn.Linear(2 * c, 3)
         self.norm = Normaliser(STATE_IN)
+        out = ACTION_DIM if head == "paper" else len(PHASES) * (1 + ACTION_DIM)
         self.mlp = nn.Sequential(nn.Linear(2 * c + STATE_IN, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(),
-                                 nn.Linear(hidden, ACTION_DIM), nn.Tanh())
+                                 nn.Linear(hidden, out), *([nn.Tanh()] if head == "paper" else []))
 
     def keypoints(self, images: torch.Tensor) -> torch.Tensor:
         """[B, 4, H, W] -> [B, 2C]: each channel's expected image position under its softmax."""
@@ -70,8 +80,17 @@ class ImagePolicy(nn.Module):
         ys, xs = torch.linspace(-1, 1, H, device=h.device), torch.linspace(-1, 1, W, device=h.device)
         return torch.cat([(p.sum(2) * xs).sum(-1), (p.sum(3) * ys).sum(-1)], 1)
 
+    def outputs(self, inputs: torch.Tensor, keypoints: torch.Tensor):
+        """Phased head: (phase logits [B, P], each phase's action [B, P, ACTION_DIM])."""
+        h = self.mlp(torch.cat([keypoints, self.norm(inputs)], 1))
+        P = len(PHASES)
+        return h[:, :P], torch.tanh(h[:, P:]).view(-1, P, ACTION_DIM)
+
     def forward(self, inputs: torch.Tensor, keypoints: torch.Tensor) -> torch.Tensor:
-        return self.mlp(torch.cat([keypoints, self.norm(inputs)], 1))
+        if self.head == "paper":
+            return self.mlp(torch.cat([keypoints, self.norm(inputs)], 1))
+        logits, actions = self.outputs(inputs, keypoints)
+        return actions[torch.arange(len(actions)), logits.argmax(1)]
 
 
 class ContextPolicy(nn.Module):
@@ -119,7 +138,7 @@ def load_policy(path) -> tuple:
         selector = selector_from_payload(payload["selector"], path, task="push")[0]
         model = ContextPolicy(selector.cfg.code)
     else:
-        model = ImagePolicy()
+        model = ImagePolicy(head=payload["train_args"].get("head", "paper"))
     model.load_state_dict(payload["state_dict"])
     model.eval()
     return model, selector, payload
@@ -134,6 +153,7 @@ class ImitationPolicy(VisualPolicy):
     def __init__(self, loaded: tuple, name: str = "policy"):
         self.model, self.selector, payload = loaded
         self.kind, self.name = payload["kind"], name
+        self.scale = payload["train_args"].get("action_scale", ACTION_SCALE)  # m per unit of its step
 
     def params(self) -> dict:
         return {"kind": self.kind}
@@ -150,4 +170,4 @@ class ImitationPolicy(VisualPolicy):
                 self.feature = self.model.keypoints(image_tensor(o["rgb"], o["depth"])[None])
             a = self.model(torch.as_tensor(policy_input(state))[None], self.feature)[0].numpy()
         self.t += 1
-        return to_pose(a, state)
+        return to_pose(a, state, self.scale)

@@ -146,22 +146,25 @@ class PushController(Behavior):
         remembered (DAgger's labeller: a learner can only imitate labels that are a function of
         what it sees). Pushes when the hand is at contact height behind the object on the line
         to the goal, descends when it is over the start point, else goes over the start point;
-        transit targets lead the hand by at most MEMORYLESS_LEAD. Overwrites the running
-        controller's command and plan: use one controller for one kind of acting."""
+        transit targets lead the hand by at most MEMORYLESS_LEAD; `phase` says which of these it
+        did. Overwrites the running controller's command, plan and phase: use one controller
+        for one kind of acting."""
         u, g = self._direction(state), state.gripper_pos
         self._plan(state)
         _, along = self._off_line(state, u)
         near = along >= -(self._reach(state, u) + self.p["standoff"] + 0.08)
         self.cmd = g.copy()
         if np.linalg.norm(state.goal[:2] - state.object_pos[:2]) <= self.p["stop"]:
-            pass  # hold
+            self.phase = "hold"
         elif abs(g[2] - self.z_push) < 0.03 and near and self._on_line(state, u):
             # the remembered command runs ahead of a lagging hand up to LEAD: start it ahead
+            self.phase = "push"
             self.cmd[:2] = g[:2] + min(LEAD, 3 * self.p["speed"]) * u
             self._push_step(state, u)
         else:
             over = np.array([self.start[0], self.start[1], self.z_safe])
-            goal = self.start if np.linalg.norm(g[:2] - self.start[:2]) < 0.02 else over
+            self.phase = "down" if np.linalg.norm(g[:2] - self.start[:2]) < 0.02 else "above"
+            goal = self.start if self.phase == "down" else over
             d = goal - g
             n = np.linalg.norm(d)
             self.cmd = g + (d if n <= MEMORYLESS_LEAD else d * (MEMORYLESS_LEAD / n))

@@ -10,13 +10,20 @@ def add_arguments(p) -> None:
     p.add_argument("--split", choices=SPLITS, default=DemosJob.split)
     p.add_argument("--out", required=True, help="directory, one file per config (run again to resume)")
     p.add_argument("--tries", type=int, default=DemosJob.tries, help="rollouts of each expert before giving up on a config")
+    p.add_argument("--repeats", type=int, default=DemosJob.repeats,
+                   help="demonstrations per config, each from seeds of its own (the paper: 15); more, run again, adds to them")
+    p.add_argument("--memoryless", action="store_true",
+                   help="the experts act with their phase read off the state: every label a function of what a policy sees")
+    p.add_argument("--noise", type=float, default=DemosJob.noise,
+                   help="m: perturb the executed targets by this per axis, the labels not (they show the way back)")
     p.add_argument("--limit", type=int, help="only the first N configs of the split")
     add_runner(p)
 
 
 def run(args) -> None:
     job = DemosJob(out=str(output_dir(args.out)), split=args.split, limit=args.limit, tries=args.tries,
+                   repeats=args.repeats, memoryless=args.memoryless, noise=args.noise,
                    runner=runner(args))
     s = collect_demos(job)
-    print(f"{args.out}: {s['demos']} demonstrations, {s['no_demo']} configs without a successful one "
+    print(f"{args.out}: {s['demos']} demonstrations, {s['no_demo']} without a successful one "
           f"({s['seconds']:.0f} s)")

@@ -13,18 +13,20 @@ def add_arguments(p) -> None:
     p.add_argument("--demos", help="bc: demonstrations directory (vglb demos)")
     p.add_argument("--view", choices=("front", "random"), default=D.view,
                    help="bc: train on the front camera (single view) or a random camera per demo (multi-view)")
+    p.add_argument("--head", choices=("paper", "phased"), default=D.head,
+                   help="bc: the paper's action head, or a phase classifier with an action per phase")
     p.add_argument("--epochs", type=int, default=D.epochs, help="bc")
     p.add_argument("--selector", help="dagger: the push selector whose 3D encoder gives the context")
     p.add_argument("--iterations", type=int, default=D.iterations, help="dagger")
     p.add_argument("--episodes", type=int, default=D.episodes, help="dagger: rollouts per iteration")
-    p.add_argument("--limit", type=int, help="only the first N demos (bc) or training configs (dagger)")
+    p.add_argument("--limit", type=int, help="only N demos, drawn with --seed (bc), or the first N training configs (dagger)")
     p.add_argument("--seed", type=int, default=D.seed)
     add_device(p)
 
 
 def run(args) -> None:
     out = output_file(args.out)
-    job = TrainPolicyJob(kind=args.kind, out=str(out), demos=args.demos, view=args.view, epochs=args.epochs,
+    job = TrainPolicyJob(kind=args.kind, out=str(out), demos=args.demos, view=args.view, head=args.head, epochs=args.epochs,
                          selector=args.selector, iterations=args.iterations, episodes=args.episodes, limit=args.limit,
                          seed=args.seed, device=args.device)
     r = train_policy(job)
