@@ -21,7 +21,7 @@ import torch.nn.functional as F
 from tqdm import tqdm
 
 from vglb.baselines.experts import IMAGE_EVERY, STATE_IN, expert_name, label_scale, run_episode
-from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, action_loss, image_tensor, save_policy
+from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, fit_loss, image_tensor, save_policy
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
 from vglb.errors import VglbError, check_float, check_int
@@ -230,17 +230,11 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
         rows = np.repeat(i, IMAGE_EVERY)
         inputs, held = torch.as_tensor(d["inputs"][rows, steps], device=dev), kp.repeat_interleave(IMAGE_EVERY, 0)
         labels = torch.as_tensor(d["labels"][rows, steps], device=dev)
-        if head == "paper":
-            acted = model(inputs, held)
-            fit = action_loss(acted, labels)
-        else:  # the phase's cross-entropy, and the action loss of the demo's phase
-            phase = torch.as_tensor(d["phases"][rows, steps], dtype=torch.long, device=dev)
-            logits, actions = model.outputs(inputs, held)
-            fit = action_loss(actions[torch.arange(len(phase)), phase], labels) + F.cross_entropy(logits, phase)
-            acted = actions[torch.arange(len(phase)), logits.argmax(1)]
+        phases = torch.as_tensor(d["phases"][rows, steps], dtype=torch.long, device=dev)
+        fit, acted = fit_loss(model, inputs, held, labels, phases)
         aux = F.mse_loss(model.aux(kp), obj_norm(torch.as_tensor(d["objects"][i, k], device=dev)))
-        # the loss of the action the policy would take: the validation measure of either head
-        return fit + 0.1 * aux, action_loss(acted.detach(), labels)
+        # the loss of the action the policy takes: the validation measure of either head
+        return fit + 0.1 * aux, acted
 
     history, best, best_state, t0 = [], None, None, time.process_time()
     for epoch in range(epochs):

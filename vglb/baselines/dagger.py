@@ -17,7 +17,7 @@ import numpy as np
 import torch
 
 from vglb.baselines.experts import MEMORYLESS_SCALE, expert_name, policy_input, run_episode, to_pose
-from vglb.baselines.policies import IMAGE_SIZE, ContextPolicy, action_loss, context_code, save_policy
+from vglb.baselines.policies import IMAGE_SIZE, ContextPolicy, context_code, fit_loss, save_policy
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
 from vglb.errors import VglbError
@@ -27,18 +27,20 @@ from vglb.tasks import cached_env
 
 
 def train_dagger(selector_path, out, configs: list, iterations: int = 20, episodes: int = 15, steps_per_iter: int = 300,
-                 batch: int = 256, lr: float = 1e-3, n_views: int = 3, seed: int = 0, log=print) -> dict:
-    """Contextual 3D by DAgger on `configs` (training configs), the push selector's encoder frozen."""
+                 batch: int = 256, lr: float = 1e-3, n_views: int = 3, seed: int = 0, head: str = "paper",
+                 log=print) -> dict:
+    """Contextual 3D by DAgger on `configs` (training configs), the push selector's encoder
+    frozen, with the paper's or the phased head (the phases memoryless_act reads off the state)."""
     if iterations < 1 or episodes < 1:
         raise VglbError("--iterations and --episodes must be >= 1")
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
     selector, payload = load_checkpoint(selector_path, task="push")
-    model = ContextPolicy(selector.cfg.code)
+    model = ContextPolicy(selector.cfg.code, head=head)
     opt = torch.optim.Adam(model.parameters(), lr=lr)
     env = cached_env("push", configs[0].split, IMAGE_SIZE)
-    X, C, Y, history, t0 = [], [], [], [], time.process_time()
+    X, C, Y, PH, history, t0 = [], [], [], [], [], time.process_time()
     for it in range(iterations):
         beta = 0.5 ** it
         model.eval()
@@ -58,16 +60,18 @@ def train_dagger(selector_path, out, configs: list, iterations: int = 20, episod
                              act=act, beta=beta, memoryless=True)
             X.append(ep["inputs"])
             Y.append(ep["labels"])
+            PH.append(ep["phases"])
             C.append(np.repeat(code.numpy()[None], len(ep["inputs"]), 0))
             hits.append(ep["success"])
         x, c, y = (torch.as_tensor(np.concatenate(a)) for a in (X, C, Y))
+        ph = torch.as_tensor(np.concatenate(PH), dtype=torch.long)
         if it == 0:
             model.norm.fit(x.numpy())
         model.train()
         losses = []
         for _ in range(steps_per_iter):
             j = torch.as_tensor(rng.integers(len(x), size=min(batch, len(x))))
-            loss = action_loss(model(x[j], c[j]), y[j])
+            loss = fit_loss(model, x[j], c[j], y[j], ph[j])[0]
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -76,7 +80,7 @@ def train_dagger(selector_path, out, configs: list, iterations: int = 20, episod
                         "labels": len(x), "loss_first": round(losses[0], 5), "loss_last": round(float(np.mean(losses[-20:])), 5),
                         "cpu_seconds": round(time.process_time() - t0, 1)})
         log(json.dumps(history[-1]))
-    args = {"selector": str(selector_path), "iterations": iterations, "episodes": episodes,
+    args = {"selector": str(selector_path), "head": head, "iterations": iterations, "episodes": episodes,
             "steps_per_iter": steps_per_iter, "batch": batch, "lr": lr, "n_views": n_views, "seed": seed,
             "configs": len(configs), "action_scale": MEMORYLESS_SCALE, "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "context", model, args, history, selector=payload)

@@ -20,9 +20,10 @@ KINDS = ("bc", "dagger")
 @dataclass(frozen=True)
 class TrainPolicyJob:
     """What `vglb train-policy` does. bc: Abstract 3D + Image from `demos` (the camera `view`),
-    with the paper's or the phased `head`, `epochs` epochs, `limit` demos (drawn with `seed`); dagger: Contextual 3D on `selector`'s 3D code,
-    `iterations` x `episodes` rollouts on the first `limit` training configs. `device`: where
-    BC's image network trains; DAgger's small MLP trains on the CPU between its rollouts."""
+    `epochs` epochs, `limit` demos (drawn with `seed`); dagger: Contextual 3D on `selector`'s
+    3D code, `iterations` x `episodes` rollouts on the first `limit` training configs; either
+    with the paper's or the phased `head`. `device`: where BC's image network trains; DAgger's
+    small MLP trains on the CPU between its rollouts."""
 
     kind: str
     out: str
@@ -63,4 +64,4 @@ def train_policy(job: TrainPolicyJob, log=print) -> dict:
         return train_bc(job.demos, job.out, view=job.view, epochs=job.epochs, seed=job.seed, max_demos=job.limit,
                         device=job.device, head=job.head, log=log)
     return train_dagger(job.selector, job.out, catalogue("push", "train")[:job.limit], iterations=job.iterations,
-                        episodes=job.episodes, seed=job.seed, log=log)
+                        episodes=job.episodes, seed=job.seed, head=job.head, log=log)

@@ -82,32 +82,63 @@ class ImagePolicy(nn.Module):
 
     def outputs(self, inputs: torch.Tensor, keypoints: torch.Tensor):
         """Phased head: (phase logits [B, P], each phase's action [B, P, ACTION_DIM])."""
-        h = self.mlp(torch.cat([keypoints, self.norm(inputs)], 1))
-        P = len(PHASES)
-        return h[:, :P], torch.tanh(h[:, P:]).view(-1, P, ACTION_DIM)
+        return _phased(self.mlp(torch.cat([keypoints, self.norm(inputs)], 1)))
 
     def forward(self, inputs: torch.Tensor, keypoints: torch.Tensor) -> torch.Tensor:
         if self.head == "paper":
             return self.mlp(torch.cat([keypoints, self.norm(inputs)], 1))
-        logits, actions = self.outputs(inputs, keypoints)
-        return actions[torch.arange(len(actions)), logits.argmax(1)]
+        return _acted(*self.outputs(inputs, keypoints))
 
 
 class ContextPolicy(nn.Module):
-    """Contextual 3D: [object code, state] -> MLP 64/32 -> action."""
+    """Contextual 3D: [object code, state] -> MLP 64/32 -> action (the paper's head) or phase
+    logits and an action per phase (phased, as ImagePolicy's)."""
 
-    def __init__(self, code: int, hidden=(64, 32)):
+    def __init__(self, code: int, hidden=(64, 32), head: str = "paper"):
         super().__init__()
+        if head not in HEADS:
+            raise VglbError(f"unknown policy head {head!r}; choose one of: {', '.join(HEADS)}")
+        self.head = head
         self.norm = Normaliser(STATE_IN)
+        out = ACTION_DIM if head == "paper" else len(PHASES) * (1 + ACTION_DIM)
         self.mlp = nn.Sequential(nn.Linear(code + STATE_IN, hidden[0]), nn.ReLU(), nn.Linear(hidden[0], hidden[1]),
-                                 nn.ReLU(), nn.Linear(hidden[1], ACTION_DIM), nn.Tanh())
+                                 nn.ReLU(), nn.Linear(hidden[1], out), *([nn.Tanh()] if head == "paper" else []))
+
+    def outputs(self, inputs: torch.Tensor, code: torch.Tensor):
+        return _phased(self.mlp(torch.cat([code, self.norm(inputs)], 1)))
 
     def forward(self, inputs: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
-        return self.mlp(torch.cat([code, self.norm(inputs)], 1))
+        if self.head == "paper":
+            return self.mlp(torch.cat([code, self.norm(inputs)], 1))
+        return _acted(*self.outputs(inputs, code))
+
+
+def _phased(h: torch.Tensor):
+    """A phased head's output as (phase logits [B, P], each phase's action [B, P, ACTION_DIM])."""
+    P = len(PHASES)
+    return h[:, :P], torch.tanh(h[:, P:]).view(-1, P, ACTION_DIM)
+
+
+def _acted(logits: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+    """The action of the likeliest phase."""
+    return actions[torch.arange(len(actions)), logits.argmax(1)]
 
 
 def action_loss(pred, target):
     return F.mse_loss(pred, target) + 0.1 * F.l1_loss(pred, target)
+
+
+def fit_loss(model, inputs, feature, labels, phases=None):
+    """(the loss to train on, the loss of the action the policy takes). Paper head: the action
+    loss. Phased: the phase's cross-entropy plus the action loss of the labelled phase's action."""
+    if model.head == "paper":
+        acted = model(inputs, feature)
+        fit = action_loss(acted, labels)
+    else:
+        logits, actions = model.outputs(inputs, feature)
+        fit = action_loss(actions[torch.arange(len(phases)), phases], labels) + F.cross_entropy(logits, phases)
+        acted = _acted(logits, actions)
+    return fit, action_loss(acted.detach(), labels)
 
 
 def context_code(selector, views: list[dict], goal) -> torch.Tensor:
@@ -136,7 +167,7 @@ def load_policy(path) -> tuple:
     selector = None
     if payload["kind"] == "context":
         selector = selector_from_payload(payload["selector"], path, task="push")[0]
-        model = ContextPolicy(selector.cfg.code)
+        model = ContextPolicy(selector.cfg.code, head=payload["train_args"].get("head", "paper"))
     else:
         model = ImagePolicy(head=payload["train_args"].get("head", "paper"))
     model.load_state_dict(payload["state_dict"])

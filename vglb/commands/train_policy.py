@@ -14,7 +14,7 @@ def add_arguments(p) -> None:
     p.add_argument("--view", choices=("front", "random"), default=D.view,
                    help="bc: train on the front camera (single view) or a random camera per demo (multi-view)")
     p.add_argument("--head", choices=("paper", "phased"), default=D.head,
-                   help="bc: the paper's action head, or a phase classifier with an action per phase")
+                   help="the paper's action head, or a phase classifier with an action per phase")
     p.add_argument("--epochs", type=int, default=D.epochs, help="bc")
     p.add_argument("--selector", help="dagger: the push selector whose 3D encoder gives the context")
     p.add_argument("--iterations", type=int, default=D.iterations, help="dagger")
