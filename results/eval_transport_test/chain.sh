@@ -10,7 +10,8 @@
 # once: those runs are in docs/transport.md. The labels were then collected again with
 # `--reuse` of those, and this chain run again. 2026-12-21: the labels collected again by
 # `--reuse` after the top grasps' palm clearance and the side pours' pre-roll, and this chain
-# run a fourth time: the results in this folder.)
+# run a fourth time; then after the front-left side pour's carry turn, by `--reuse` again, a
+# fifth: the results in this folder.)
 set -euo pipefail
 V=.venv/bin/vglb
 # The evaluation refuses an --out that holds another run: say so before 15 min of training.
