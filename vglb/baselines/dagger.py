@@ -28,21 +28,22 @@ from vglb.tasks import cached_env
 
 def train_dagger(selector_path, out, configs: list, iterations: int = 20, episodes: int = 15, steps_per_iter: int = 300,
                  batch: int = 256, lr: float = 1e-3, n_views: int = 3, seed: int = 0, head: str = "paper",
-                 log=print) -> dict:
+                 mix: float = 0.5, hidden=(64, 32), log=print) -> dict:
     """Contextual 3D by DAgger on `configs` (training configs), the push selector's encoder
-    frozen, with the paper's or the phased head (the phases memoryless_act reads off the state)."""
+    frozen, with the paper's or the phased head (the phases memoryless_act reads off the state),
+    an MLP of `hidden` widths (E.5's 64/32), the expert acting with probability mix^iteration."""
     if iterations < 1 or episodes < 1:
         raise VglbError("--iterations and --episodes must be >= 1")
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
     selector, payload = load_checkpoint(selector_path, task="push")
-    model = ContextPolicy(selector.cfg.code, head=head)
+    model = ContextPolicy(selector.cfg.code, hidden=tuple(hidden), head=head)
     opt = torch.optim.Adam(model.parameters(), lr=lr)
     env = cached_env("push", configs[0].split, IMAGE_SIZE)
     X, C, Y, PH, history, t0 = [], [], [], [], [], time.process_time()
     for it in range(iterations):
-        beta = 0.5 ** it
+        beta = mix ** it
         model.eval()
         hits = []
         for e in range(episodes):
@@ -80,7 +81,7 @@ def train_dagger(selector_path, out, configs: list, iterations: int = 20, episod
                         "labels": len(x), "loss_first": round(losses[0], 5), "loss_last": round(float(np.mean(losses[-20:])), 5),
                         "cpu_seconds": round(time.process_time() - t0, 1)})
         log(json.dumps(history[-1]))
-    args = {"selector": str(selector_path), "head": head, "iterations": iterations, "episodes": episodes,
+    args = {"selector": str(selector_path), "head": head, "mix": mix, "hidden": list(hidden), "iterations": iterations, "episodes": episodes,
             "steps_per_iter": steps_per_iter, "batch": batch, "lr": lr, "n_views": n_views, "seed": seed,
             "configs": len(configs), "action_scale": MEMORYLESS_SCALE, "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "context", model, args, history, selector=payload)

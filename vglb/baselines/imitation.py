@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from vglb.baselines.bc import VIEW_KINDS, train_bc
 from vglb.baselines.policies import HEADS
 from vglb.baselines.dagger import train_dagger
-from vglb.errors import VglbError, check_int
+from vglb.errors import VglbError, check_float, check_int
 from vglb.jobs import DEVICES
 from vglb.objects.catalogue import catalogue
 
@@ -21,8 +21,9 @@ KINDS = ("bc", "dagger")
 class TrainPolicyJob:
     """What `vglb train-policy` does. bc: Abstract 3D + Image from `demos` (the camera `view`),
     `epochs` epochs, `limit` demos (drawn with `seed`); dagger: Contextual 3D on `selector`'s
-    3D code, `iterations` x `episodes` rollouts on the first `limit` training configs; either
-    with the paper's or the phased `head`. `device`: where BC's image network trains; DAgger's
+    3D code, `iterations` x `episodes` rollouts on the first `limit` training configs, the
+    expert acting with probability `mix`^iteration, an MLP of `hidden` widths; either with the
+    paper's or the phased `head`. `device`: where BC's image network trains; DAgger's
     small MLP trains on the CPU between its rollouts."""
 
     kind: str
@@ -34,6 +35,8 @@ class TrainPolicyJob:
     selector: str | None = None
     iterations: int = 20
     episodes: int = 15
+    mix: float = 0.5
+    hidden: tuple = (64, 32)
     limit: int | None = None
     seed: int = 0
     device: str = "auto"
@@ -52,6 +55,9 @@ class TrainPolicyJob:
         check_int("--epochs", self.epochs, 1)
         check_int("--iterations", self.iterations, 1)
         check_int("--episodes", self.episodes, 1)
+        check_float("--mix", self.mix, 0.0, 1.0)
+        if not self.hidden or any(not isinstance(h, int) or h < 1 for h in self.hidden):
+            raise VglbError(f"--hidden must be positive layer widths, got {self.hidden!r}")
         check_int("--seed", self.seed, 0, 2**32 - 1)
         if self.limit is not None:
             check_int("--limit", self.limit, 1)
@@ -64,4 +70,4 @@ def train_policy(job: TrainPolicyJob, log=print) -> dict:
         return train_bc(job.demos, job.out, view=job.view, epochs=job.epochs, seed=job.seed, max_demos=job.limit,
                         device=job.device, head=job.head, log=log)
     return train_dagger(job.selector, job.out, catalogue("push", "train")[:job.limit], iterations=job.iterations,
-                        episodes=job.episodes, seed=job.seed, head=job.head, log=log)
+                        episodes=job.episodes, seed=job.seed, head=job.head, mix=job.mix, hidden=job.hidden, log=log)

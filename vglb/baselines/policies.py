@@ -167,7 +167,8 @@ def load_policy(path) -> tuple:
     selector = None
     if payload["kind"] == "context":
         selector = selector_from_payload(payload["selector"], path, task="push")[0]
-        model = ContextPolicy(selector.cfg.code, head=payload["train_args"].get("head", "paper"))
+        args = payload["train_args"]
+        model = ContextPolicy(selector.cfg.code, hidden=tuple(args.get("hidden", (64, 32))), head=args.get("head", "paper"))
     else:
         model = ImagePolicy(head=payload["train_args"].get("head", "paper"))
     model.load_state_dict(payload["state_dict"])

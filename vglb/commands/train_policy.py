@@ -1,5 +1,6 @@
 from vglb.baselines.imitation import KINDS, TrainPolicyJob, train_policy
 from vglb.commands.common import add_device, output_file
+from vglb.errors import VglbError
 
 NAME, HELP = "train-policy", "train a single-policy push baseline by imitation (BC or DAgger)"
 D = TrainPolicyJob
@@ -19,6 +20,9 @@ def add_arguments(p) -> None:
     p.add_argument("--selector", help="dagger: the push selector whose 3D encoder gives the context")
     p.add_argument("--iterations", type=int, default=D.iterations, help="dagger")
     p.add_argument("--episodes", type=int, default=D.episodes, help="dagger: rollouts per iteration")
+    p.add_argument("--mix", type=float, default=D.mix, help="dagger: the expert acts with probability MIX^iteration")
+    p.add_argument("--hidden", default=",".join(map(str, D.hidden)),
+                   help="dagger: the MLP's layer widths, comma-separated (E.5: 64,32)")
     p.add_argument("--limit", type=int, help="only N demos, drawn with --seed (bc), or the first N training configs (dagger)")
     p.add_argument("--seed", type=int, default=D.seed)
     add_device(p)
@@ -27,7 +31,15 @@ def add_arguments(p) -> None:
 def run(args) -> None:
     out = output_file(args.out)
     job = TrainPolicyJob(kind=args.kind, out=str(out), demos=args.demos, view=args.view, head=args.head, epochs=args.epochs,
-                         selector=args.selector, iterations=args.iterations, episodes=args.episodes, limit=args.limit,
+                         selector=args.selector, iterations=args.iterations, episodes=args.episodes, mix=args.mix,
+                         hidden=_widths(args.hidden), limit=args.limit,
                          seed=args.seed, device=args.device)
     r = train_policy(job)
     print(f"wrote {args.out} ({args.kind}, {r['cpu_seconds']:.0f} CPU-s)")
+
+
+def _widths(text: str) -> tuple:
+    try:
+        return tuple(int(w) for w in text.split(","))
+    except ValueError:
+        raise VglbError(f"--hidden must be comma-separated layer widths such as 64,32, got {text!r}") from None
