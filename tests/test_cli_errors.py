@@ -85,6 +85,8 @@ CASES = [
      "--hidden"),
     (["train-policy", "--task", "push", "--kind", "dagger", "--selector", "s.pt", "--hidden", "64,0", "--out", "p.pt"],
      "--hidden"),
+    (["train-policy", "--task", "push", "--kind", "dagger", "--selector", "s.pt", "--hidden", "64,32,16", "--out", "p.pt"],
+     "--hidden"),
     (["demos", "--task", "push", "--noise", "0.5", "--out", "d"], "--noise"),
     (["evaluate", "--task", "grasp", "--selector", S, "--workers", "-2", "--out", "e"], "--workers"),
     (["evaluate", "--task", "grasp", "--selector", S, "--videos", "-1", "--out", "e"], "--videos"),

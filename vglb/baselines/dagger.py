@@ -81,8 +81,8 @@ def train_dagger(selector_path, out, configs: list, iterations: int = 20, episod
                         "labels": len(x), "loss_first": round(losses[0], 5), "loss_last": round(float(np.mean(losses[-20:])), 5),
                         "cpu_seconds": round(time.process_time() - t0, 1)})
         log(json.dumps(history[-1]))
-    args = {"selector": str(selector_path), "head": head, "mix": mix, "hidden": list(hidden), "iterations": iterations, "episodes": episodes,
-            "steps_per_iter": steps_per_iter, "batch": batch, "lr": lr, "n_views": n_views, "seed": seed,
+    args = {"selector": str(selector_path), "head": head, "mix": mix, "hidden": list(hidden), "iterations": iterations,
+            "episodes": episodes, "steps_per_iter": steps_per_iter, "batch": batch, "lr": lr, "n_views": n_views, "seed": seed,
             "configs": len(configs), "action_scale": MEMORYLESS_SCALE, "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "context", model, args, history, selector=payload)
     return {"model": model, "history": history, **args}

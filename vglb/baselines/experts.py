@@ -72,9 +72,9 @@ def run_episode(env, cfg, seed: int, expert, act=None, beta: float = 1.0, frame=
     executed instead of the expert's with probability 1 - beta; `noise` (m): the executed TCP
     target is offset by a normal draw of that deviation per axis (the labels stay the
     expert's: the demos then show how to come back to its path, as DART's); `frame(t)` is
-    called at the camera steps. Returns inputs, labels, frames, success and the expert's phase at each step
-    (the index in PHASES of the phase whose rule made the label: the remembered one before the
-    step, or the one memoryless_act read off the state)."""
+    called at the camera steps. Returns inputs, labels, frames, success and the expert's phase
+    at each step (the index in PHASES of the phase whose rule made the label: the remembered
+    one before the step, or the one memoryless_act read off the state)."""
     rng = np.random.default_rng(seed)
     env.reset(seed=seed, options={"config": cfg})
     src = StateSource("ground_truth", noise=PERCEPTION_NOISE, noise_rng=np.random.default_rng(seed))

@@ -56,8 +56,8 @@ class TrainPolicyJob:
         check_int("--iterations", self.iterations, 1)
         check_int("--episodes", self.episodes, 1)
         check_float("--mix", self.mix, 0.0, 1.0)
-        if not self.hidden or any(not isinstance(h, int) or h < 1 for h in self.hidden):
-            raise VglbError(f"--hidden must be positive layer widths, got {self.hidden!r}")
+        if len(self.hidden) != 2 or any(not isinstance(h, int) or h < 1 for h in self.hidden):
+            raise VglbError(f"--hidden must be the MLP's two positive layer widths, got {self.hidden!r}")
         check_int("--seed", self.seed, 0, 2**32 - 1)
         if self.limit is not None:
             check_int("--limit", self.limit, 1)

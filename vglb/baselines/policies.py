@@ -3,12 +3,13 @@
 Abstract 3D + Image (E.4, "image" kind): a 128 x 128 RGB-D camera frame every IMAGE_EVERY
 control steps (the policy holds the last frame in between); 4 conv layers, a spatial softmax
 (keypoints), an auxiliary head predicting the object position from the keypoints, keypoints +
-state through 3 fully connected layers. Its head is the paper's (`head="paper"`: one action)
-or phased (`"phased"`: the logits of the expert's phase, vglb.baselines.experts.PHASES, and an
-action for each; it acts with the likeliest phase's), which does not average the actions of
-phases that meet at the same state (the experts are phase machines whose action jumps there). Contextual 3D (E.5, "context" kind): multi-view RGB-D
+state through 3 fully connected layers. Contextual 3D (E.5, "context" kind): multi-view RGB-D
 observed once at the start, encoded by a push selector's frozen 3D encoder (its code is the
-context), code + state through an MLP 64/32.
+context), code + state through an MLP (E.5's 64/32 unless told). Either has the paper's head
+(`head="paper"`: one action) or a phased one (`"phased"`: the logits of the expert's phase,
+vglb.baselines.experts.PHASES, and an action for each; it acts with the likeliest phase's),
+which does not average the actions of phases that meet at the same state (the experts are
+phase machines whose action jumps there).
 """
 from __future__ import annotations
 

@@ -22,7 +22,7 @@ def add_arguments(p) -> None:
     p.add_argument("--episodes", type=int, default=D.episodes, help="dagger: rollouts per iteration")
     p.add_argument("--mix", type=float, default=D.mix, help="dagger: the expert acts with probability MIX^iteration")
     p.add_argument("--hidden", default=",".join(map(str, D.hidden)),
-                   help="dagger: the MLP's layer widths, comma-separated (E.5: 64,32)")
+                   help="dagger: the MLP's two layer widths, comma-separated (E.5: 64,32)")
     p.add_argument("--limit", type=int, help="only N demos, drawn with --seed (bc), or the first N training configs (dagger)")
     p.add_argument("--seed", type=int, default=D.seed)
     add_device(p)
