@@ -158,7 +158,7 @@ def load_demos(directory, view: str, pick=None):
     at 2 MB a demo and camera, 9,225 do not fit this machine's memory)."""
     if view not in VIEW_KINDS:
         raise VglbError(f"unknown demo view {view!r}; choose one of: {', '.join(VIEW_KINDS)}")
-    files = demo_files(directory)
+    files = demo_files(directory)[0]
     if pick is not None:
         files = [files[i] for i in pick]
     v = VIEW_KINDS.index(view)
@@ -180,8 +180,9 @@ def load_demos(directory, view: str, pick=None):
     return {k: (np.stack(v_) if k != "config_ids" else v_) for k, v_ in keys.items()}
 
 
-def demo_files(directory) -> list[Path]:
-    """The demonstrations in `directory`, in name order, once its manifest says this vglb made them."""
+def demo_files(directory) -> tuple[list[Path], dict]:
+    """(the demonstrations in `directory` in name order, its manifest), once the manifest says
+    this vglb made them."""
     files = sorted(Path(directory).glob("*.npz"))
     if not files:
         raise VglbError(f"no demonstrations in {directory}; collect them with 'vglb demos --task push --out {directory}'")
@@ -193,7 +194,7 @@ def demo_files(directory) -> list[Path]:
         raise VglbError(f"{directory} holds demonstrations of version {made.get('version')}, world {made.get('world', 1)}; "
                         f"this vglb trains on version {DEMOS_VERSION}, world {WORLD_VERSION}: make them again with "
                         "'vglb demos' into a new --out")
-    return files
+    return files, made
 
 
 def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 32, lr: float = 1e-3,
@@ -207,8 +208,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     torch.manual_seed(seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(seed)
-    n_all = len(demo_files(demos_dir))
-    scale = label_scale(json.loads((Path(demos_dir) / MANIFEST).read_text())["memoryless"])
+    files, made = demo_files(demos_dir)
+    n_all, scale = len(files), label_scale(made["memoryless"])
     n = n_all if max_demos is None else min(max_demos, n_all)
     d = load_demos(demos_dir, view, pick=rng.permutation(n_all)[:n])
     order = np.arange(n)
@@ -258,7 +259,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
             best, best_state = history[-1]["val_action_loss"], {k: v.clone() for k, v in model.state_dict().items()}
     model.load_state_dict(best_state)
     model.cpu()
-    args = {"demos": str(demos_dir), "view": view, "head": head, "action_scale": scale, "epochs": epochs, "batch": batch, "lr": lr, "seed": seed,
-            "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1)}
+    args = {"demos": str(demos_dir), "view": view, "head": head, "action_scale": scale, "epochs": epochs, "batch": batch,
+            "lr": lr, "seed": seed, "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "image", model, args, history)
     return {"model": model, "history": history, **args}

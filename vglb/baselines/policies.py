@@ -56,22 +56,41 @@ class Normaliser(nn.Module):
 HEADS = ("paper", "phased")
 
 
-class ImagePolicy(nn.Module):
+class _Head(nn.Module):
+    """What both policies share: [feature, normalised state] through `mlp`, read by the
+    paper's head (one tanh action) or the phased one."""
+
+    def _head(self, head: str, layers: list, width: int) -> None:
+        """Set `head`, the state normaliser and `mlp`: `layers` then the head's output layer."""
+        if head not in HEADS:
+            raise VglbError(f"unknown policy head {head!r}; choose one of: {', '.join(HEADS)}")
+        self.head = head
+        self.norm = Normaliser(STATE_IN)
+        out = ACTION_DIM if head == "paper" else len(PHASES) * (1 + ACTION_DIM)
+        self.mlp = nn.Sequential(*layers, nn.Linear(width, out), *([nn.Tanh()] if head == "paper" else []))
+
+    def outputs(self, inputs: torch.Tensor, feature: torch.Tensor):
+        """Phased head: (phase logits [B, P], each phase's action [B, P, ACTION_DIM])."""
+        h = self.mlp(torch.cat([feature, self.norm(inputs)], 1))
+        P = len(PHASES)
+        return h[:, :P], torch.tanh(h[:, P:]).view(-1, P, ACTION_DIM)
+
+    def forward(self, inputs: torch.Tensor, feature: torch.Tensor) -> torch.Tensor:
+        if self.head == "paper":
+            return self.mlp(torch.cat([feature, self.norm(inputs)], 1))
+        return _acted(*self.outputs(inputs, feature))
+
+
+class ImagePolicy(_Head):
     """Abstract 3D + Image: conv x 4 -> spatial softmax -> (object-position head) + state -> FC x 3."""
 
     def __init__(self, channels: int = 32, hidden: int = 256, head: str = "paper"):
         super().__init__()
-        if head not in HEADS:
-            raise VglbError(f"unknown policy head {head!r}; choose one of: {', '.join(HEADS)}")
-        self.head = head
         c = channels
         self.conv = nn.Sequential(nn.Conv2d(4, c, 5, 2, 2), nn.ReLU(), nn.Conv2d(c, c, 3, 2, 1), nn.ReLU(),
                                   nn.Conv2d(c, c, 3, 2, 1), nn.ReLU(), nn.Conv2d(c, c, 3, 1, 1))
         self.aux = nn.Linear(2 * c, 3)
-        self.norm = Normaliser(STATE_IN)
-        out = ACTION_DIM if head == "paper" else len(PHASES) * (1 + ACTION_DIM)
-        self.mlp = nn.Sequential(nn.Linear(2 * c + STATE_IN, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(),
-                                 nn.Linear(hidden, out), *([nn.Tanh()] if head == "paper" else []))
+        self._head(head, [nn.Linear(2 * c + STATE_IN, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU()], hidden)
 
     def keypoints(self, images: torch.Tensor) -> torch.Tensor:
         """[B, 4, H, W] -> [B, 2C]: each channel's expected image position under its softmax."""
@@ -81,43 +100,14 @@ class ImagePolicy(nn.Module):
         ys, xs = torch.linspace(-1, 1, H, device=h.device), torch.linspace(-1, 1, W, device=h.device)
         return torch.cat([(p.sum(2) * xs).sum(-1), (p.sum(3) * ys).sum(-1)], 1)
 
-    def outputs(self, inputs: torch.Tensor, keypoints: torch.Tensor):
-        """Phased head: (phase logits [B, P], each phase's action [B, P, ACTION_DIM])."""
-        return _phased(self.mlp(torch.cat([keypoints, self.norm(inputs)], 1)))
 
-    def forward(self, inputs: torch.Tensor, keypoints: torch.Tensor) -> torch.Tensor:
-        if self.head == "paper":
-            return self.mlp(torch.cat([keypoints, self.norm(inputs)], 1))
-        return _acted(*self.outputs(inputs, keypoints))
-
-
-class ContextPolicy(nn.Module):
-    """Contextual 3D: [object code, state] -> MLP 64/32 -> action (the paper's head) or phase
-    logits and an action per phase (phased, as ImagePolicy's)."""
+class ContextPolicy(_Head):
+    """Contextual 3D: [object code, state] -> MLP (E.5's 64/32) -> the paper's or the phased head."""
 
     def __init__(self, code: int, hidden=(64, 32), head: str = "paper"):
         super().__init__()
-        if head not in HEADS:
-            raise VglbError(f"unknown policy head {head!r}; choose one of: {', '.join(HEADS)}")
-        self.head = head
-        self.norm = Normaliser(STATE_IN)
-        out = ACTION_DIM if head == "paper" else len(PHASES) * (1 + ACTION_DIM)
-        self.mlp = nn.Sequential(nn.Linear(code + STATE_IN, hidden[0]), nn.ReLU(), nn.Linear(hidden[0], hidden[1]),
-                                 nn.ReLU(), nn.Linear(hidden[1], out), *([nn.Tanh()] if head == "paper" else []))
-
-    def outputs(self, inputs: torch.Tensor, code: torch.Tensor):
-        return _phased(self.mlp(torch.cat([code, self.norm(inputs)], 1)))
-
-    def forward(self, inputs: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
-        if self.head == "paper":
-            return self.mlp(torch.cat([code, self.norm(inputs)], 1))
-        return _acted(*self.outputs(inputs, code))
-
-
-def _phased(h: torch.Tensor):
-    """A phased head's output as (phase logits [B, P], each phase's action [B, P, ACTION_DIM])."""
-    P = len(PHASES)
-    return h[:, :P], torch.tanh(h[:, P:]).view(-1, P, ACTION_DIM)
+        self._head(head, [nn.Linear(code + STATE_IN, hidden[0]), nn.ReLU(), nn.Linear(hidden[0], hidden[1]), nn.ReLU()],
+                   hidden[1])
 
 
 def _acted(logits: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:

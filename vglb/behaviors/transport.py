@@ -221,20 +221,20 @@ class TransportBehavior(PlannedGrasp):
             bottom = state.object_pos[2] - state.box_lo[2]  # object centre above its lowest point
             self.put = self.plate_well + np.array([0.0, 0.0, bottom + PLACE_DROP])
         else:
-            self.yaw = self._carry_yaw()
-            turn = _rot_z(self.yaw)
+            self.yaw, self.yawed = self._carry_yaw(), 0.0
             lip = np.array([state.object_pos[0], state.box_lo[1], state.box_hi[2]])
             self.lip_offset = lip - state.object_pos
-            if self.yaw:  # the box turns with the container about its vertical axis through its centre
-                half = (state.box_hi - state.box_lo) / 2
-                centre = turn @ (state.box_centre - state.object_pos)
-                self.lip_offset[1] = centre[1] - abs(np.sin(self.yaw)) * half[0] - abs(np.cos(self.yaw)) * half[1]
             self.pivot = self.plate_well + np.array([0.0, POUR_LIP_OFFSET, POUR_HEIGHT - ingredients.PLATE_T])
             # Where the container is now: observed when live; else (observed once, before the
             # grasp) where the hand holds it, not where it stood before the lift.
             held_at = state.object_pos if state.live else hand - self.hold_offset
-            self.hand_from_pivot = turn @ (hand - held_at) - self.lip_offset if self.yaw else hand - (held_at + self.lip_offset)
-            self.yawed = 0.0
+            if self.yaw:  # hand and box turn with the container about its vertical axis through its centre
+                turn, half = _rot_z(self.yaw), (state.box_hi - state.box_lo) / 2
+                centre = turn @ (state.box_centre - state.object_pos)
+                self.lip_offset[1] = centre[1] - abs(np.sin(self.yaw)) * half[0] - abs(np.cos(self.yaw)) * half[1]
+                self.hand_from_pivot = turn @ (hand - held_at) - self.lip_offset
+            else:
+                self.hand_from_pivot = hand - (held_at + self.lip_offset)
         self.phase, self.phase_steps = "carry", 0
 
     def _object_offset(self, state: AbstractState) -> np.ndarray:
