@@ -140,8 +140,8 @@ def test_behavior_cloning_reduces_its_loss_and_its_policy_runs(demos, tmp_path):
     losses = [h["train_loss"] for h in r["history"]]
     assert losses[-1] < 0.8 * losses[0], losses
     first, calls = _run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))
-    # it saw one frame of the first camera every IMAGE_EVERY steps
-    assert first.steps == 100 and calls == [(128, 1)] * (100 // IMAGE_EVERY)
+    # it saw one frame of the first camera every IMAGE_EVERY steps (till the episode ended)
+    assert calls == [(128, 1)] * -(-first.steps // IMAGE_EVERY), (first.steps, calls)
     _assert_same_episode(_run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))[0], first)
 
 
@@ -249,7 +249,7 @@ def test_dagger_reduces_its_loss_and_its_policy_runs(tmp_path):
     loaded = load_policy(tmp_path / "dagger.pt")
     assert loaded[1] is not None  # the frozen encoder travels inside the checkpoint
     first, calls = _run_policy(ImitationPolicy(loaded))
-    assert first.steps == 100 and calls == [(None, None)]  # every camera, once, at the start
+    assert calls == [(None, None)]  # every camera, once, at the start
     _assert_same_episode(_run_policy(ImitationPolicy(load_policy(tmp_path / "dagger.pt")))[0], first)
 
 

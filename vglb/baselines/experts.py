@@ -1,7 +1,7 @@
 """The push library as the imitation learners' expert (supplement E.4, E.5), and the action space
 they share.
 
-Both policies read the E.3 state vector and the goal and output a TCP step and a wrist yaw
+Both policies read the experts' inputs in the hand's frame (policy_input) and output a TCP step and a wrist yaw
 (ACTION_DIM: [dx, dy, dz] / ACTION_SCALE, then cos y, sin y), tanh-squashed. The yaw is
 whole, not modulo the parallel gripper's 180 deg: a wrist turned 180 deg is another arm
 configuration (joint 7 stops at +-166 deg), and with the yaw halved the decoded labels no
@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from vglb.baselines.rl import state_vector
 from vglb.behaviors.base import StateSource
 from vglb.behaviors.push import MEMORYLESS_LEAD, wrist_quat
 from vglb.behaviors.push_train import SUBSETS, behavior_name
@@ -31,10 +30,21 @@ PHASES = ("above", "down", "push", "hold")  # vglb.behaviors.push.PushController
 
 
 def policy_input(state) -> np.ndarray:
-    return np.concatenate([state_vector(state), state.goal]).astype(np.float32)
+    """What the imitation policies read of the abstract state: the object's box centre from the
+    hand, the goal from the box centre and from the object, the hand's height and the box's
+    size. These are all the push experts read (vglb.behaviors.push), expressed in the hand's
+    frame so that a push learnt in one place is the same input in another. Not the E.3
+    vector (vglb.baselines.rl.state_vector, the RL baseline's): its object orientation is the
+    identity on every training config (canonical poses, yaws of 0-135 deg) but flips and
+    random yaws on the test split, so a normalised orientation is far outside anything trained
+    on (measured: DAgger's test rollouts stopped in the air, docs/push.md); E.5's Contextual 3D
+    reads a 10-vector of states too, not E.3."""
+    c, g = state.box_centre, state.gripper_pos
+    return np.concatenate([c - g, state.goal[:2] - c[:2], state.goal[:2] - state.object_pos[:2], [g[2]],
+                           state.box_hi - state.box_lo]).astype(np.float32)
 
 
-STATE_IN = 21  # len(policy_input)
+STATE_IN = 11  # len(policy_input)
 
 
 def expert_name(cfg) -> str:

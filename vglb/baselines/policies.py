@@ -28,7 +28,7 @@ from vglb.selector.model import views_sample
 from vglb.selector.checkpoint import selector_from_payload
 
 IMAGE_SIZE = 128      # E.4
-POLICY_FORMAT, POLICY_VERSION = "vglb-push-policy", 2  # 2: whole wrist yaw, 0.25 m steps
+POLICY_FORMAT, POLICY_VERSION = "vglb-push-policy", 3  # 2: whole wrist yaw, 0.25 m steps; 3: hand-frame inputs
 
 
 def image_tensor(rgb, depth) -> torch.Tensor:
@@ -154,7 +154,7 @@ def load_policy(path) -> tuple:
         raise VglbError(f"{path} is not a vglb push policy checkpoint")
     if payload.get("version") != POLICY_VERSION:
         raise VglbError(f"{path} is a version {payload.get('version')} push policy; this vglb reads version "
-                        f"{POLICY_VERSION} (its action space changed): train it again with 'vglb train-policy'")
+                        f"{POLICY_VERSION} (its inputs or action space changed): train it again with 'vglb train-policy'")
     selector = None
     if payload["kind"] == "context":
         selector = selector_from_payload(payload["selector"], path, task="push")[0]
