@@ -111,3 +111,33 @@ def test_the_memoryless_push_action_depends_on_the_state_only():
         env.step(a)
         state = src.state(env)
     assert len({tuple(np.round(x, 4)) for x in actions}) == 3  # and it does change with the state
+
+
+def test_the_memoryless_push_descends_on_a_cone_behind_the_start_point_only():
+    """Within DESCENT_RADIUS of the start point, on its side away from the object, the memoryless
+    label sinks toward the push height in proportion to the closeness (a learner a little off
+    still comes down); on the object's side, or beyond the radius, it stays at the safe height."""
+    from vglb.behaviors.base import AbstractState, make_behavior
+    from vglb.behaviors.push import DESCENT_RADIUS
+
+    def state(hand):
+        return AbstractState(object_pos=np.array([0.5, 0.0, 0.45]), object_quat=np.array([1.0, 0, 0, 0]),
+                             box_lo=np.array([0.46, -0.04, 0.40]), box_hi=np.array([0.54, 0.04, 0.50]),
+                             gripper_pos=np.asarray(hand, float), gripper_rot=np.eye(3), finger_widths=np.zeros(2),
+                             goal=np.array([0.7, 0.0, 0.4]))  # pushed along +x
+
+    push = make_behavior("push", "p24_general")
+    probe = state([0.3, 0.0, 0.6])
+    push.reset(probe)
+    push.memoryless_act(probe)
+    start, z_safe = push.start.copy(), push.z_safe
+    targets = {}
+    for name, dx in (("behind_far", -(DESCENT_RADIUS + 0.01)), ("behind_mid", -0.035), ("behind_near", -0.021),
+                     ("object_side", 0.03)):
+        hand = [start[0] + dx, start[1], z_safe]
+        cmd = push.memoryless_act(state(hand))[:3]
+        targets[name] = (push.phase, cmd[2] - z_safe)
+    assert targets["behind_far"][0] == "above" and abs(targets["behind_far"][1]) < 1e-9
+    assert targets["object_side"][0] == "above" and abs(targets["object_side"][1]) < 1e-9  # no descent onto the object
+    assert targets["behind_mid"][0] == targets["behind_near"][0] == "down"
+    assert targets["behind_near"][1] < targets["behind_mid"][1] < 0  # closer: sinks more

@@ -37,6 +37,7 @@ SAFE_ABOVE = 0.05      # m above the object's top while moving over it
 MIN_HEIGHT = 0.012     # m above the table: the closed fingertips must clear it
 REAPPROACH = 0.05      # m off the push line (beyond the object's side) that starts a new approach
 MEMORYLESS_LEAD = 0.06  # m: transit targets of memoryless_act lead the hand by at most this
+DESCENT_RADIUS = 0.05   # m from the start point within which memoryless_act starts descending
 
 
 def default_params() -> dict:
@@ -145,7 +146,8 @@ class PushController(Behavior):
         """What the controller does from `state` with its phase read off the state instead of
         remembered (DAgger's labeller: a learner can only imitate labels that are a function of
         what it sees). Pushes when the hand is at contact height behind the object on the line
-        to the goal, descends when it is over the start point, else goes over the start point;
+        to the goal, descends when it is near the start point (on a cone over it, from the side
+        away from the object), else goes over the start point;
         transit targets lead the hand by at most MEMORYLESS_LEAD; `phase` says which of these it
         did. Overwrites the running controller's command, plan and phase: use one controller
         for one kind of acting."""
@@ -163,8 +165,16 @@ class PushController(Behavior):
             self._push_step(state, u)
         else:
             over = np.array([self.start[0], self.start[1], self.z_safe])
-            self.phase = "down" if np.linalg.norm(g[:2] - self.start[:2]) < 0.02 else "above"
-            goal = self.start if self.phase == "down" else over
+            rel = g[:2] - self.start[:2]
+            r = np.linalg.norm(rel)
+            # Descend on a cone over the start point, from its side away from the object: the
+            # target sinks from the safe height at DESCENT_RADIUS to the push height at 2 cm, so
+            # the label changes smoothly where the descent begins and a learner that aims a
+            # little off the start point still comes down (with a 2 cm disc and no cone, DAgger's
+            # rollouts on unseen objects hovered beside it: docs/push.md).
+            self.phase = "down" if r < 0.02 or (r < DESCENT_RADIUS and rel @ u <= 0.01) else "above"
+            sink = 1.0 if r < 0.02 else (DESCENT_RADIUS - r) / (DESCENT_RADIUS - 0.02)
+            goal = self.start + (1.0 - sink) * (over - self.start) if self.phase == "down" else over
             d = goal - g
             n = np.linalg.norm(d)
             self.cmd = g + (d if n <= MEMORYLESS_LEAD else d * (MEMORYLESS_LEAD / n))
