@@ -67,7 +67,7 @@ def test_a_policy_that_outputs_the_expert_labels_is_the_expert():
         a = run_episode(env, cfg, 5, make_behavior("push", name))
         b = run_episode(env, cfg, 5, make_behavior("push", name), act=act, beta=0.0)
         assert a["success"] == b["success"]
-        # where the object ended: close, not identical (the rare clipped lead, the wrist's half turn)
+        # where the hand ended, from the object: close, not identical (the rare clipped lead)
         np.testing.assert_allclose(a["inputs"][-1, :3], b["inputs"][-1, :3], atol=0.03)
 
 

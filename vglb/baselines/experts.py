@@ -1,8 +1,9 @@
 """The push library as the imitation learners' expert (supplement E.4, E.5), and the action space
 they share.
 
-Both policies read the experts' inputs in the hand's frame (policy_input) and output a TCP step and a wrist yaw
-(ACTION_DIM: [dx, dy, dz] / ACTION_SCALE, then cos y, sin y), tanh-squashed. The yaw is
+Both policies read the experts' inputs in the push's frame (policy_input) and output a TCP step
+and a wrist yaw in that frame (ACTION_DIM: [along, across, dz] / ACTION_SCALE, then cos y, sin y
+of the yaw from the push direction), tanh-squashed. The yaw is
 whole, not modulo the parallel gripper's 180 deg: a wrist turned 180 deg is another arm
 configuration (joint 7 stops at +-166 deg), and with the yaw halved the decoded labels no
 longer replayed the world-2 library, whose wrist yaws span -250..110 deg. The *expert* of
@@ -14,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from vglb.behaviors.base import StateSource
-from vglb.behaviors.push import MEMORYLESS_LEAD, wrist_quat
+from vglb.behaviors.push import MEMORYLESS_LEAD, push_direction, wrist_quat
 from vglb.behaviors.push_train import SUBSETS, behavior_name
 from vglb.behaviors.rollout import PERCEPTION_NOISE
 from vglb.tasks import task_spec
@@ -29,22 +30,35 @@ IMAGE_EVERY = 4       # control steps per camera frame
 PHASES = ("above", "down", "push", "hold")  # vglb.behaviors.push.PushController's phases, as demos record them
 
 
+def push_frame(state) -> np.ndarray:
+    """[2, 2] rows u (box centre to goal, horizontal) and v (u turned 90 deg left): the frame
+    the imitation policies see and act in."""
+    u = push_direction(state)
+    return np.array([u, [-u[1], u[0]]])
+
+
 def policy_input(state) -> np.ndarray:
-    """What the imitation policies read of the abstract state: the object's box centre from the
-    hand, the goal from the box centre and from the object, the hand's height and the box's
-    size. These are all the push experts read (vglb.behaviors.push), expressed in the hand's
-    frame so that a push learnt in one place is the same input in another. Not the E.3
-    vector (vglb.baselines.rl.state_vector, the RL baseline's): its object orientation is the
+    """What the imitation policies read of the abstract state: what the push experts read
+    (vglb.behaviors.push), in the frame of the push (push_frame: along and across the line
+    from the object to the goal), so that a push learnt in one place and direction is the same
+    input in another: the hand from the box centre (u, v, z), the goal's distance from the box
+    centre and from the object (u, v), the hand's height, the box's size, its half-widths
+    along u and v, and the hand's height over the box's bottom as a fraction of the box's
+    height (the experts push at a fraction of it). Not the E.3 vector
+    (vglb.baselines.rl.state_vector, the RL baseline's): its object orientation is the
     identity on every training config (canonical poses, yaws of 0-135 deg) but flips and
     random yaws on the test split, so a normalised orientation is far outside anything trained
     on (measured: DAgger's test rollouts stopped in the air, docs/push.md); E.5's Contextual 3D
     reads a 10-vector of states too, not E.3."""
-    c, g = state.box_centre, state.gripper_pos
-    return np.concatenate([c - g, state.goal[:2] - c[:2], state.goal[:2] - state.object_pos[:2], [g[2]],
-                           state.box_hi - state.box_lo]).astype(np.float32)
+    R = push_frame(state)
+    c, g, size = state.box_centre, state.gripper_pos, state.box_hi - state.box_lo
+    rel, half = g - c, np.abs(R) @ (size[:2] / 2)
+    return np.concatenate([R @ rel[:2], [rel[2]], [np.linalg.norm(state.goal[:2] - c[:2])],
+                           R @ (state.goal[:2] - state.object_pos[:2]), [g[2]], size, half,
+                           [(g[2] - state.box_lo[2]) / max(size[2], 1e-3)]]).astype(np.float32)
 
 
-STATE_IN = 11  # len(policy_input)
+STATE_IN = 13  # len(policy_input)
 
 
 def expert_name(cfg) -> str:
@@ -64,16 +78,20 @@ def expert_label(expert, state, memoryless: bool = False) -> tuple[np.ndarray, n
     """(the expert's pose action, its label in the policies' action space) at `state`;
     `memoryless`: the expert's phase read off the state (PushController.memoryless_act)."""
     pose = expert.memoryless_act(state) if memoryless else expert.act(state)
-    step = np.clip((pose[:3] - state.gripper_pos) / label_scale(memoryless), -1, 1)
-    y = np.deg2rad(expert.wrist_yaw)
+    step = (pose[:3] - state.gripper_pos) / label_scale(memoryless)
+    R = push_frame(state)
+    step = np.clip(np.concatenate([R @ step[:2], step[2:]]), -1, 1)
+    y = np.deg2rad(expert.wrist_yaw) - np.arctan2(R[0, 1], R[0, 0])  # the wrist's yaw from the push direction
     return pose, np.concatenate([step, [np.cos(y), np.sin(y)]]).astype(np.float32)
 
 
 def to_pose(action: np.ndarray, state, scale: float = ACTION_SCALE) -> np.ndarray:
     """A policy output as the env's pose action (`scale`: label_scale of its labels)."""
-    a = np.asarray(action, float)
-    target = state.gripper_pos + scale * np.clip(a[:3], -1, 1)
-    return np.concatenate([target, wrist_quat(np.degrees(np.arctan2(a[4], a[3]))), [-1.0]])
+    a = np.clip(np.asarray(action, float), -1, 1)
+    R = push_frame(state)
+    target = state.gripper_pos + scale * np.concatenate([R.T @ a[:2], a[2:3]])
+    yaw = np.arctan2(a[4], a[3]) + np.arctan2(R[0, 1], R[0, 0])
+    return np.concatenate([target, wrist_quat(np.degrees(yaw)), [-1.0]])
 
 
 def run_episode(env, cfg, seed: int, expert, act=None, beta: float = 1.0, frame=None, memoryless: bool = False,

@@ -28,7 +28,7 @@ from vglb.selector.model import views_sample
 from vglb.selector.checkpoint import selector_from_payload
 
 IMAGE_SIZE = 128      # E.4
-POLICY_FORMAT, POLICY_VERSION = "vglb-push-policy", 3  # 2: whole wrist yaw, 0.25 m steps; 3: hand-frame inputs
+POLICY_FORMAT, POLICY_VERSION = "vglb-push-policy", 3  # 2: whole wrist yaw, 0.25 m steps; 3: push-frame inputs and actions
 
 
 def image_tensor(rgb, depth) -> torch.Tensor:

@@ -55,6 +55,13 @@ def wrist_quat(yaw_deg: float) -> np.ndarray:
     return q
 
 
+def push_direction(state: AbstractState) -> np.ndarray:
+    """The horizontal unit vector from the object's box centre to the goal: where it is pushed."""
+    d = state.goal[:2] - state.box_centre[:2]
+    n = np.linalg.norm(d)
+    return d / n if n > 1e-6 else np.array([1.0, 0.0])
+
+
 class PushController(Behavior):
     task = "push"
 
@@ -83,9 +90,7 @@ class PushController(Behavior):
 
     @staticmethod
     def _direction(state: AbstractState) -> np.ndarray:
-        d = state.goal[:2] - state.box_centre[:2]
-        n = np.linalg.norm(d)
-        return d / n if n > 1e-6 else np.array([1.0, 0.0])
+        return push_direction(state)
 
     @staticmethod
     def _reach(state: AbstractState, u: np.ndarray) -> float:
