@@ -276,3 +276,23 @@ def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp
     assert "abstract_3d" in (tmp_path / "ev" / "report.md").read_text()
     with pytest.raises(VglbError, match="closed loop"):
         EvaluateJob(str(tmp_path / "ev2"), {"selector_3d": sel}, task="push", source="multiview", limit=1)
+
+
+def test_the_shipped_dagger_policy_pushes_a_test_cup_as_it_did_in_the_evaluation():
+    """vglb/models/dagger_push.pt reads policy_input's push-frame inputs: on a test cup it
+    pushed to the goal in results/eval_push_test (random views, the evaluation's seed), it
+    still does (a change to its inputs or actions without retraining fails here)."""
+    from vglb.behaviors.rollout import rollout_seed, run_rollout
+    from vglb.baselines.policies import ImitationPolicy, load_policy
+    from vglb.evaluation.evaluate import EVAL_REPEAT
+    from vglb.evaluation.protocols import PROTOCOLS, protocol_views
+    from vglb.objects.catalogue import catalogue
+    from vglb.selector.checkpoint import PRETRAINED_DIR
+    from vglb.tasks import cached_env
+
+    cfg = next(c for c in catalogue("push", "test") if c.id == "a52f29f2de36")
+    views = protocol_views("random", cfg.id, 3, cfg.camera_views()[0].lookat)
+    seed = rollout_seed(cfg.id, "contextual_3d", EVAL_REPEAT + PROTOCOLS.index("random"))
+    policy = ImitationPolicy(load_policy(PRETRAINED_DIR / "dagger_push.pt"), "contextual_3d")
+    r = run_rollout(cached_env("push", "test", 128), policy, cfg, seed, views=views)
+    assert r.success and r.steps == 100, (r.reason, r.final_distance)
