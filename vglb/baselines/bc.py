@@ -35,7 +35,9 @@ from vglb.world import WORLD_VERSION
 DEMO_REPEAT = 2000    # rollout seeds of demonstrations: repeat indices no labels or evaluation use
 VIEW_KINDS = ("front", "random")
 MANIFEST, DEMOS_FORMAT = "demos.json", "vglb-demos"  # the job's settings, written first: the directory's mark
-DEMOS_VERSION = 4  # 2: labels in the action space of policy version 2 (whole wrist yaw, 0.25 m steps); 3: phases; 4: push-frame inputs and labels
+# 2: labels in the action space of policy version 2 (whole wrist yaw, 0.25 m steps); 3: phases;
+# 4: push-frame inputs and labels (policy version 3)
+DEMOS_VERSION = 4
 NO_DEMO = "no_demo.json"  # the demos (file stems) no expert succeeded in
 
 
