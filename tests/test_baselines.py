@@ -296,3 +296,71 @@ def test_the_shipped_dagger_policy_pushes_a_test_cup_as_it_did_in_the_evaluation
     policy = ImitationPolicy(load_policy(PRETRAINED_DIR / "dagger_push.pt"), "contextual_3d")
     r = run_rollout(cached_env("push", "test", 128), policy, cfg, seed, views=views)
     assert r.success and r.steps == 100, (r.reason, r.final_distance)
+
+
+@pytest.fixture(scope="module")
+def noisy_demos(tmp_path_factory):
+    """3 perturbed (DART) demos of each of the first 3 bowls: memoryless expert, 5 mm noise."""
+    from vglb.baselines.bc import DemosJob, collect_demos
+    from vglb.jobs import Runner
+    from vglb.objects.catalogue import catalogue
+
+    out = tmp_path_factory.mktemp("noisy") / "demos"
+    bowls = [c for c in catalogue("push", "train") if c.category == "bowl"][:3]
+    collect_demos(DemosJob(str(out), tries=2, memoryless=True, noise=0.005, repeats=3, runner=Runner(workers=1)), bowls,
+                  progress=False)
+    return out
+
+
+def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_replays_them(noisy_demos):
+    """Contextual 3D's network (phased head), fitted to 9 perturbed demos of 3 bowls, replays
+    every one from its seed (without the perturbation the replays collide on the rims:
+    docs/push.md)."""
+    import torch
+
+    from vglb.baselines.bc import demo_files, load_demos
+    from vglb.baselines.experts import MEMORYLESS_SCALE, STATE_IN, policy_input, to_pose
+    from vglb.baselines.policies import ContextPolicy, fit_loss
+    from vglb.behaviors.base import Behavior
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.objects.catalogue import catalogue
+    from vglb.tasks import cached_env
+
+    d = load_demos(noisy_demos, "front")
+    assert len(d["config_ids"]) == 9
+    x, y = torch.as_tensor(d["inputs"].reshape(-1, STATE_IN)), torch.as_tensor(d["labels"].reshape(-1, 5))
+    ph = torch.as_tensor(d["phases"].reshape(-1).astype(np.int64))
+    torch.manual_seed(0)
+    model = ContextPolicy(1, hidden=(256, 256), head="phased")  # a constant context: one object kind
+    model.norm.fit(x.numpy())
+    opt = torch.optim.Adam(model.parameters(), 1e-3)
+    context = torch.zeros(len(x), 1)
+    for _ in range(3000):
+        j = torch.randint(len(x), (32,))
+        loss = fit_loss(model, x[j], context[j], y[j], ph[j])[0]
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    model.eval()
+
+    class Fitted(Behavior):
+        task, name = "push", "fitted"
+
+        def params(self):
+            return {}
+
+        def reset(self, state):
+            pass
+
+        def act(self, state):
+            with torch.no_grad():
+                a = model(torch.as_tensor(policy_input(state))[None], torch.zeros(1, 1))[0].numpy()
+            return to_pose(a, state, MEMORYLESS_SCALE)
+
+    env, byid = cached_env("push", "train", 128), {c.id: c for c in catalogue("push", "train")}
+    outcomes = []
+    for f in demo_files(noisy_demos)[0]:
+        meta = json.loads(str(np.load(f)["meta"]))
+        r = run_rollout(env, Fitted(), byid[meta["config_id"]], meta["seed"])
+        outcomes.append((meta["config_id"], r.reason))
+    assert all(reason == "success" for _, reason in outcomes), outcomes
