@@ -80,17 +80,13 @@ class PushController(Behavior):
 
     def _plan(self, state: AbstractState) -> None:
         """Where to start a push from the object's current place."""
-        u = self._direction(state)
+        u = push_direction(state)
         lo, hi = state.box_lo, state.box_hi
         self.z_push = max(TABLE_TOP + MIN_HEIGHT, lo[2] + self.p["height"] * (hi[2] - lo[2]))
         self.z_safe = hi[2] + SAFE_ABOVE
         start = state.box_centre[:2] - u * (self._reach(state, u) + self.p["standoff"])
         self.start = np.array([start[0], start[1], self.z_push])
         self.notes["approaches"] += 1
-
-    @staticmethod
-    def _direction(state: AbstractState) -> np.ndarray:
-        return push_direction(state)
 
     @staticmethod
     def _reach(state: AbstractState, u: np.ndarray) -> float:
@@ -108,7 +104,7 @@ class PushController(Behavior):
 
     def act(self, state: AbstractState) -> np.ndarray:
         self.phase_steps += 1
-        u = self._direction(state)
+        u = push_direction(state)
         if self.phase == "above":  # over the start point, clear of the object
             over = np.array([self.start[0], self.start[1], self.z_safe])
             if self._goto(state, over, TRANSIT_SPEED) or self.phase_steps > PHASE_STEPS["above"]:
@@ -156,7 +152,7 @@ class PushController(Behavior):
         transit targets lead the hand by at most MEMORYLESS_LEAD; `phase` says which of these it
         did. Overwrites the running controller's command, plan and phase: use one controller
         for one kind of acting."""
-        u, g = self._direction(state), state.gripper_pos
+        u, g = push_direction(state), state.gripper_pos
         self._plan(state)
         _, along = self._off_line(state, u)
         near = along >= -(self._reach(state, u) + self.p["standoff"] + 0.08)
@@ -177,9 +173,11 @@ class PushController(Behavior):
             # the label changes smoothly where the descent begins and a learner that aims a
             # little off the start point still comes down (with a 2 cm disc and no cone, DAgger's
             # rollouts on unseen objects hovered beside it: docs/push.md).
-            self.phase = "down" if r < 0.02 or (r < DESCENT_RADIUS and rel @ u <= 0.01) else "above"
-            sink = 1.0 if r < 0.02 else (DESCENT_RADIUS - r) / (DESCENT_RADIUS - 0.02)
-            goal = self.start + (1.0 - sink) * (over - self.start) if self.phase == "down" else over
+            if r < 0.02 or (r < DESCENT_RADIUS and rel @ u <= 0.01):
+                self.phase = "down"
+                goal = self.start + max(0.0, r - 0.02) / (DESCENT_RADIUS - 0.02) * (over - self.start)
+            else:
+                self.phase, goal = "above", over
             d = goal - g
             n = np.linalg.norm(d)
             self.cmd = g + (d if n <= MEMORYLESS_LEAD else d * (MEMORYLESS_LEAD / n))
