@@ -36,8 +36,6 @@ class MultiViewRenderer:
     camera-to-world extrinsics for any list of Views. Shadows and reflections are off: on a
     CPU they cost far more than they show."""
 
-    _last = None  # the renderer that drew last in this process
-
     def __init__(self, model: mujoco.MjModel, width: int = 128, height: int = 128):
         if width < 8 or height < 8 or width > 4096 or height > 4096:
             raise VglbError(f"image size must be within 8..4096 px, got {width}x{height}")
@@ -60,11 +58,8 @@ class MultiViewRenderer:
         self._depth = np.zeros((self.height, self.width), np.float32)
         self._seg = np.zeros((self.height, self.width, 3), np.uint8)
         self.geom_instance = _geom_instances(model)
-        MultiViewRenderer._last = self
 
     def close(self) -> None:
-        if MultiViewRenderer._last is self:
-            MultiViewRenderer._last = None
         if getattr(self, "ctx", None) is not None:
             self.ctx.free()
             self.ctx = None
@@ -80,15 +75,6 @@ class MultiViewRenderer:
 
     def render(self, data: mujoco.MjData, views: list[View]) -> list[dict]:
         self.gl.make_current()
-        if MultiViewRenderer._last is not self:
-            # Another renderer of this process (a second env's) drew since this one did: with
-            # Mesa's EGL this one's MjrContext then sometimes read back its last image for every
-            # view (seen in tests/test_baselines.py: the DAgger test after the BC test, on the
-            # test env; not reduced to a smaller case), so its GPU objects are made again.
-            self.ctx.free()
-            self.ctx = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100)
-            mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.ctx)
-            MultiViewRenderer._last = self
         return [self._render_one(data, v) for v in views]
 
     def _render_one(self, data: mujoco.MjData, view: View) -> dict:
