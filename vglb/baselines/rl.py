@@ -2,13 +2,20 @@
 relabelling (stable-baselines3), on the E.3 state vector, gripper closed.
 
 Actor and critic are 3 x 256 ReLU layers, the actor's output tanh-squashed ([-1, 1]: the
-env's delta action, 5 cm of TCP motion per unit, hand pointing down). Training runs one env
-whose episodes draw configs from the behavior's subset (E.3 runs 60 envs in parallel; this
-CPU runs one). E.3's stopping rule, scaled to our budget: an *epoch* is `epoch_steps` env
-steps followed by a deterministic test on `epoch_tests` configs of the subset; training stops
-when that test reaches 95 % for `patience` consecutive epochs, when it has not improved for
-`patience` epochs after epoch `min_epochs`, or when the CPU budget (`minutes`) is spent.
-E.3 uses patience 15 and min_epochs 100 with 60 envs; our defaults are 5 and 10.
+env's delta action, 5 cm of TCP motion per unit, hand pointing down). Training steps `n_envs`
+envs side by side in this process (E.3 runs 60 in parallel; SB3's DummyVecEnv keeps all CPU
+time in the one process the budget measures), each drawing its episodes' configs from the
+behavior's subset, and takes `grad_ratio` gradient steps per env step collected (HER's own
+implementation: 40 updates per 100 transitions, 0.4). TD3 explores with Gaussian action noise
+of 0.2 (HER's noise_eps), SAC by its entropy term. E.3's stopping rule, scaled to our budget:
+an *epoch* is `epoch_steps` env steps followed by a deterministic test on `epoch_tests` configs
+of the subset; training stops when that test reaches 95 % for `patience` consecutive epochs,
+when it has not improved for `patience` epochs after epoch `min_epochs`, or when the CPU
+budget (`minutes`) is spent: E.3's patience 15 and min_epochs 100 are the defaults. Each
+epoch also records the training episodes' success (the last 100 ended, near starts
+included) and the test's mean final distance, which move before the test's success does.
+The summary (the learning curve so far) and the policy are written
+after every epoch, so an interrupted run keeps its curve and its latest policy.
 
 The trained policy is measured exactly as a CEM behavior is (vglb.behaviors.push_train):
 the same configs and rollout seeds, through `run_rollout` in a pose-controlled env, so the
@@ -28,7 +35,7 @@ from vglb.behaviors.base import AbstractState, Behavior
 from vglb.behaviors.push_train import measured_configs, score, subset_configs
 from vglb.errors import VglbError, check_float, check_int
 from vglb.tasks import make_env, task_spec
-from vglb.tasks.tabletop import DELTA_SCALE, TOP_DOWN
+from vglb.tasks.tabletop import DELTA_SCALE, STATE_SLICES, TOP_DOWN
 
 ALGOS = ("td3", "sac")
 
@@ -42,20 +49,49 @@ def state_vector(state: AbstractState) -> np.ndarray:
 
 class SubsetPushEnv(gym.Env):
     """The push env (delta control, no cameras) drawing each episode's config from `configs`,
-    truncated after the task's episode length; `compute_reward` is the env's, for HER."""
+    truncated after the task's episode length; `compute_reward` is the env's, for HER.
 
-    def __init__(self, configs: list, seed: int = 0):
+    `near_start`: the probability that an episode starts with the hand beside the object
+    rather than at home. From home the hand needs some 30 steps of one steady action to reach
+    the object (the arm moves about 1.4 cm a step at full action), which undirected exploration
+    never does: 30 episodes of uniform random actions never brought the hand down to the
+    object's height. So the hand is first driven (simulated, as any motion) above a point 3-10
+    cm outside the object's box at a random bearing, then down to between the object's centre
+    and its top, as the Fetch tasks start the gripper near the object; the policy is still
+    measured from home.
+    """
+
+    APPROACH_STEPS = 40
+
+    def __init__(self, configs: list, seed: int = 0, near_start: float = 0.0):
         if not configs:
             raise VglbError("an RL push env needs at least one config")
+        check_float("near start", near_start, 0.0, 1.0)
         self.env = make_env("push", split=configs[0].split, control="delta", render_views=False)
-        self.configs, self.rng = configs, np.random.default_rng(seed)
+        self.configs, self.rng, self.near_start = configs, np.random.default_rng(seed), near_start
         self.max_steps = task_spec("push").max_episode_steps
         self.observation_space, self.action_space = self.env.observation_space, self.env.action_space
 
     def reset(self, *, seed=None, options=None):
         cfg = self.configs[int(self.rng.integers(len(self.configs)))]
         self.t = 0
-        return self.env.reset(seed=int(self.rng.integers(2**31)), options={"config": cfg})
+        obs, info = self.env.reset(seed=int(self.rng.integers(2**31)), options={"config": cfg})
+        if self.rng.random() >= self.near_start:
+            return obs, info
+        hand, s = STATE_SLICES["gripper_pos"], obs["state"]
+        centre, size = s[STATE_SLICES["object_pos"]], s[STATE_SLICES["object_size"]]
+        bearing = self.rng.uniform(0, 2 * np.pi)
+        beside = centre[:2] + (size[:2].max() / 2 + self.rng.uniform(0.03, 0.10)) * np.array([np.cos(bearing), np.sin(bearing)])
+        low = centre[2] + self.rng.uniform(0, size[2] / 2)
+        for target in (np.append(beside, centre[2] + size[2] / 2 + 0.05), np.append(beside, low)):
+            for _ in range(self.APPROACH_STEPS):
+                step = target - obs["state"][hand]
+                if np.linalg.norm(step) < 0.01:
+                    break
+                obs, _, terminated, _, info = self.env.step(np.append(np.clip(step / DELTA_SCALE, -1, 1), -1.0))
+                if terminated:  # the approach failed (a collision): start from home instead
+                    return self.env.reset(seed=int(self.rng.integers(2**31)), options={"config": cfg})
+        return obs, info
 
     def step(self, action):
         obs, reward, terminated, _, info = self.env.step(action)
@@ -98,46 +134,74 @@ def load_policy(path):
     return {"td3": TD3, "sac": SAC}[meta["algo"]].load(path, env=env, device="cpu"), meta
 
 
-def _success(model, configs: list, seed: int) -> float:
-    return score(lambda: RLPushBehavior(model), configs, seed)[0]
+def _success(model, configs: list, seed: int) -> tuple:
+    """(success rate, mean final distance to the goal) of the deterministic policy."""
+    return score(lambda: RLPushBehavior(model), configs, seed)
 
 
 def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: int = 0, epoch_steps: int = 2000,
-             epoch_tests: int = 10, patience: int = 5, min_epochs: int = 10, measure: int = 40, log=print) -> dict:
+             epoch_tests: int = 10, patience: int = 15, min_epochs: int = 100, measure: int = 40, n_envs: int = 8,
+             grad_ratio: float = 0.25, near_start: float = 0.5, log=print) -> dict:
     """Train one push behavior by RL on its subset; saves OUT.zip and OUT.json, returns the summary."""
     import torch
     from stable_baselines3 import SAC, TD3, HerReplayBuffer
     from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.noise import NormalActionNoise, VectorizedActionNoise
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
     if algo not in ALGOS:
         raise VglbError(f"unknown RL algorithm {algo!r}; choose one of: {', '.join(ALGOS)}")
     check_float("--minutes", minutes, 0.0, 7 * 24 * 60, lo_open=True)
     check_int("epoch steps", epoch_steps, 100)
     check_int("--seed", seed, 0, 2**32 - 1)
+    check_int("--envs", n_envs, 1, 256)
+    check_float("--grad-ratio", grad_ratio, 0.0, 4.0, lo_open=True)
+    check_int("--patience", patience, 1)
     torch.set_num_threads(1)  # CPU time is the budget: one core, measured with process_time
     pool = subset_configs(subset)
     out = Path(out).with_suffix("")
     out.parent.mkdir(parents=True, exist_ok=True)
-    env = SubsetPushEnv(pool, seed)
+    env = DummyVecEnv([lambda i=i: SubsetPushEnv(pool, seed + 1000 * i, near_start) for i in range(n_envs)])
+    gradient_steps = max(1, int(round(grad_ratio * n_envs)))
     kwargs = dict(replay_buffer_class=HerReplayBuffer,
                   replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
                   policy_kwargs={"net_arch": [256, 256, 256], "activation_fn": torch.nn.ReLU},
-                  learning_starts=1000, batch_size=256, gamma=0.95, seed=seed, device="cpu", verbose=0)
+                  learning_starts=1000, batch_size=256, gamma=0.95, train_freq=1, gradient_steps=gradient_steps,
+                  seed=seed, device="cpu", verbose=0)
+    if algo == "td3":
+        kwargs["action_noise"] = VectorizedActionNoise(NormalActionNoise(np.zeros(4), 0.2 * np.ones(4)), n_envs)
     model = (TD3 if algo == "td3" else SAC)("MultiInputPolicy", env, **kwargs)
+    settings = {"minutes": minutes, "epoch_steps": epoch_steps, "epoch_tests": epoch_tests, "patience": patience,
+                "min_epochs": min_epochs, "n_envs": n_envs, "grad_ratio": grad_ratio, "gradient_steps": gradient_steps,
+                "near_start": near_start,
+                "action_noise": 0.2 if algo == "td3" else None,
+                **{k: v for k, v in kwargs.items() if k in ("learning_starts", "batch_size", "gamma")}}
     tests = [pool[int(i)] for i in np.random.default_rng([seed, 5]).choice(len(pool), min(epoch_tests, len(pool)),
                                                                            replace=False)]
     history, t0 = [], time.process_time()
     state = {"best": -1.0, "since_best": 0, "streak": 0, "stop": None}
 
+    def summary(stopped, success=None, measured_on=None) -> dict:
+        return {"subset": subset, "algo": algo, "learner": "rl", "success": success, "measured_on": measured_on,
+                "subset_configs": len(pool), "cpu_seconds": round(time.process_time() - t0, 1),
+                "env_steps": int(model.num_timesteps), "stopped": stopped, "seed": seed, "settings": settings,
+                "history": history}
+
     class Epochs(BaseCallback):
         def _on_step(self) -> bool:
-            if self.num_timesteps % epoch_steps:
+            # n_envs steps a call: an epoch ends on the first call at or past its last step
+            if self.num_timesteps < epoch_steps * (len(history) + 1):
                 return True
-            rate = _success(self.model, tests, seed + 2)
+            rate, distance = _success(self.model, tests, seed + 2)
             cpu = time.process_time() - t0
+            ended = self.model.ep_success_buffer  # SB3's: info["is_success"] of the last 100 episodes
             history.append({"epoch": len(history) + 1, "steps": self.num_timesteps, "test_success": rate,
+                            "test_distance": round(distance, 4),
+                            "train_success": round(float(np.mean(ended)), 3) if ended else None,
                             "cpu_seconds": round(cpu, 1)})
             log(json.dumps({"subset": subset, "algo": algo, **history[-1]}))
+            self.model.save(out.with_suffix(".zip"))
+            out.with_suffix(".json").write_text(json.dumps(summary("running"), indent=1))
             state["streak"] = state["streak"] + 1 if rate >= 0.95 else 0
             if rate > state["best"]:
                 state["best"], state["since_best"] = rate, 0
@@ -155,12 +219,7 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
     cpu = time.process_time() - t0
     model.save(out.with_suffix(".zip"))
     measured = measured_configs(pool, measure, seed)
-    summary = {"subset": subset, "algo": algo, "learner": "rl", "success": round(_success(model, measured, seed + 1), 4),
-               "measured_on": len(measured), "subset_configs": len(pool), "cpu_seconds": round(cpu, 1),
-               "env_steps": int(model.num_timesteps), "stopped": state["stop"], "seed": seed,
-               "settings": {"minutes": minutes, "epoch_steps": epoch_steps, "epoch_tests": epoch_tests,
-                            "patience": patience, "min_epochs": min_epochs, **{k: v for k, v in kwargs.items()
-                                                                               if k in ("learning_starts", "batch_size", "gamma")}},
-               "history": history}
-    out.with_suffix(".json").write_text(json.dumps(summary, indent=1))
-    return summary
+    result = summary(state["stop"], round(_success(model, measured, seed + 1)[0], 4), len(measured))
+    result["cpu_seconds"] = round(cpu, 1)  # training's: the final measurement is not part of the budget
+    out.with_suffix(".json").write_text(json.dumps(result, indent=1))
+    return result

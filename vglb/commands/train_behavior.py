@@ -17,6 +17,13 @@ def add_arguments(p) -> None:
                    help="cem: the push controller's parameters (the shipped library); rl: TD3/SAC + HER")
     p.add_argument("--algo", choices=ALGOS, default="td3", help="with --learner rl")
     p.add_argument("--minutes", type=float, default=8.0, help="with --learner rl: CPU budget")
+    p.add_argument("--envs", type=int, default=8, help="with --learner rl: envs stepped side by side in the process")
+    p.add_argument("--grad-ratio", type=float, default=0.25,
+                   help="with --learner rl: gradient steps per env step collected")
+    p.add_argument("--near-start", type=float, default=0.5,
+                   help="with --learner rl: fraction of training episodes that start with the hand near the object")
+    p.add_argument("--patience", type=int, default=15,
+                   help="with --learner rl: epochs without improvement (after the 100th) before stopping (E.3: 15)")
     p.add_argument("--iterations", type=int, default=8)
     p.add_argument("--population", type=int, default=12)
     p.add_argument("--configs", type=int, default=8, help="configs per CEM iteration")
@@ -32,7 +39,8 @@ def run(args) -> None:
         if args.out is None:
             raise VglbError("an RL behavior is not added to the library: give --out PATH (PATH.zip and PATH.json)")
         output_file(args.out)
-        s = train_rl(args.subset, args.out, algo=args.algo, minutes=args.minutes, seed=args.seed)
+        s = train_rl(args.subset, args.out, algo=args.algo, minutes=args.minutes, seed=args.seed, n_envs=args.envs,
+                     grad_ratio=args.grad_ratio, patience=args.patience, near_start=args.near_start)
         print(f"wrote {args.out}.zip: {s['algo']} on {args.subset}, success on {s['measured_on']} of the subset's "
               f"{s['subset_configs']} configs {s['success']:.3f}, {s['env_steps']} env steps, "
               f"{s['cpu_seconds']:.0f} CPU-s (stopped: {s['stopped']})")

@@ -17,6 +17,8 @@ self-supervised or the single-view-trained one). Pushing adds its single policie
                          --kind bc); it sees the first of the protocol's cameras, every 4 steps
     contextual_3d        DAgger on the 3D selector code of all the protocol's cameras + state
                          (--policy, vglb train-policy --kind dagger)
+    abstract_3d_rl       TD3/SAC + HER on the E.3 state (--policy NAME=PATH.zip, vglb
+                         train-behavior --learner rl); state only, as abstract_3d
 
 and grasping its grasp planners (--policy NAME=CKPT, vglb train-planner):
 
@@ -61,6 +63,8 @@ from tqdm import tqdm
 from vglb.baselines.gqcnn import PlannerPolicy
 from vglb.baselines.planners import load_grasp_planner, planner_policy
 from vglb.baselines.policies import ImitationPolicy, load_policy
+from vglb.baselines.rl import RLPushBehavior
+from vglb.baselines.rl import load_policy as load_rl_policy
 from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
 from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import ObjectNotSeen, VglbError, check_float, check_int
@@ -169,16 +173,27 @@ def _selectors(paths: dict, task: str) -> dict:
     return _CACHE[key]
 
 
+def _load_policy(path, task: str):
+    if task == "grasp":
+        return load_grasp_planner(path)
+    if Path(path).suffix == ".zip":  # an RL behavior: (SB3 model, its summary)
+        return load_rl_policy(path)
+    return load_policy(path)
+
+
 def _policies(paths: dict, task: str) -> dict:
     key = ("policies", task, tuple(sorted(paths.items())))
     if key not in _CACHE:
-        load = load_grasp_planner if task == "grasp" else load_policy
-        _CACHE[key] = {name: load(p) for name, p in paths.items()}
+        _CACHE[key] = {name: _load_policy(p, task) for name, p in paths.items()}
     return _CACHE[key]
 
 
 def _policy(task: str, loaded: tuple, name: str, seed: int):
-    return planner_policy(loaded, name, seed) if task == "grasp" else ImitationPolicy(loaded, name)
+    if task == "grasp":
+        return planner_policy(loaded, name, seed)
+    if len(loaded) == 2:  # RL's (model, summary); imitation's are (model, selector, payload)
+        return RLPushBehavior(loaded[0], name)
+    return ImitationPolicy(loaded, name)
 
 
 def evaluate_config(job: dict) -> dict:

@@ -15,9 +15,9 @@ from vglb.tasks import make_env
 
 # The paper's figures for the same rows (its supplement, Tables 1 and 3), per task.
 PAPER = {"grasp": {"selector_3d": 0.78, "top_grasps_only": 0.67, "dexnet": 0.72, "graspnet_6dof": 0.36},
-         "push": {"abstract_3d": 0.83, "abstract_3d_image": 0.70, "abstract_3d_image_front": 0.75}}
+         "push": {"abstract_3d": 0.83, "abstract_3d_rl": 0.83, "abstract_3d_image": 0.70, "abstract_3d_image_front": 0.75}}
 ROW_ORDER = ("selector_3d", "selector_2d", "top_grasps_only", "oracle", "best_fixed", "random", "dexnet",
-             "graspnet_6dof", "abstract_3d",
+             "graspnet_6dof", "abstract_3d", "abstract_3d_rl",
              "abstract_3d_image", "abstract_3d_image_front", "contextual_3d")
 
 
