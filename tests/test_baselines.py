@@ -371,3 +371,25 @@ def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_repla
         r = run_rollout(env, Fitted(), byid[meta["config_id"]], meta["seed"])
         outcomes.append((meta["config_id"], r.reason))
     assert all(reason == "success" for _, reason in outcomes), outcomes
+
+
+def test_the_image_cache_reads_what_memory_holds_and_follows_added_demos(noisy_demos, tmp_path):
+    from vglb.baselines.bc import CACHE_DIR, load_demos
+
+    d = tmp_path / "demos"
+    shutil.copytree(noisy_demos, d)
+    pick = [7, 2, 4]
+    mem, cached = load_demos(d, "random", pick=pick), load_demos(d, "random", pick=pick, cache=True)
+    assert cached["rgb"].shape == mem["rgb"].shape and cached["config_ids"] == mem["config_ids"]
+    i, k = np.array([2, 0, 0]), np.array([3, 5, 24])
+    for key in ("rgb", "depth_mm"):
+        np.testing.assert_array_equal(cached[key][i, k], mem[key][i, k])
+        np.testing.assert_array_equal(cached[key][1], mem[key][1])
+    for key in ("inputs", "labels", "phases", "objects"):
+        np.testing.assert_array_equal(cached[key], mem[key])
+    # a demo added (here a copy under a later name): the cache is made again, the old one goes
+    first = sorted(d.glob("*.npz"))[0]
+    shutil.copy(first, d / "ffffffffffff.npz")
+    again = load_demos(d, "random", cache=True)
+    assert again["rgb"].shape[0] == 10 and len(list((d / CACHE_DIR).glob("random_*"))) == 2  # rgb and depth
+    np.testing.assert_array_equal(again["rgb"][9], load_demos(d, "random", pick=[0])["rgb"][0])

@@ -10,6 +10,7 @@ phased head adds the cross-entropy of the phase, its action loss on the demo's p
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from dataclasses import dataclass
@@ -29,7 +30,7 @@ from vglb.jobs import Runner, torch_device
 from vglb.objects.catalogue import SPLITS, Config, catalogue
 from vglb.paths import atomic_path, refuse_foreign_dir
 from vglb.perception.views import TRAINING_RANGES, paper_views, sample_views
-from vglb.tasks import cached_env
+from vglb.tasks import cached_env, task_spec
 from vglb.world import WORLD_VERSION
 
 DEMO_REPEAT = 2000    # rollout seeds of demonstrations: repeat indices no labels or evaluation use
@@ -152,34 +153,90 @@ def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = T
     return {"demos": len(list(out.glob("*.npz"))), "no_demo": len(failed), "seconds": round(time.perf_counter() - t0, 1)}
 
 
-def load_demos(directory, view: str, pick=None):
+CACHE_DIR = "image_cache"  # inside a demos directory: the images of all its demos, uncompressed
+# one demo's frames of one camera: RGB + 16-bit depth
+IMAGE_BYTES = task_spec("push").max_episode_steps // IMAGE_EVERY * IMAGE_SIZE**2 * 5
+IN_MEMORY_BYTES = 4 * 2**30  # train_bc keeps up to this much in memory, more in the cache
+
+
+class _Rows:
+    """Rows `rows` of an array (a memory map) indexed as if they were the array: d["rgb"][i, k]
+    reads only the frames a batch needs."""
+
+    def __init__(self, array, rows):
+        self.array, self.rows = array, np.asarray(rows)
+        self.shape = (len(self.rows),) + array.shape[1:]
+
+    def __len__(self):
+        return len(self.rows)
+
+    def __getitem__(self, key):
+        key = key if isinstance(key, tuple) else (key,)
+        return self.array[(self.rows[key[0]],) + key[1:]]
+
+
+def _read_demo(f: Path, view_index: int, images: bool) -> dict:
+    try:
+        with np.load(f) as z:
+            d = {k: z[k] for k in ("inputs", "labels", "phases", "objects")}
+            d["config_id"] = json.loads(str(z["meta"]))["config_id"]
+            if images:
+                d["rgb"], d["depth_mm"] = z["rgb"][:, view_index], z["depth_mm"][:, view_index]
+            return d
+    except Exception as err:  # truncated, or not one of ours: name the file
+        raise VglbError(f"{f} is not a readable demonstration ({type(err).__name__}: {err}); delete it and run "
+                        "'vglb demos' again to redo it") from err
+
+
+def _image_cache(directory: Path, files: list[Path], view: str) -> tuple:
+    """(rgb, depth_mm) of every demo in `files` (the directory's, in name order) for one camera,
+    as read-only memory maps of .npy files under DIR/image_cache, built on first use and again
+    whenever the demos change (their names, sizes and times are the key)."""
+    stat = [(f.name, f.stat().st_size, f.stat().st_mtime_ns) for f in files]
+    key = hashlib.sha1(json.dumps([view, stat]).encode()).hexdigest()[:16]
+    cache = directory / CACHE_DIR
+    names = {k: cache / f"{view}_{key}_{k}.npy" for k in ("rgb", "depth_mm")}
+    if not all(p.exists() for p in names.values()):
+        cache.mkdir(exist_ok=True)
+        for old in cache.glob(f"{view}_*.npy"):  # an older cache of this camera: demos were added
+            old.unlink()
+        first = _read_demo(files[0], VIEW_KINDS.index(view), True)
+        for k, path in names.items():
+            with atomic_path(path) as tmp:
+                arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=first[k].dtype,
+                                                shape=(len(files),) + first[k].shape)
+                for i, f in enumerate(files):
+                    x = _read_demo(f, VIEW_KINDS.index(view), True)[k] if i else first[k]
+                    if x.shape != arr.shape[1:]:
+                        raise VglbError(f"{directory}: demonstrations of different lengths ({f.name})")
+                    arr[i] = x
+                arr.flush()
+                del arr
+    return tuple(np.load(names[k], mmap_mode="r") for k in ("rgb", "depth_mm"))
+
+
+def load_demos(directory, view: str, pick=None, cache: bool = False):
     """Stacked demonstrations of one camera: inputs [N, T, 21], labels [N, T, 5], phases [N, T]
     (int8, PHASES), objects [N, F, 3] (the object's position at each frame), rgb [N, F, H, W, 3]
     uint8 and depth_mm [N, F, H, W] uint16 (kept so until a batch needs them), config_ids.
-    `pick`: indices into the directory's demos in name order, loaded in that order (all: None;
-    at 2 MB a demo and camera, 9,225 do not fit this machine's memory)."""
+    `pick`: indices into the directory's demos in name order, loaded in that order (all: None).
+    `cache`: rgb and depth_mm are read from memory maps of an uncompressed copy on disk
+    (_image_cache) instead of memory: at 2 MB a demo and camera, 9,225 do not fit this
+    machine's memory."""
     if view not in VIEW_KINDS:
         raise VglbError(f"unknown demo view {view!r}; choose one of: {', '.join(VIEW_KINDS)}")
-    files = demo_files(directory)[0]
-    if pick is not None:
-        files = [files[i] for i in pick]
-    v = VIEW_KINDS.index(view)
-    keys = {"inputs": [], "labels": [], "phases": [], "objects": [], "rgb": [], "depth_mm": [], "config_ids": []}
-    for f in files:
-        try:
-            with np.load(f) as z:
-                for k in ("inputs", "labels", "phases", "objects"):
-                    keys[k].append(z[k])
-                keys["rgb"].append(z["rgb"][:, v])
-                keys["depth_mm"].append(z["depth_mm"][:, v])
-                keys["config_ids"].append(json.loads(str(z["meta"]))["config_id"])
-        except Exception as err:  # truncated, or not one of ours: name the file
-            raise VglbError(f"{f} is not a readable demonstration ({type(err).__name__}: {err}); delete it and run "
-                            "'vglb demos' again to redo it") from err
-    lengths = {len(x) for x in keys["inputs"]}
+    all_files = demo_files(directory)[0]
+    rows = np.arange(len(all_files)) if pick is None else np.asarray(pick, dtype=int)
+    demos = [_read_demo(all_files[i], VIEW_KINDS.index(view), not cache) for i in rows]
+    lengths = {len(d["inputs"]) for d in demos}
     if len(lengths) != 1:
         raise VglbError(f"{directory}: demonstrations of different lengths {sorted(lengths)}")
-    return {k: (np.stack(v_) if k != "config_ids" else v_) for k, v_ in keys.items()}
+    out = {k: np.stack([d[k] for d in demos]) for k in demos[0] if k != "config_id"}
+    out["config_ids"] = [d["config_id"] for d in demos]
+    if cache:
+        rgb, depth = _image_cache(Path(directory), all_files, view)
+        out["rgb"], out["depth_mm"] = _Rows(rgb, rows), _Rows(depth, rows)
+    return out
 
 
 def demo_files(directory) -> tuple[list[Path], dict]:
@@ -201,10 +258,11 @@ def demo_files(directory) -> tuple[list[Path], dict]:
 
 def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 32, lr: float = 1e-3,
              seed: int = 0, val_fraction: float = 0.1, max_demos: int | None = None, device: str = "auto",
-             head: str = "paper", log=print) -> dict:
+             head: str = "paper", cache: bool | None = None, log=print) -> dict:
     """Behavior cloning of Abstract 3D + Image on the demos of one camera kind (`max_demos`
     drawn with `seed`: a smaller number takes a prefix of a larger one's), with the paper's or
-    the phased head; best validation epoch kept. `device`: where the network trains
+    the phased head; best validation epoch kept. `cache`: images from memory maps on disk
+    (load_demos); None: when one camera's images of the demos used pass IN_MEMORY_BYTES. `device`: where the network trains
     (vglb.jobs.torch_device); saved on the CPU."""
     dev = torch_device(device)
     torch.manual_seed(seed)
@@ -213,7 +271,9 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     files, made = demo_files(demos_dir)
     n_all, scale = len(files), label_scale(made["memoryless"])
     n = n_all if max_demos is None else min(max_demos, n_all)
-    d = load_demos(demos_dir, view, pick=rng.permutation(n_all)[:n])
+    if cache is None:
+        cache = n * IMAGE_BYTES > IN_MEMORY_BYTES
+    d = load_demos(demos_dir, view, pick=rng.permutation(n_all)[:n], cache=cache)
     order = np.arange(n)
     n_val = max(1, int(round(n * val_fraction))) if n >= 4 else 0
     val, train = order[:n_val], order[n_val:]
@@ -261,7 +321,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
             best, best_state = history[-1]["val_action_loss"], {k: v.clone() for k, v in model.state_dict().items()}
     model.load_state_dict(best_state)
     model.cpu()
-    args = {"demos": str(demos_dir), "view": view, "head": head, "action_scale": scale, "epochs": epochs, "batch": batch,
+    args = {"demos": str(demos_dir), "view": view, "head": head, "image_cache": cache, "action_scale": scale,
+            "epochs": epochs, "batch": batch,
             "lr": lr, "seed": seed, "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "image", model, args, history)
     return {"model": model, "history": history, **args}
