@@ -55,10 +55,11 @@ class SubsetPushEnv(gym.Env):
     rather than at home. From home the hand needs some 30 steps of one steady action to reach
     the object (the arm moves about 1.4 cm a step at full action), which undirected exploration
     never does: 30 episodes of uniform random actions never brought the hand down to the
-    object's height. So the hand is first driven (simulated, as any motion) above a point 3-10
-    cm outside the object's box at a random bearing, then down to between the object's centre
-    and its top, as the Fetch tasks start the gripper near the object; the policy is still
-    measured from home.
+    object's height. So the hand is first driven (simulated, as any motion) towards a point 5
+    cm above one 3-10 cm outside the object's box at a random bearing, then down to between the
+    object's centre and its top, for a random 0-79 steps (half the starts are within 15 cm
+    of the object's centre, the rest on the way there), as the Fetch tasks start the gripper near the object; the
+    policy is still measured from home.
     """
 
     APPROACH_STEPS = 40
@@ -83,12 +84,16 @@ class SubsetPushEnv(gym.Env):
         bearing = self.rng.uniform(0, 2 * np.pi)
         beside = centre[:2] + (size[:2].max() / 2 + self.rng.uniform(0.03, 0.10)) * np.array([np.cos(bearing), np.sin(bearing)])
         low = centre[2] + self.rng.uniform(0, size[2] / 2)
+        # cut short after a random number of steps: starts all along the way from home, so
+        # that what is learned beside the object carries back to where the test starts
+        steps = int(self.rng.integers(0, 2 * self.APPROACH_STEPS))
         for target in (np.append(beside, centre[2] + size[2] / 2 + 0.05), np.append(beside, low)):
-            for _ in range(self.APPROACH_STEPS):
+            while steps > 0:
                 step = target - obs["state"][hand]
                 if np.linalg.norm(step) < 0.01:
                     break
                 obs, _, terminated, _, info = self.env.step(np.append(np.clip(step / DELTA_SCALE, -1, 1), -1.0))
+                steps -= 1
                 if terminated:  # the approach failed (a collision): start from home instead
                     return self.env.reset(seed=int(self.rng.integers(2**31)), options={"config": cfg})
         return obs, info
