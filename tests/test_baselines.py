@@ -77,7 +77,7 @@ def _run_policy(policy):
     from vglb.behaviors.rollout import run_rollout
     from vglb.objects.catalogue import catalogue
     from vglb.perception.views import paper_views
-    from vglb.tasks.tabletop import PushEnv
+    from vglb.tasks import cached_env
 
     calls = []
 
@@ -89,15 +89,8 @@ def _run_policy(policy):
             return super().act(state, lambda size=None, count=None: calls.append((size, count)) or cameras(size, count))
 
     policy.__class__ = Counting
-    # A fresh env, not the cached one: with Mesa's EGL a renderer made before another env's
-    # renderer drew sometimes read back a stale image for every view afterwards (the DAgger
-    # test failed after the BC test; a fix in MultiViewRenderer broke tests/test_camera.py;
-    # docs/push.md).
-    env = PushEnv(split="test", control="pose", image_size=128)
-    try:
-        res = run_rollout(env, policy, catalogue("push", "test")[0], seed=0, views=paper_views()[1:4])
-    finally:
-        env.close()
+    env = cached_env("push", "test", 128)
+    res = run_rollout(env, policy, catalogue("push", "test")[0], seed=0, views=paper_views()[1:4])
     return res, calls
 
 

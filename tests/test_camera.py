@@ -53,3 +53,29 @@ def test_view_validation():
         sample_views(np.random.default_rng(0), 2, elevation=(60, 20))
     v = View(10, 30, 0.7)
     assert View.from_dict(v.to_dict()) == v
+
+
+def test_closing_one_renderer_leaves_another_drawing():
+    """MjrContext.free deletes GL objects by id in the current context: closing a renderer while
+    another's context was current deleted that one's framebuffer, and every view it drew after
+    came back as the last image it had read."""
+    from vglb.perception.views import paper_views
+    from vglb.tasks.tabletop import PushEnv
+
+    views = paper_views()[1:4]
+    a, b = (PushEnv(split=s, control="pose", render_views=False) for s in ("test", "train"))
+    try:
+        a.reset(seed=0, options={"config": get_config("push", "test", 0)})
+        b.reset(seed=0, options={"config": get_config("push", "train", 3)})
+        before = a.observe_views(views)
+        b.observe_views(views)
+        a.observe_views(views)  # a's context is the current one
+        b.close()
+        after = a.observe_views(views)
+        for x, y in zip(before, after):
+            np.testing.assert_array_equal(x["rgb"], y["rgb"])
+            np.testing.assert_array_equal(x["mask"], y["mask"])
+        assert not np.array_equal(after[0]["rgb"], after[2]["rgb"])  # three views, not one image thrice
+    finally:
+        a.close()
+        b.close()

@@ -61,6 +61,11 @@ class MultiViewRenderer:
 
     def close(self) -> None:
         if getattr(self, "ctx", None) is not None:
+            # MjrContext.free deletes its GL objects by id in whichever context is current: with
+            # another renderer's current it deleted that one's framebuffer (same ids), whose every
+            # render then read back the last image (tests/test_camera.py)
+            if getattr(self, "gl", None) is not None:
+                self.gl.make_current()
             self.ctx.free()
             self.ctx = None
         if getattr(self, "gl", None) is not None:
