@@ -64,10 +64,11 @@ class SubsetPushEnv(gym.Env):
 
     APPROACH_STEPS = 40
 
-    def __init__(self, configs: list, seed: int = 0, near_start: float = 0.0):
+    def __init__(self, configs: list, seed: int = 0, near_start: float = 0.0, failure_reward: float = -1.0):
         if not configs:
             raise VglbError("an RL push env needs at least one config")
         check_float("near start", near_start, 0.0, 1.0)
+        self.failure_reward = failure_reward
         self.env = make_env("push", split=configs[0].split, control="delta", render_views=False)
         self.configs, self.rng, self.near_start = configs, np.random.default_rng(seed), near_start
         self.max_steps = task_spec("push").max_episode_steps
@@ -101,10 +102,19 @@ class SubsetPushEnv(gym.Env):
     def step(self, action):
         obs, reward, terminated, _, info = self.env.step(action)
         self.t += 1
+        if info["failure"] is not None:
+            reward = self.failure_reward
         return obs, reward, terminated, self.t >= self.max_steps, info
 
     def compute_reward(self, achieved_goal, desired_goal, info):
-        return self.env.compute_reward(achieved_goal, desired_goal, info)
+        """The env's sparse reward; a failure's step (a collision, the object off the table:
+        the episode ends there) gets `failure_reward` whatever the goal, for no goal is reached
+        after it (HER passes the stored infos: copy_info_dict)."""
+        reward = self.env.compute_reward(achieved_goal, desired_goal, info)
+        if info is not None:
+            failed = np.array([bool(i) and i.get("failure") is not None for i in np.atleast_1d(info)])
+            reward = np.where(failed.reshape(np.shape(reward)), self.failure_reward, reward)
+        return reward
 
 
 class RLPushBehavior(Behavior):
@@ -166,19 +176,24 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
     pool = subset_configs(subset)
     out = Path(out).with_suffix("")
     out.parent.mkdir(parents=True, exist_ok=True)
-    env = DummyVecEnv([lambda i=i: SubsetPushEnv(pool, seed + 1000 * i, near_start) for i in range(n_envs)])
+    gamma = 0.95
+    # A failure ends the episode where -1 a step would go on: as an absorbing state of -1 forever,
+    # -1 / (1 - gamma), or ending it by a collision would be worth more than pushing on.
+    env = DummyVecEnv([lambda i=i: SubsetPushEnv(pool, seed + 1000 * i, near_start, -1 / (1 - gamma))
+                       for i in range(n_envs)])
     gradient_steps = max(1, int(round(grad_ratio * n_envs)))
     kwargs = dict(replay_buffer_class=HerReplayBuffer,
-                  replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future"},
+                  replay_buffer_kwargs={"n_sampled_goal": 4, "goal_selection_strategy": "future",
+                                        "copy_info_dict": True},
                   policy_kwargs={"net_arch": [256, 256, 256], "activation_fn": torch.nn.ReLU},
-                  learning_starts=1000, batch_size=256, gamma=0.95, train_freq=1, gradient_steps=gradient_steps,
+                  learning_starts=1000, batch_size=256, gamma=gamma, train_freq=1, gradient_steps=gradient_steps,
                   seed=seed, device="cpu", verbose=0)
     if algo == "td3":
         kwargs["action_noise"] = VectorizedActionNoise(NormalActionNoise(np.zeros(4), 0.2 * np.ones(4)), n_envs)
     model = (TD3 if algo == "td3" else SAC)("MultiInputPolicy", env, **kwargs)
     settings = {"minutes": minutes, "epoch_steps": epoch_steps, "epoch_tests": epoch_tests, "patience": patience,
                 "min_epochs": min_epochs, "n_envs": n_envs, "grad_ratio": grad_ratio, "gradient_steps": gradient_steps,
-                "near_start": near_start,
+                "near_start": near_start, "failure_reward": round(-1 / (1 - gamma), 3),
                 "action_noise": 0.2 if algo == "td3" else None,
                 **{k: v for k, v in kwargs.items() if k in ("learning_starts", "batch_size", "gamma")}}
     tests = [pool[int(i)] for i in np.random.default_rng([seed, 5]).choice(len(pool), min(epoch_tests, len(pool)),
