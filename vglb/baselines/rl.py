@@ -57,9 +57,9 @@ class SubsetPushEnv(gym.Env):
     never does: 30 episodes of uniform random actions never brought the hand down to the
     object's height. So the hand is first driven (simulated, as any motion) towards a point 5
     cm above one 3-10 cm outside the object's box at a random bearing, then down to between the
-    object's centre and its top, for a random 0-79 steps (half the starts are within 15 cm
-    of the object's centre, the rest on the way there), as the Fetch tasks start the gripper near the object; the
-    policy is still measured from home.
+    object's centre and its top, for a random 0-79 steps (half the starts end within 15 cm of
+    the object's centre, the rest on the way there), as the Fetch tasks start the gripper near
+    the object; the policy is still measured from home.
     """
 
     APPROACH_STEPS = 40
