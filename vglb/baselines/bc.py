@@ -262,8 +262,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     """Behavior cloning of Abstract 3D + Image on the demos of one camera kind (`max_demos`
     drawn with `seed`: a smaller number takes a prefix of a larger one's), with the paper's or
     the phased head; best validation epoch kept. `cache`: images from memory maps on disk
-    (load_demos); None: when one camera's images of the demos used pass IN_MEMORY_BYTES. `device`: where the network trains
-    (vglb.jobs.torch_device); saved on the CPU."""
+    (load_demos); None: when one camera's images of the demos used pass IN_MEMORY_BYTES.
+    `device`: where the network trains (vglb.jobs.torch_device); saved on the CPU."""
     dev = torch_device(device)
     torch.manual_seed(seed)
     torch.set_num_threads(1)
@@ -275,7 +275,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
         cache = n * IMAGE_BYTES > IN_MEMORY_BYTES
     d = load_demos(demos_dir, view, pick=rng.permutation(n_all)[:n], cache=cache)
     order = np.arange(n)
-    n_val = max(1, int(round(n * val_fraction))) if n >= 4 else 0
+    # none held out (val_fraction 0, or under 4 demos): the training loss picks the epoch
+    n_val = max(1, int(round(n * val_fraction))) if n >= 4 and val_fraction > 0 else 0
     val, train = order[:n_val], order[n_val:]
     model = ImagePolicy(head=head)
     model.norm.fit(d["inputs"][train].reshape(-1, STATE_IN))

@@ -137,16 +137,48 @@ class RLPushBehavior(Behavior):
         return np.concatenate([target, self.quat, [-1.0]])
 
 
+def _her_td3():
+    """TD3 with the two exploration aids of HER's own DDPG (Andrychowicz et al. 2017, its
+    baselines code): `random_eps` of the actions taken in training uniformly random instead of
+    the policy's (plus noise), and the actor penalised by `action_l2` times its mean squared
+    action, which keeps it from saturating at the bounds. Defined on first use: SB3 is
+    imported only where RL runs."""
+    import torch
+    from stable_baselines3 import TD3
+
+    class HerTD3(TD3):
+        random_eps, action_l2 = 0.3, 1.0
+
+        def _setup_model(self) -> None:
+            super()._setup_model()
+            q1 = self.critic.q1_forward  # TD3's actor loss is -q1_forward(obs, actor(obs)).mean()
+
+            def penalised(obs, actions):
+                return q1(obs, actions) - self.action_l2 * torch.square(actions).mean(-1, keepdim=True)
+
+            self.critic.q1_forward = penalised
+
+        def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+            action, buffer_action = super()._sample_action(learning_starts, action_noise, n_envs)
+            if self.num_timesteps >= learning_starts:
+                pick = np.random.random(n_envs) < self.random_eps  # SB3 seeds numpy's global generator
+                buffer_action[pick] = np.random.uniform(-1, 1, (int(pick.sum()),) + buffer_action.shape[1:])
+                action = self.policy.unscale_action(buffer_action)
+            return action, buffer_action
+
+    return HerTD3
+
+
 def load_policy(path):
     """(SB3 model, its training summary) from train_rl's PATH.zip (PATH.json beside it)."""
-    from stable_baselines3 import SAC, TD3
+    from stable_baselines3 import SAC
 
     path = Path(path)
     if not path.is_file() or not path.with_suffix(".json").is_file():
         raise VglbError(f"no RL push policy at {path} (train_rl writes PATH.zip and PATH.json)")
     meta = json.loads(path.with_suffix(".json").read_text())
     env = SubsetPushEnv(subset_configs(meta["subset"]))  # HER's replay buffer wants its env back
-    return {"td3": TD3, "sac": SAC}[meta["algo"]].load(path, env=env, device="cpu"), meta
+    return {"td3": _her_td3(), "sac": SAC}[meta["algo"]].load(path, env=env, device="cpu"), meta
 
 
 def _success(model, configs: list, seed: int) -> tuple:
@@ -159,7 +191,7 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
              grad_ratio: float = 0.25, near_start: float = 0.5, log=print) -> dict:
     """Train one push behavior by RL on its subset; saves OUT.zip and OUT.json, returns the summary."""
     import torch
-    from stable_baselines3 import SAC, TD3, HerReplayBuffer
+    from stable_baselines3 import SAC, HerReplayBuffer
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.noise import NormalActionNoise, VectorizedActionNoise
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -190,11 +222,12 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
                   seed=seed, device="cpu", verbose=0)
     if algo == "td3":
         kwargs["action_noise"] = VectorizedActionNoise(NormalActionNoise(np.zeros(4), 0.2 * np.ones(4)), n_envs)
-    model = (TD3 if algo == "td3" else SAC)("MultiInputPolicy", env, **kwargs)
+    model = (_her_td3() if algo == "td3" else SAC)("MultiInputPolicy", env, **kwargs)
     settings = {"minutes": minutes, "epoch_steps": epoch_steps, "epoch_tests": epoch_tests, "patience": patience,
                 "min_epochs": min_epochs, "n_envs": n_envs, "grad_ratio": grad_ratio, "gradient_steps": gradient_steps,
                 "near_start": near_start, "failure_reward": round(-1 / (1 - gamma), 3),
                 "action_noise": 0.2 if algo == "td3" else None,
+                **({"random_eps": model.random_eps, "action_l2": model.action_l2} if algo == "td3" else {}),
                 **{k: v for k, v in kwargs.items() if k in ("learning_starts", "batch_size", "gamma")}}
     tests = [pool[int(i)] for i in np.random.default_rng([seed, 5]).choice(len(pool), min(epoch_tests, len(pool)),
                                                                            replace=False)]
