@@ -201,17 +201,19 @@ def _image_cache(directory: Path, files: list[Path], view: str) -> tuple:
         for old in cache.glob(f"{view}_*.npy"):  # an older cache of this camera: demos were added
             old.unlink()
         first = _read_demo(files[0], VIEW_KINDS.index(view), True)
-        for k, path in names.items():
-            with atomic_path(path) as tmp:
-                arr = np.lib.format.open_memmap(tmp, mode="w+", dtype=first[k].dtype,
-                                                shape=(len(files),) + first[k].shape)
-                for i, f in enumerate(files):
-                    x = _read_demo(f, VIEW_KINDS.index(view), True)[k] if i else first[k]
-                    if x.shape != arr.shape[1:]:
+        with atomic_path(names["rgb"]) as tmp_rgb, atomic_path(names["depth_mm"]) as tmp_depth:
+            arrays = {k: np.lib.format.open_memmap(tmp, mode="w+", dtype=first[k].dtype,
+                                                   shape=(len(files),) + first[k].shape)
+                      for k, tmp in (("rgb", tmp_rgb), ("depth_mm", tmp_depth))}
+            for i, f in enumerate(files):
+                d = _read_demo(f, VIEW_KINDS.index(view), True) if i else first
+                for k, arr in arrays.items():
+                    if d[k].shape != arr.shape[1:]:
                         raise VglbError(f"{directory}: demonstrations of different lengths ({f.name})")
-                    arr[i] = x
+                    arr[i] = d[k]
+            for arr in arrays.values():
                 arr.flush()
-                del arr
+            del arrays, arr
     return tuple(np.load(names[k], mmap_mode="r") for k in ("rgb", "depth_mm"))
 
 
