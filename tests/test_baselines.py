@@ -37,13 +37,40 @@ def test_the_rl_state_vector_is_the_envs():
 def test_rl_training_runs_end_to_end_and_its_policy_is_a_behavior(tmp_path):
     from vglb.baselines.rl import load_policy, train_rl
 
-    s = train_rl("can", tmp_path / "can", minutes=0.001, epoch_steps=200, epoch_tests=1, measure=2, log=lambda _: None)
+    s = train_rl("can", tmp_path / "can", minutes=0.001, epoch_steps=200, epoch_tests=1, measure=2, n_envs=4,
+                 log=lambda _: None)
     assert s["stopped"] == "budget" and s["env_steps"] == 200 and s["measured_on"] == 2
-    assert 0.0 <= s["success"] <= 1.0 and len(s["history"]) == 1
+    assert s["settings"]["n_envs"] == 4 and s["settings"]["gradient_steps"] == 1  # 0.25 a step of 4 envs
+    assert 0.0 <= s["success"] <= 1.0 and len(s["history"]) == 1 and "train_success" in s["history"][0]
     model, meta = load_policy(tmp_path / "can.zip")
     assert meta["algo"] == "td3" and model.num_timesteps == 200
     with pytest.raises(VglbError, match="unknown RL algorithm"):
         train_rl("can", tmp_path / "x", algo="ppo")
+
+
+def test_the_rl_env_starts_near_the_object_and_prices_a_failure_as_failing_for_ever():
+    from vglb.baselines.rl import SubsetPushEnv
+    from vglb.behaviors.push_train import subset_configs
+    from vglb.tasks.tabletop import STATE_SLICES
+
+    configs = subset_configs("bowl")[:2]
+    far = SubsetPushEnv(configs, seed=0, near_start=0.0)
+    near = SubsetPushEnv(configs, seed=0, near_start=1.0, failure_reward=-20.0)
+    reach = lambda obs: float(np.linalg.norm(obs["state"][STATE_SLICES["object_rel_pos"]]))  # noqa: E731
+    home = [reach(far.reset()[0]) for _ in range(4)]
+    starts = [reach(near.reset()[0]) for _ in range(12)]
+    assert min(home) > 0.4 and min(starts) < 0.15 and max(starts) > 0.2  # beside it, and on the way
+    g = np.zeros((3, 3))
+    infos = np.array([{"failure": None}, {"failure": "collision"}, {}])
+    np.testing.assert_array_equal(near.compute_reward(g, g, infos), [0.0, -20.0, 0.0])
+    # the hand driven down into the table: the reflex ends the episode at the failure's price
+    near.near_start = 0.0
+    near.reset()
+    for _ in range(60):
+        obs, reward, terminated, truncated, info = near.step(np.array([0.0, 0.0, -1.0, -1.0]))
+        if terminated:
+            break
+    assert terminated and info["failure"] == "collision" and reward == -20.0
 
 
 def test_a_policy_that_outputs_the_expert_labels_is_the_expert():
