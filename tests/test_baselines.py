@@ -282,6 +282,7 @@ def test_dagger_reduces_its_loss_and_its_policy_runs(tmp_path):
 
 def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp_path):
     from vglb.baselines.bc import train_bc
+    from vglb.baselines.rl import train_rl
     from vglb.evaluation.evaluate import EvaluateJob, evaluate
     from vglb.jobs import Runner
 
@@ -289,14 +290,16 @@ def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp
     sel = _tiny_push_selector(tmp_path / "sel.pt")
     bc = tmp_path / "bc.pt"
     train_bc(root / "demos", bc, view="front", epochs=1, batch=8, log=lambda _: None)
+    train_rl("can", tmp_path / "rl", minutes=0.001, epoch_steps=200, epoch_tests=1, measure=1, log=lambda _: None)
     res = evaluate(EvaluateJob(str(tmp_path / "ev"), {"selector_3d": sel}, task="push",
-                               policies={"abstract_3d_image_front": bc}, protocols=("random", "front"), limit=2,
-                               videos=0, runner=Runner(workers=1)), progress=False)
+                               policies={"abstract_3d_image_front": bc, "abstract_3d_rl": tmp_path / "rl.zip"},
+                               protocols=("random", "front"), limit=2, videos=0, runner=Runner(workers=1)),
+                   progress=False)
     assert res["state_source"] == "ground_truth"
     for p in ("random", "front"):
         m = res["protocols"][p]["methods"]
-        assert {"selector_3d", "abstract_3d", "abstract_3d_image_front", "random"} <= set(m)
-        assert m["abstract_3d"]["n_configs"] == 2
+        assert {"selector_3d", "abstract_3d", "abstract_3d_image_front", "abstract_3d_rl", "random"} <= set(m)
+        assert m["abstract_3d"]["n_configs"] == 2 and m["abstract_3d_rl"]["n_configs"] == 2
     recs = [json.loads(x) for x in (tmp_path / "ev" / "records.jsonl").read_text().splitlines()]
     assert all(r["methods"]["abstract_3d"]["behavior"] == "p24_general" for r in recs)
     assert "abstract_3d_image:train_single_test_single" in res["table3"]
