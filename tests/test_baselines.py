@@ -416,3 +416,18 @@ def test_the_image_cache_reads_what_memory_holds_and_follows_added_demos(noisy_d
     again = load_demos(d, "random", cache=True)
     assert again["rgb"].shape[0] == 10 and len(list((d / CACHE_DIR).glob("random_*"))) == 2  # rgb and depth
     np.testing.assert_array_equal(again["rgb"][9], load_demos(d, "random", pick=[0])["rgb"][0])
+
+
+def test_random_shift_moves_each_image_by_at_most_its_pad():
+    import torch
+
+    from vglb.baselines.bc import random_shift
+
+    img = torch.zeros(16, 4, 32, 32)
+    img[:, :, 16, 16] = 1.0
+    out = random_shift(img, 4, np.random.default_rng(0))
+    assert out.shape == img.shape
+    moves = [tuple(int(x) for x in torch.nonzero(o[0])[0]) for o in out]
+    assert all(abs(y - 16) <= 4 and abs(x - 16) <= 4 for y, x in moves) and len(set(moves)) > 4
+    again = random_shift(img, 4, np.random.default_rng(0))
+    assert torch.equal(out, again)

@@ -258,14 +258,26 @@ def demo_files(directory) -> tuple[list[Path], dict]:
     return files, made
 
 
+def random_shift(images: torch.Tensor, pad: int, rng) -> torch.Tensor:
+    """Each image [B, C, H, W] moved by a random -pad..pad pixels in x and y, its border
+    repeated into the gap (DrQ's augmentation): the closed loop never sees a frame exactly as
+    the demo's, so a policy fitted to exact frames follows the pixels and not the scene."""
+    B, _, H, W = images.shape
+    padded = F.pad(images, (pad,) * 4, mode="replicate")
+    dy, dx = rng.integers(0, 2 * pad + 1, (2, B))
+    return torch.stack([padded[b, :, dy[b]:dy[b] + H, dx[b]:dx[b] + W] for b in range(B)])
+
+
 def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 32, lr: float = 1e-3,
              seed: int = 0, val_fraction: float = 0.1, max_demos: int | None = None, device: str = "auto",
-             head: str = "paper", cache: bool | None = None, log=print) -> dict:
+             head: str = "paper", cache: bool | None = None, shift: int = 0, log=print) -> dict:
     """Behavior cloning of Abstract 3D + Image on the demos of one camera kind (`max_demos`
     drawn with `seed`: a smaller number takes a prefix of a larger one's), with the paper's or
     the phased head; best validation epoch kept. `cache`: images from memory maps on disk
     (load_demos); None: when one camera's images of the demos used pass IN_MEMORY_BYTES.
+    `shift`: each training image moved by up to this many pixels (random_shift); 0: none.
     `device`: where the network trains (vglb.jobs.torch_device); saved on the CPU."""
+    check_int("--shift", shift, 0, IMAGE_SIZE // 4)
     dev = torch_device(device)
     torch.manual_seed(seed)
     torch.set_num_threads(1)
@@ -288,9 +300,11 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     n_frames = d["rgb"].shape[1]
     frames = [(i, k) for i in train for k in range(n_frames)]
 
-    def batch_loss(items):
+    def batch_loss(items, train=False):
         i, k = np.array([x[0] for x in items]), np.array([x[1] for x in items])
         img = image_tensor(d["rgb"][i, k], d["depth_mm"][i, k].astype(np.float32) / 1000).to(dev)
+        if train and shift:
+            img = random_shift(img, shift, rng)
         kp = model.keypoints(img)
         steps = (k[:, None] * IMAGE_EVERY + np.arange(IMAGE_EVERY)[None]).reshape(-1)
         rows = np.repeat(i, IMAGE_EVERY)
@@ -308,7 +322,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
         perm = rng.permutation(len(frames))
         losses = []
         for b in range(0, len(perm), batch):
-            loss, _ = batch_loss([frames[j] for j in perm[b:b + batch]])
+            loss, _ = batch_loss([frames[j] for j in perm[b:b + batch]], train=True)
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -324,7 +338,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
             best, best_state = history[-1]["val_action_loss"], {k: v.clone() for k, v in model.state_dict().items()}
     model.load_state_dict(best_state)
     model.cpu()
-    args = {"demos": str(demos_dir), "view": view, "head": head, "image_cache": cache, "action_scale": scale,
+    args = {"demos": str(demos_dir), "view": view, "head": head, "image_cache": cache, "shift": shift, "action_scale": scale,
             "epochs": epochs, "batch": batch,
             "lr": lr, "seed": seed, "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1)}
     save_policy(out, "image", model, args, history)

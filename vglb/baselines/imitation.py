@@ -20,8 +20,8 @@ KINDS = ("bc", "dagger")
 @dataclass(frozen=True)
 class TrainPolicyJob:
     """What `vglb train-policy` does. bc: Abstract 3D + Image from `demos` (the camera `view`),
-    `epochs` epochs, `limit` demos (drawn with `seed`); dagger: Contextual 3D on `selector`'s
-    3D code, `iterations` x `episodes` rollouts on the first `limit` training configs, the
+    `epochs` epochs, `limit` demos (drawn with `seed`), training images moved by up to `shift`
+    pixels; dagger: Contextual 3D on `selector`'s 3D code, `iterations` x `episodes` rollouts on the first `limit` training configs, the
     expert acting with probability `mix`^iteration, an MLP of `hidden` widths; either with the
     paper's or the phased `head`. `device`: where BC's image network trains; DAgger's
     small MLP trains on the CPU between its rollouts."""
@@ -32,6 +32,7 @@ class TrainPolicyJob:
     view: str = "front"
     head: str = "paper"
     epochs: int = 8
+    shift: int = 0
     selector: str | None = None
     iterations: int = 20
     episodes: int = 15
@@ -53,6 +54,7 @@ class TrainPolicyJob:
         if self.head not in HEADS:
             raise VglbError(f"unknown policy head {self.head!r}; choose one of: {', '.join(HEADS)}")
         check_int("--epochs", self.epochs, 1)
+        check_int("--shift", self.shift, 0, 32)
         check_int("--iterations", self.iterations, 1)
         check_int("--episodes", self.episodes, 1)
         check_float("--mix", self.mix, 0.0, 1.0)
@@ -68,6 +70,6 @@ class TrainPolicyJob:
 def train_policy(job: TrainPolicyJob, log=print) -> dict:
     if job.kind == "bc":
         return train_bc(job.demos, job.out, view=job.view, epochs=job.epochs, seed=job.seed, max_demos=job.limit,
-                        device=job.device, head=job.head, log=log)
+                        device=job.device, head=job.head, shift=job.shift, log=log)
     return train_dagger(job.selector, job.out, catalogue("push", "train")[:job.limit], iterations=job.iterations,
                         episodes=job.episodes, seed=job.seed, head=job.head, mix=job.mix, hidden=job.hidden, log=log)

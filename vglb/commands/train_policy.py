@@ -17,6 +17,8 @@ def add_arguments(p) -> None:
     p.add_argument("--head", choices=("paper", "phased"), default=D.head,
                    help="the paper's action head, or a phase classifier with an action per phase")
     p.add_argument("--epochs", type=int, default=D.epochs, help="bc")
+    p.add_argument("--shift", type=int, default=D.shift,
+                   help="bc: move each training image by up to this many pixels (augmentation; 0: none)")
     p.add_argument("--selector", help="dagger: the push selector whose 3D encoder gives the context")
     p.add_argument("--iterations", type=int, default=D.iterations, help="dagger")
     p.add_argument("--episodes", type=int, default=D.episodes, help="dagger: rollouts per iteration")
@@ -32,7 +34,7 @@ def run(args) -> None:
     out = output_file(args.out)
     job = TrainPolicyJob(kind=args.kind, out=str(out), demos=args.demos, view=args.view, head=args.head, epochs=args.epochs,
                          selector=args.selector, iterations=args.iterations, episodes=args.episodes, mix=args.mix,
-                         hidden=_widths(args.hidden), limit=args.limit,
+                         hidden=_widths(args.hidden), limit=args.limit, shift=args.shift,
                          seed=args.seed, device=args.device)
     r = train_policy(job)
     print(f"wrote {args.out} ({args.kind}, {r['cpu_seconds']:.0f} CPU-s)")
