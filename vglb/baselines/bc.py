@@ -262,10 +262,13 @@ def random_shift(images: torch.Tensor, pad: int, rng) -> torch.Tensor:
     """Each image [B, C, H, W] moved by a random -pad..pad pixels in x and y, its border
     repeated into the gap (DrQ's augmentation): the closed loop never sees a frame exactly as
     the demo's, so a policy fitted to exact frames follows the pixels and not the scene."""
-    B, _, H, W = images.shape
+    B, C, H, W = images.shape
     padded = F.pad(images, (pad,) * 4, mode="replicate")
-    dy, dx = rng.integers(0, 2 * pad + 1, (2, B))
-    return torch.stack([padded[b, :, dy[b]:dy[b] + H, dx[b]:dx[b] + W] for b in range(B)])
+    dy, dx = (torch.as_tensor(x, device=images.device) for x in rng.integers(0, 2 * pad + 1, (2, B)))
+    rows = (dy[:, None] + torch.arange(H, device=images.device))[:, None, :, None]
+    cols = (dx[:, None] + torch.arange(W, device=images.device))[:, None, None, :]
+    # one gather for the whole batch: [B, 1, 1, 1], [1, C, 1, 1], [B, 1, H, 1], [B, 1, 1, W]
+    return padded[torch.arange(B)[:, None, None, None], torch.arange(C)[None, :, None, None], rows, cols]
 
 
 def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 32, lr: float = 1e-3,

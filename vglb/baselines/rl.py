@@ -181,7 +181,7 @@ def load_policy(path):
     return {"td3": _her_td3(), "sac": SAC}[meta["algo"]].load(path, env=env, device="cpu"), meta
 
 
-def _success(model, configs: list, seed: int) -> tuple:
+def _measure(model, configs: list, seed: int) -> tuple:
     """(success rate, mean final distance to the goal) of the deterministic policy."""
     return score(lambda: RLPushBehavior(model), configs, seed)
 
@@ -234,9 +234,9 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
     history, t0 = [], time.process_time()
     state = {"best": -1.0, "since_best": 0, "streak": 0, "stop": None}
 
-    def summary(stopped, success=None, measured_on=None) -> dict:
+    def summary(stopped, cpu, success=None, measured_on=None) -> dict:
         return {"subset": subset, "algo": algo, "learner": "rl", "success": success, "measured_on": measured_on,
-                "subset_configs": len(pool), "cpu_seconds": round(time.process_time() - t0, 1),
+                "subset_configs": len(pool), "cpu_seconds": round(cpu, 1),
                 "env_steps": int(model.num_timesteps), "stopped": stopped, "seed": seed, "settings": settings,
                 "history": history}
 
@@ -245,7 +245,7 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
             # n_envs steps a call: an epoch ends on the first call at or past its last step
             if self.num_timesteps < epoch_steps * (len(history) + 1):
                 return True
-            rate, distance = _success(self.model, tests, seed + 2)
+            rate, distance = _measure(self.model, tests, seed + 2)
             cpu = time.process_time() - t0
             ended = self.model.ep_success_buffer  # SB3's: info["is_success"] of the last 100 episodes
             history.append({"epoch": len(history) + 1, "steps": self.num_timesteps, "test_success": rate,
@@ -254,7 +254,7 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
                             "cpu_seconds": round(cpu, 1)})
             log(json.dumps({"subset": subset, "algo": algo, **history[-1]}))
             self.model.save(out.with_suffix(".zip"))
-            out.with_suffix(".json").write_text(json.dumps(summary("running"), indent=1))
+            out.with_suffix(".json").write_text(json.dumps(summary("running", cpu), indent=1))
             state["streak"] = state["streak"] + 1 if rate >= 0.95 else 0
             if rate > state["best"]:
                 state["best"], state["since_best"] = rate, 0
@@ -272,7 +272,7 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
     cpu = time.process_time() - t0
     model.save(out.with_suffix(".zip"))
     measured = measured_configs(pool, measure, seed)
-    result = summary(state["stop"], round(_success(model, measured, seed + 1)[0], 4), len(measured))
-    result["cpu_seconds"] = round(cpu, 1)  # training's: the final measurement is not part of the budget
+    # the training's CPU time: the final measurement is not part of the budget
+    result = summary(state["stop"], cpu, round(_measure(model, measured, seed + 1)[0], 4), len(measured))
     out.with_suffix(".json").write_text(json.dumps(result, indent=1))
     return result

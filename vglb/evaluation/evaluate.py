@@ -191,7 +191,7 @@ def _policies(paths: dict, task: str) -> dict:
 def _policy(task: str, loaded: tuple, name: str, seed: int):
     if task == "grasp":
         return planner_policy(loaded, name, seed)
-    if len(loaded) == 2:  # RL's (model, summary); imitation's are (model, selector, payload)
+    if loaded[-1].get("learner") == "rl":  # RL's (model, training summary); imitation's end in its payload
         return RLPushBehavior(loaded[0], name)
     return ImitationPolicy(loaded, name)
 
