@@ -73,6 +73,66 @@ def test_the_rl_env_starts_near_the_object_and_prices_a_failure_as_failing_for_e
     assert terminated and info["failure"] == "collision" and reward == -20.0
 
 
+def test_rl_expert_episodes_store_what_the_expert_did_and_stay_out_of_the_learners_success():
+    """--expert-episodes: the algorithm acts with the env's expert (clipped delta steps) and its
+    replay buffer holds those actions; the learner's own training success leaves them out."""
+    from stable_baselines3 import HerReplayBuffer
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from vglb.baselines.rl import SubsetPushEnv, _her_td3
+    from vglb.behaviors.push_train import subset_configs
+
+    configs = subset_configs("can")[:1]
+    with pytest.raises(VglbError, match="expert episodes"):
+        SubsetPushEnv(configs, expert_episodes=1.5)
+    env = DummyVecEnv([lambda: SubsetPushEnv(configs, seed=3, expert_episodes=1.0)])
+    model = _her_td3()("MultiInputPolicy", env, replay_buffer_class=HerReplayBuffer, learning_starts=10**6,
+                       seed=0, device="cpu")
+    model.learn(total_timesteps=60)
+    shadow = SubsetPushEnv(configs, seed=3, expert_episodes=1.0)  # the same episode, acted again
+    shadow.reset()
+    done = []
+    while len(done) < 60:
+        done.append(shadow.expert_action())
+        if any(shadow.step(done[-1])[2:4]):  # the episode ended: the model's env began the next one
+            shadow.reset()
+    stored = model.replay_buffer.actions[:60, 0]
+    np.testing.assert_allclose(stored, np.array(done), atol=1e-6)
+    assert np.abs(stored[:, :3]).max() <= 1.0 and np.ptp(stored[:, :3], axis=0).max() > 0.1  # not one fixed step
+    assert len(env.envs[0].learner_success) == 0
+    learner = SubsetPushEnv(configs, seed=3)
+    learner.reset()
+    assert learner.expert_action() is None
+
+
+def test_rl_demo_weight_draws_the_actor_towards_the_experts_steps():
+    """Nair et al.'s Q-filtered behavior-cloning loss on the expert steps kept (demo_weight)."""
+    import torch
+    from stable_baselines3 import HerReplayBuffer
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from vglb.baselines.rl import SubsetPushEnv, _her_td3
+    from vglb.behaviors.push_train import subset_configs
+
+    torch.set_num_threads(1)  # as train_rl: many threads on a busy machine take minutes
+    configs = subset_configs("can")[:1]
+    errors = {}
+    for weight in (10.0, 0.0):  # the same episodes: the first one's expert steps score both
+        env = DummyVecEnv([lambda: SubsetPushEnv(configs, seed=3, expert_episodes=1.0)])
+        model = _her_td3()("MultiInputPolicy", env, replay_buffer_class=HerReplayBuffer, learning_starts=100,
+                           batch_size=64, seed=0, device="cpu")
+        model.demo_weight = weight
+        model.learn(total_timesteps=400)
+        obs = {k: torch.as_tensor(v[:300]) for k, v in model.demos[0].items()} if weight else obs
+        done = torch.as_tensor(model.demos[1][:300]) if weight else done
+        with torch.no_grad():
+            errors[weight] = float(torch.square(model.actor(obs) - done).sum(-1).mean())
+        if weight:
+            assert model.n_demos == 400 and len(model.demos[1]) == 1024  # every expert step kept, grown by doubling
+            np.testing.assert_allclose(model.demos[1][:400], model.replay_buffer.actions[:400, 0], atol=1e-6)
+    assert errors[10.0] < 0.5 * errors[0.0]
+
+
 def test_a_policy_that_outputs_the_expert_labels_is_the_expert():
     """The action space keeps what the expert does: executing the decoded labels replays it."""
     from vglb.baselines.experts import expert_label, expert_name, run_episode, to_pose

@@ -23,6 +23,7 @@ two learners' successes per CPU-minute compare directly.
 """
 from __future__ import annotations
 
+import collections
 import json
 import time
 from pathlib import Path
@@ -31,7 +32,8 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from vglb.behaviors.base import AbstractState, Behavior
+from vglb.baselines.experts import expert_name
+from vglb.behaviors.base import AbstractState, Behavior, StateSource, make_behavior
 from vglb.behaviors.push_train import measured_configs, score, subset_configs
 from vglb.errors import VglbError, check_float, check_int
 from vglb.tasks import make_env, task_spec
@@ -60,15 +62,25 @@ class SubsetPushEnv(gym.Env):
     object's centre and its top, for a random 0-79 steps (half the starts end within 15 cm of
     the object's centre, the rest on the way there), as the Fetch tasks start the gripper near
     the object; the policy is still measured from home.
+
+    `expert_episodes`: the probability that an episode (from home) is acted by the config's
+    library expert instead of the learner (`expert_action`, which the algorithm asks for):
+    demonstrations in the replay buffer, as DDPGfD (Vecerik et al. 2017) and Nair et al. (2018)
+    put them, relabelled by HER as any episode. The expert's pose targets become this env's
+    delta actions, clipped to one step (5 cm), its wrist yaw left as the env holds it (down,
+    fixed): so acted, the experts succeeded on 12 of 20 training episodes (general subset).
     """
 
     APPROACH_STEPS = 40
 
-    def __init__(self, configs: list, seed: int = 0, near_start: float = 0.0, failure_reward: float = -1.0):
+    def __init__(self, configs: list, seed: int = 0, near_start: float = 0.0, failure_reward: float = -1.0,
+                 expert_episodes: float = 0.0):
         if not configs:
             raise VglbError("an RL push env needs at least one config")
         check_float("near start", near_start, 0.0, 1.0)
-        self.failure_reward = failure_reward
+        check_float("expert episodes", expert_episodes, 0.0, 1.0)
+        self.failure_reward, self.expert_episodes, self.expert = failure_reward, expert_episodes, None
+        self.learner_success = collections.deque(maxlen=100)  # the learner's own episodes, ended
         self.env = make_env("push", split=configs[0].split, control="delta", render_views=False)
         self.configs, self.rng, self.near_start = configs, np.random.default_rng(seed), near_start
         self.max_steps = task_spec("push").max_episode_steps
@@ -78,6 +90,11 @@ class SubsetPushEnv(gym.Env):
         cfg = self.configs[int(self.rng.integers(len(self.configs)))]
         self.t = 0
         obs, info = self.env.reset(seed=int(self.rng.integers(2**31)), options={"config": cfg})
+        self.expert = None
+        if self.expert_episodes and self.rng.random() < self.expert_episodes:
+            self.expert, self.source = make_behavior("push", expert_name(cfg)), StateSource("ground_truth")
+            self.expert.reset(self.source.reset(self.env))
+            return obs, info
         if self.rng.random() >= self.near_start:
             return obs, info
         hand, s = STATE_SLICES["gripper_pos"], obs["state"]
@@ -99,12 +116,24 @@ class SubsetPushEnv(gym.Env):
                     return self.env.reset(seed=int(self.rng.integers(2**31)), options={"config": cfg})
         return obs, info
 
+    def expert_action(self):
+        """The expert's action at this step of an expert episode (None in the learner's): its
+        TCP target as a delta action, clipped to one step."""
+        if self.expert is None:
+            return None
+        state = self.source.state(self.env)
+        step = (self.expert.act(state)[:3] - state.gripper_pos) / DELTA_SCALE
+        return np.append(np.clip(step, -1, 1), -1.0).astype(np.float32)
+
     def step(self, action):
         obs, reward, terminated, _, info = self.env.step(action)
         self.t += 1
         if info["failure"] is not None:
             reward = self.failure_reward
-        return obs, reward, terminated, self.t >= self.max_steps, info
+        truncated = self.t >= self.max_steps
+        if (terminated or truncated) and self.expert is None:
+            self.learner_success.append(bool(info["is_success"]))
+        return obs, reward, terminated, truncated, info
 
     def compute_reward(self, achieved_goal, desired_goal, info):
         """The env's sparse reward; a failure's step (a collision, the object off the table:
@@ -137,12 +166,74 @@ class RLPushBehavior(Behavior):
         return np.concatenate([target, self.quat, [-1.0]])
 
 
+def _with_experts(algorithm):
+    """`algorithm` (an SB3 off-policy class) acting, in each env's expert episodes, with the
+    env's expert instead of itself (SubsetPushEnv.expert_action): what it stores is what was
+    done. With `demo_weight` > 0 the actor also learns to do what the experts did (Nair et al.
+    2018's behavior-cloning loss, weighted), on a batch of the expert steps after each training
+    call; not with their Q-filter, which imitates only where the critic rates the expert's
+    action above the actor's own: early on (300 steps, can) it rated every expert step lower
+    and the filter passed none. Defined on first use: SB3 is imported only where RL runs."""
+    import torch
+
+    class WithExperts(algorithm):
+        demo_weight = 0.0
+
+        def _setup_model(self) -> None:
+            super()._setup_model()
+            self.demos, self.n_demos = None, 0  # the expert steps taken: observations and actions
+
+        def _keep_demo(self, obs: dict, action: np.ndarray) -> None:
+            if self.demos is None or self.n_demos == len(self.demos[1]):  # grow by doubling
+                size = 1024 if self.demos is None else 2 * len(self.demos[1])
+                grown = ({k: np.zeros((size,) + v.shape, np.float32) for k, v in obs.items()},
+                         np.zeros((size,) + action.shape, np.float32))
+                if self.demos is not None:
+                    for k in obs:
+                        grown[0][k][:self.n_demos] = self.demos[0][k][:self.n_demos]
+                    grown[1][:self.n_demos] = self.demos[1][:self.n_demos]
+                self.demos = grown
+            for k, v in obs.items():
+                self.demos[0][k][self.n_demos] = v
+            self.demos[1][self.n_demos] = action
+            self.n_demos += 1
+
+        def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+            action, buffer_action = super()._sample_action(learning_starts, action_noise, n_envs)
+            expert = self.env.env_method("expert_action")
+            if any(a is not None for a in expert):
+                for i, a in enumerate(expert):
+                    if a is not None:
+                        buffer_action[i] = a  # the action space is [-1, 1]: scaled as the policy's
+                        if self.demo_weight:
+                            self._keep_demo({k: v[i] for k, v in self._last_obs.items()}, a)
+                action = self.policy.unscale_action(buffer_action)
+            return action, buffer_action
+
+        def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+            super().train(gradient_steps, batch_size)
+            if not self.demo_weight or self.n_demos < batch_size:
+                return
+            for _ in range(max(1, gradient_steps // getattr(self, "policy_delay", 1))):
+                pick = np.random.randint(self.n_demos, size=batch_size)
+                obs = {k: torch.as_tensor(v[pick]) for k, v in self.demos[0].items()}
+                done = torch.as_tensor(self.demos[1][pick])
+                own = self.policy._predict(obs, deterministic=True)
+                loss = self.demo_weight * torch.square(own - done).sum(-1).mean()
+                self.actor.optimizer.zero_grad()
+                loss.backward()
+                self.actor.optimizer.step()
+
+    WithExperts.__name__ = WithExperts.__qualname__ = f"{algorithm.__name__}WithExperts"
+    return WithExperts
+
+
 def _her_td3():
     """TD3 with the two exploration aids of HER's own DDPG (Andrychowicz et al. 2017, its
     baselines code): `random_eps` of the actions taken in training uniformly random instead of
     the policy's (plus noise), and the actor penalised by `action_l2` times its mean squared
-    action, which keeps it from saturating at the bounds. Defined on first use: SB3 is
-    imported only where RL runs."""
+    action, which keeps it from saturating at the bounds; acting with the env's experts in
+    their episodes (_with_experts)."""
     import torch
     from stable_baselines3 import TD3
 
@@ -166,19 +257,23 @@ def _her_td3():
                 action = self.policy.unscale_action(buffer_action)
             return action, buffer_action
 
-    return HerTD3
+    return _with_experts(HerTD3)
+
+
+def _her_sac():
+    from stable_baselines3 import SAC
+
+    return _with_experts(SAC)
 
 
 def load_policy(path):
     """(SB3 model, its training summary) from train_rl's PATH.zip (PATH.json beside it)."""
-    from stable_baselines3 import SAC
-
     path = Path(path)
     if not path.is_file() or not path.with_suffix(".json").is_file():
         raise VglbError(f"no RL push policy at {path} (train_rl writes PATH.zip and PATH.json)")
     meta = json.loads(path.with_suffix(".json").read_text())
     env = SubsetPushEnv(subset_configs(meta["subset"]))  # HER's replay buffer wants its env back
-    return {"td3": _her_td3(), "sac": SAC}[meta["algo"]].load(path, env=env, device="cpu"), meta
+    return {"td3": _her_td3, "sac": _her_sac}[meta["algo"]]().load(path, env=env, device="cpu"), meta
 
 
 def _measure(model, configs: list, seed: int) -> tuple:
@@ -188,10 +283,11 @@ def _measure(model, configs: list, seed: int) -> tuple:
 
 def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: int = 0, epoch_steps: int = 2000,
              epoch_tests: int = 10, patience: int = 15, min_epochs: int = 100, measure: int = 40, n_envs: int = 8,
-             grad_ratio: float = 0.25, near_start: float = 0.5, log=print) -> dict:
+             grad_ratio: float = 0.25, near_start: float = 0.5, expert_episodes: float = 0.0, demo_weight: float = 1.0,
+             log=print) -> dict:
     """Train one push behavior by RL on its subset; saves OUT.zip and OUT.json, returns the summary."""
     import torch
-    from stable_baselines3 import SAC, HerReplayBuffer
+    from stable_baselines3 import HerReplayBuffer
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.noise import NormalActionNoise, VectorizedActionNoise
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -204,6 +300,8 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
     check_int("--envs", n_envs, 1, 256)
     check_float("--grad-ratio", grad_ratio, 0.0, 4.0, lo_open=True)
     check_int("--patience", patience, 1)
+    check_float("--expert-episodes", expert_episodes, 0.0, 1.0)
+    check_float("--demo-weight", demo_weight, 0.0, 1000.0)
     torch.set_num_threads(1)  # CPU time is the budget: one core, measured with process_time
     pool = subset_configs(subset)
     out = Path(out).with_suffix("")
@@ -211,7 +309,7 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
     gamma = 0.95
     # A failure ends the episode where -1 a step would go on: as an absorbing state of -1 forever,
     # -1 / (1 - gamma), or ending it by a collision would be worth more than pushing on.
-    env = DummyVecEnv([lambda i=i: SubsetPushEnv(pool, seed + 1000 * i, near_start, -1 / (1 - gamma))
+    env = DummyVecEnv([lambda i=i: SubsetPushEnv(pool, seed + 1000 * i, near_start, -1 / (1 - gamma), expert_episodes)
                        for i in range(n_envs)])
     gradient_steps = max(1, int(round(grad_ratio * n_envs)))
     kwargs = dict(replay_buffer_class=HerReplayBuffer,
@@ -222,10 +320,12 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
                   seed=seed, device="cpu", verbose=0)
     if algo == "td3":
         kwargs["action_noise"] = VectorizedActionNoise(NormalActionNoise(np.zeros(4), 0.2 * np.ones(4)), n_envs)
-    model = (_her_td3() if algo == "td3" else SAC)("MultiInputPolicy", env, **kwargs)
+    model = (_her_td3() if algo == "td3" else _her_sac())("MultiInputPolicy", env, **kwargs)
+    model.demo_weight = demo_weight if expert_episodes else 0.0
     settings = {"minutes": minutes, "epoch_steps": epoch_steps, "epoch_tests": epoch_tests, "patience": patience,
                 "min_epochs": min_epochs, "n_envs": n_envs, "grad_ratio": grad_ratio, "gradient_steps": gradient_steps,
-                "near_start": near_start, "failure_reward": round(-1 / (1 - gamma), 3),
+                "near_start": near_start, "expert_episodes": expert_episodes,
+                "demo_weight": model.demo_weight, "failure_reward": round(-1 / (1 - gamma), 3),
                 "action_noise": 0.2 if algo == "td3" else None,
                 **({"random_eps": model.random_eps, "action_l2": model.action_l2} if algo == "td3" else {}),
                 **{k: v for k, v in kwargs.items() if k in ("learning_starts", "batch_size", "gamma")}}
@@ -247,7 +347,7 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
                 return True
             rate, distance = _measure(self.model, tests, seed + 2)
             cpu = time.process_time() - t0
-            ended = self.model.ep_success_buffer  # SB3's: info["is_success"] of the last 100 episodes
+            ended = [x for e in self.training_env.get_attr("learner_success") for x in e]  # experts' not
             history.append({"epoch": len(history) + 1, "steps": self.num_timesteps, "test_success": rate,
                             "test_distance": round(distance, 4),
                             "train_success": round(float(np.mean(ended)), 3) if ended else None,
