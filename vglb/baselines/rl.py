@@ -283,7 +283,7 @@ def _measure(model, configs: list, seed: int) -> tuple:
 
 def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: int = 0, epoch_steps: int = 2000,
              epoch_tests: int = 10, patience: int = 15, min_epochs: int = 100, measure: int = 40, n_envs: int = 8,
-             grad_ratio: float = 0.25, near_start: float = 0.5, expert_episodes: float = 0.0, demo_weight: float = 1.0,
+             grad_ratio: float = 0.25, near_start: float = 0.5, expert_episodes: float = 0.0, demo_weight: float = 4.0,
              log=print) -> dict:
     """Train one push behavior by RL on its subset; saves OUT.zip and OUT.json, returns the summary."""
     import torch

@@ -25,6 +25,8 @@ def add_arguments(p) -> None:
     p.add_argument("--expert-episodes", type=float, default=0.0,
                    help="with --learner rl: fraction of training episodes acted by the config's library expert "
                         "(demonstrations in the replay buffer)")
+    p.add_argument("--demo-weight", type=float, default=4.0,
+                   help="with --expert-episodes: weight of the actor's behavior-cloning loss on the expert steps")
     p.add_argument("--patience", type=int, default=15,
                    help="with --learner rl: epochs without improvement (after the 100th) before stopping (E.3: 15)")
     p.add_argument("--iterations", type=int, default=8)
@@ -44,7 +46,7 @@ def run(args) -> None:
         output_file(args.out)
         s = train_rl(args.subset, args.out, algo=args.algo, minutes=args.minutes, seed=args.seed, n_envs=args.envs,
                      grad_ratio=args.grad_ratio, patience=args.patience, near_start=args.near_start,
-                     expert_episodes=args.expert_episodes)
+                     expert_episodes=args.expert_episodes, demo_weight=args.demo_weight)
         print(f"wrote {args.out}.zip: {s['algo']} on {args.subset}, success on {s['measured_on']} of the subset's "
               f"{s['subset_configs']} configs {s['success']:.3f}, {s['env_steps']} env steps, "
               f"{s['cpu_seconds']:.0f} CPU-s (stopped: {s['stopped']})")
