@@ -133,6 +133,23 @@ def test_rl_demo_weight_draws_the_actor_towards_the_experts_steps():
     assert errors[10.0] < 0.5 * errors[0.0]
 
 
+@pytest.mark.slow
+def test_vectorised_rl_on_a_tiny_subset_improves_its_success_over_its_start(tmp_path, monkeypatch):
+    """TD3 + HER, 8 envs in the process, with the library's demonstrations (expert episodes and
+    the cloning loss), on two bowl configs: the untrained policy's success on them, then the
+    epochs' (6 CPU-minutes; on 2 can configs in 4 CPU-minutes the curve stayed at 0)."""
+    from vglb.baselines import rl
+    from vglb.behaviors.push_train import subset_configs
+
+    tiny = subset_configs("bowl")[:2]
+    monkeypatch.setattr(rl, "subset_configs", lambda subset: tiny)
+    s = rl.train_rl("bowl", tmp_path / "tiny", minutes=6.0, epoch_steps=1000, epoch_tests=2, patience=2,
+                    min_epochs=10**6, measure=2, expert_episodes=0.5, log=lambda _: None)
+    assert s["measured_on"] == 2 and s["settings"]["n_envs"] == 8
+    # the curve rises above where it started (its last policy may be on a dip: measured, not asserted)
+    assert max(h["test_success"] for h in s["history"]) > s["start"]["test_success"], (s["start"], s["history"])
+
+
 def test_a_policy_that_outputs_the_expert_labels_is_the_expert():
     """The action space keeps what the expert does: executing the decoded labels replays it."""
     from vglb.baselines.experts import expert_label, expert_name, run_episode, to_pose

@@ -331,6 +331,9 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
                 **{k: v for k, v in kwargs.items() if k in ("learning_starts", "batch_size", "gamma")}}
     tests = [pool[int(i)] for i in np.random.default_rng([seed, 5]).choice(len(pool), min(epoch_tests, len(pool)),
                                                                            replace=False)]
+    # the untrained policy on the epoch tests: where the curve starts
+    start = dict(zip(("test_success", "test_distance"), _measure(model, tests, seed + 2)))
+    start["test_distance"] = round(start["test_distance"], 4)
     history, t0 = [], time.process_time()
     state = {"best": -1.0, "since_best": 0, "streak": 0, "stop": None}
 
@@ -338,7 +341,7 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
         return {"subset": subset, "algo": algo, "learner": "rl", "success": success, "measured_on": measured_on,
                 "subset_configs": len(pool), "cpu_seconds": round(cpu, 1),
                 "env_steps": int(model.num_timesteps), "stopped": stopped, "seed": seed, "settings": settings,
-                "history": history}
+                "start": start, "history": history}
 
     class Epochs(BaseCallback):
         def _on_step(self) -> bool:
