@@ -105,8 +105,10 @@ def test_rl_expert_episodes_store_what_the_expert_did_and_stay_out_of_the_learne
     assert learner.expert_action() is None
 
 
-def test_rl_demo_weight_draws_the_actor_towards_the_experts_steps():
-    """Nair et al.'s Q-filtered behavior-cloning loss on the expert steps kept (demo_weight)."""
+def test_rl_demo_weight_draws_the_actor_towards_the_experts_steps(tmp_path):
+    """Nair et al.'s behavior-cloning loss on the expert steps kept (demo_weight)."""
+    import zipfile
+
     import torch
     from stable_baselines3 import HerReplayBuffer
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -130,6 +132,10 @@ def test_rl_demo_weight_draws_the_actor_towards_the_experts_steps():
         if weight:
             assert model.n_demos == 400 and len(model.demos[1]) == 1024  # every expert step kept, grown by doubling
             np.testing.assert_allclose(model.demos[1][:400], model.replay_buffer.actions[:400, 0], atol=1e-6)
+            model.save(tmp_path / "m.zip")  # the expert steps are training data: not in the policy file
+            with zipfile.ZipFile(tmp_path / "m.zip") as z:
+                saved = json.loads(z.read("data"))
+            assert "demos" not in saved and "demo_weight" in saved
     assert errors[10.0] < 0.5 * errors[0.0]
 
 

@@ -17,6 +17,10 @@ included) and the test's mean final distance, which move before the test's succe
 The summary (the learning curve so far) and the policy are written
 after every epoch, so an interrupted run keeps its curve and its latest policy.
 
+`expert_episodes` of the training episodes are acted by the library's expert for the config
+instead (demonstrations in the replay buffer), and `demo_weight` weighs a behavior-cloning
+loss of the actor on those steps (SubsetPushEnv, _with_experts): without them no run learned.
+
 The trained policy is measured exactly as a CEM behavior is (vglb.behaviors.push_train):
 the same configs and rollout seeds, through `run_rollout` in a pose-controlled env, so the
 two learners' successes per CPU-minute compare directly.
@@ -182,6 +186,9 @@ def _with_experts(algorithm):
         def _setup_model(self) -> None:
             super()._setup_model()
             self.demos, self.n_demos = None, 0  # the expert steps taken: observations and actions
+
+        def _excluded_save_params(self) -> list:
+            return super()._excluded_save_params() + ["demos", "n_demos"]  # training data, as the replay buffer
 
         def _keep_demo(self, obs: dict, action: np.ndarray) -> None:
             if self.demos is None or self.n_demos == len(self.demos[1]):  # grow by doubling
