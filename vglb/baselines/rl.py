@@ -186,9 +186,10 @@ def _with_experts(algorithm):
         def _setup_model(self) -> None:
             super()._setup_model()
             self.demos, self.n_demos = None, 0  # the expert steps taken: observations and actions
+            self.experts = None  # whether any env has expert episodes: asked once, not every step
 
         def _excluded_save_params(self) -> list:
-            return super()._excluded_save_params() + ["demos", "n_demos"]  # training data, as the replay buffer
+            return super()._excluded_save_params() + ["demos", "n_demos", "experts"]  # training data, as the replay buffer
 
         def _keep_demo(self, obs: dict, action: np.ndarray) -> None:
             if self.demos is None or self.n_demos == len(self.demos[1]):  # grow by doubling
@@ -207,7 +208,9 @@ def _with_experts(algorithm):
 
         def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
             action, buffer_action = super()._sample_action(learning_starts, action_noise, n_envs)
-            expert = self.env.env_method("expert_action")
+            if self.experts is None:
+                self.experts = any(self.env.get_attr("expert_episodes"))
+            expert = self.env.env_method("expert_action") if self.experts else ()
             if any(a is not None for a in expert):
                 for i, a in enumerate(expert):
                     if a is not None:
