@@ -249,6 +249,9 @@ def test_behavior_cloning_reduces_its_loss_and_its_policy_runs(demos, tmp_path):
     r = train_bc(root / "demos", tmp_path / "bc.pt", view="front", epochs=4, batch=8, seed=0, log=lambda _: None)
     losses = [h["train_loss"] for h in r["history"]]
     assert losses[-1] < 0.8 * losses[0], losses
+    drawn = r["train_files"] + r["val_files"]  # every demo once, named as on disk
+    assert sorted(drawn) == sorted(f.stem for f in (root / "demos").glob("*.npz")) and len(r["val_files"]) == r["val_demos"]
+    assert load_policy(tmp_path / "bc.pt")[2]["train_args"]["train_files"] == r["train_files"]
     first, calls = _run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))
     # it saw one frame of the first camera every IMAGE_EVERY steps (till the episode ended)
     assert calls == [(128, 1)] * -(-first.steps // IMAGE_EVERY), (first.steps, calls)

@@ -275,7 +275,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
              seed: int = 0, val_fraction: float = 0.1, max_demos: int | None = None, device: str = "auto",
              head: str = "paper", cache: bool | None = None, shift: int = 0, log=print) -> dict:
     """Behavior cloning of Abstract 3D + Image on the demos of one camera kind (`max_demos`
-    drawn with `seed`: a smaller number takes a prefix of a larger one's), with the paper's or
+    drawn with `seed`: a smaller number takes a prefix of a larger one's from the same
+    directory; the stems drawn are saved as train_files / val_files), with the paper's or
     the phased head; best validation epoch kept. `cache`: images from memory maps on disk
     (load_demos); None: when one camera's images of the demos used pass IN_MEMORY_BYTES.
     `shift`: each training image moved by up to this many pixels (random_shift); 0: none.
@@ -290,7 +291,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     n = n_all if max_demos is None else min(max_demos, n_all)
     if cache is None:
         cache = n * IMAGE_BYTES > IN_MEMORY_BYTES
-    d = load_demos(demos_dir, view, pick=rng.permutation(n_all)[:n], cache=cache)
+    pick = rng.permutation(n_all)[:n]
+    d = load_demos(demos_dir, view, pick=pick, cache=cache)
     order = np.arange(n)
     # none held out (val_fraction 0, or under 4 demos): the training loss picks the epoch
     n_val = max(1, int(round(n * val_fraction))) if n >= 4 and val_fraction > 0 else 0
@@ -343,6 +345,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     model.cpu()
     args = {"demos": str(demos_dir), "view": view, "head": head, "image_cache": cache, "shift": shift, "action_scale": scale,
             "epochs": epochs, "batch": batch,
-            "lr": lr, "seed": seed, "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1)}
+            "lr": lr, "seed": seed, "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1),
+            # which demos: the draw depends on how many the directory held, so the count alone does not say
+            "train_files": [files[pick[i]].stem for i in train], "val_files": [files[pick[i]].stem for i in val]}
     save_policy(out, "image", model, args, history)
     return {"model": model, "history": history, **args}
