@@ -390,6 +390,18 @@ def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp
     assert all(r["methods"]["abstract_3d"]["behavior"] == "p24_general" for r in recs)
     assert "abstract_3d_image:train_single_test_single" in res["table3"]
     assert "abstract_3d" in (tmp_path / "ev" / "report.md").read_text()
+    # --policies-only: the same policy's rollouts (same seeds, same cameras), and nothing else run
+    alone = evaluate(EvaluateJob(str(tmp_path / "alone"), {}, task="push", policies={"abstract_3d_image_front": bc},
+                                 protocols=("random", "front"), limit=2, videos=0, runner=Runner(workers=1),
+                                 policies_only=True), progress=False)
+    solo = [json.loads(x) for x in (tmp_path / "alone" / "records.jsonl").read_text().splitlines()]
+    assert [r["methods"] for r in solo] == [{"abstract_3d_image_front": r["methods"]["abstract_3d_image_front"]}
+                                            for r in recs]
+    assert alone["methods"]["abstract_3d_image_front"] == res["methods"]["abstract_3d_image_front"]
+    with pytest.raises(VglbError, match="policies-only"):
+        EvaluateJob(str(tmp_path / "ev3"), {"selector_3d": sel}, task="push", policies={"a": bc}, policies_only=True)
+    with pytest.raises(VglbError, match="3D selector"):
+        EvaluateJob(str(tmp_path / "ev3"), {}, task="push", policies={"a": bc})
     with pytest.raises(VglbError, match="closed loop"):
         EvaluateJob(str(tmp_path / "ev2"), {"selector_3d": sel}, task="push", source="multiview", limit=1)
 

@@ -15,13 +15,16 @@ D = EvaluateJob
 def add_arguments(p) -> None:
     add_task(p)
     p.add_argument("--split", choices=SPLITS, default=D.split)
-    p.add_argument("--selector", required=True, help="the 3D selector's checkpoint (vglb train)")
+    p.add_argument("--selector", help="the 3D selector's checkpoint (vglb train); required but with --policies-only")
     p.add_argument("--selector-2d", help="the 2D baseline's checkpoint (vglb train --encoder 2d)")
     p.add_argument("--selector-top", help="the top-grasps-only checkpoint (vglb train --behaviors top)")
     p.add_argument("--extra", action="append", metavar="NAME=CKPT", help="more selectors to run beside")
     p.add_argument("--policy", action="append", metavar="NAME=CKPT",
                    help="push: a single-policy baseline (vglb train-policy), e.g. abstract_3d_image=bc.pt; "
                         "grasp: a grasp planner (vglb train-planner), e.g. dexnet=out/planners/dexnet.pt")
+    p.add_argument("--policies-only", action="store_true",
+                   help="run the --policy checkpoints alone, without the selectors, the library and the baselines "
+                        "(e.g. a learning curve's points)")
     p.add_argument("--labels", help="the split's label dataset: the oracle row and the offline metric")
     p.add_argument("--train-labels", help="the train split's labels: the best fixed behavior is chosen on them "
                                           "(default: as the --selector checkpoint recorded it)")
@@ -45,7 +48,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> None:
-    selectors = {"selector_3d": args.selector}
+    selectors = {"selector_3d": args.selector} if args.selector else {}
     for name, path in (("selector_2d", args.selector_2d), ("top_grasps_only", args.selector_top)):
         if path:
             selectors[name] = path
@@ -72,7 +75,7 @@ def run(args) -> None:
                       source=args.source, videos=args.videos, runner=runner(args),
                       command="vglb " + " ".join(sys.argv[1:]), configs=configs,
                       objects="catalogue" if configs is None else (args.objects or args.meshes),
-                      abstain_below=args.abstain_below, tries=args.tries)
+                      abstain_below=args.abstain_below, tries=args.tries, policies_only=args.policies_only)
     results = evaluate(job)
     print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
     for p, block in results["protocols"].items():

@@ -99,8 +99,9 @@ class EvaluateJob:
     `objects` names them in the results; `abstain_below`: also report acting only where a
     selector's calibrated probability of success is at least this; `tries`: after a failure the
     3D selector tries again from where the object lies, up to this many tries; `policies`:
-    method name -> push policy checkpoint (vglb train-policy); `source`: default the task's
-    (TaskSpec.eval_source)."""
+    method name -> push policy checkpoint (vglb train-policy); `policies_only`: run those alone
+    (no selector, library or baseline rollouts: a policy's learning curve at a fraction of the
+    cost; `selectors` may then be empty); `source`: default the task's (TaskSpec.eval_source)."""
 
     out: str
     selectors: dict
@@ -122,6 +123,7 @@ class EvaluateJob:
     objects: str = "catalogue"
     abstain_below: float | None = None
     tries: int = 1
+    policies_only: bool = False
 
     def __post_init__(self):
         spec = task_spec(self.task)
@@ -132,7 +134,11 @@ class EvaluateJob:
             check_float("--abstain-below", self.abstain_below, 0.0, 1.0)
         if self.split not in SPLITS:
             raise VglbError(f"unknown split {self.split!r}; choose one of: {', '.join(SPLITS)}")
-        if "selector_3d" not in self.selectors:
+        if self.policies_only and (not self.policies or self.selectors or self.labels or self.tries > 1
+                                   or self.abstain_below is not None):
+            raise VglbError("--policies-only runs the --policy checkpoints alone: give at least one, and no selector "
+                            "(--selector, --extra), --labels, --tries or --abstain-below")
+        if "selector_3d" not in self.selectors and not self.policies_only:
             raise VglbError("an evaluation needs the 3D selector's checkpoint (--selector)")
         source = self.source or spec.eval_source
         if source not in STATE_SOURCES:
@@ -207,54 +213,9 @@ def evaluate_config(job: dict) -> dict:
     records = []
     for protocol in job["protocols"]:
         views = protocol_views(protocol, cfg.id, job["n_views"], cfg.camera_views()[0].lookat)
-        env.reset(seed=0, options={"config": cfg})
-        sample = views_sample(env.observe_views(views), goal=env.goal)  # the goal is the task's, known to the robot
-        choices, codes, decide_ms, p_success = {}, {}, {}, {}
-        for name, (model, meta) in selectors.items():
-            t0 = time.perf_counter()
-            try:
-                with torch.no_grad():
-                    code = model.codes([sample])
-                    scores = model.scores(code)[0]
-                    best = int(scores.argmax())
-                    choices[name] = meta["behaviors"][best]
-                codes[name] = [round(float(x), 5) for x in code[0]]
-                # calibrated on held-out training meshes when trained (none: the raw sigmoid)
-                p_success[name] = round(success_probability(meta["train_args"].get("calibration", {}),
-                                                            float(scores[best])), 5)
-            except ObjectNotSeen:  # the cameras do not see the object: nothing to select from
-                choices[name] = None
-            decide_ms[name] = (time.perf_counter() - t0) * 1e3
-        if rates is not None:  # first of the best on ties
-            choices["oracle"] = max((n for n in library if n in rates), key=lambda n: rates[n])
-        if job["best_fixed"]:
-            choices["best_fixed"] = job["best_fixed"]
-        choices.update(job["fixed"])
-        rng = np.random.default_rng([int(cfg.id, 16) % 2**32, 7, PROTOCOLS.index(protocol)])
-        # from the behaviors the 3D selector chooses among (a library grown since does not change it)
-        pool = selectors["selector_3d"][1]["behaviors"]
-        choices["random"] = pool[int(rng.integers(len(pool)))]
-        done, methods = {}, {}
-        for method, behavior in choices.items():
-            if behavior is None:
-                methods[method] = {"behavior": None, "success": False, "reason": "object_not_seen"}
-                continue
-            if behavior not in done:
-                seed = rollout_seed(cfg.id, behavior, EVAL_REPEAT + PROTOCOLS.index(protocol))
-                try:
-                    r = run_rollout(env, make_behavior(cfg.task, behavior), cfg, seed, source=job["source"],
-                                    views=views)
-                    done[behavior] = {"success": r.success, "reason": r.reason, "seed": seed, "steps": r.steps}
-                except ObjectNotSeen:  # multiview state: the object is not visible to these cameras
-                    done[behavior] = {"success": False, "reason": "object_not_seen", "seed": seed, "steps": 0}
-            methods[method] = {"behavior": behavior, **done[behavior]}
-            if method in p_success:
-                methods[method]["p_success"] = p_success[method]
-            if rates is not None:
-                methods[method]["offline"] = rates.get(behavior)  # None: not labelled
-        if job.get("tries", 1) > 1 and "selector_3d" in p_success:
-            methods["selector_3d"]["tries"] = _retries(env, cfg, selectors["selector_3d"], methods["selector_3d"],
-                                                       job, views, protocol)
+        codes, decide_ms, methods, done = {}, {}, {}, {}
+        if not job.get("policies_only"):
+            codes, decide_ms, methods, done = _library_methods(env, cfg, job, selectors, library, rates, views, protocol)
         for method, loaded in policies.items():
             seed = rollout_seed(cfg.id, method, EVAL_REPEAT + PROTOCOLS.index(protocol))
             policy = _policy(cfg.task, loaded, method, seed)
@@ -278,6 +239,60 @@ def evaluate_config(job: dict) -> dict:
 
 
 # -- the evaluation -------------------------------------------------------------------------------
+
+def _library_methods(env, cfg: Config, job: dict, selectors: dict, library: list, rates, views, protocol: str) -> tuple:
+    """(codes, decision ms, methods, rollouts run) of the selectors and the baselines that run
+    library behaviors (oracle, best fixed, fixed, random) on one config under one protocol."""
+    env.reset(seed=0, options={"config": cfg})
+    sample = views_sample(env.observe_views(views), goal=env.goal)  # the goal is the task's, known to the robot
+    choices, codes, decide_ms, p_success = {}, {}, {}, {}
+    for name, (model, meta) in selectors.items():
+        t0 = time.perf_counter()
+        try:
+            with torch.no_grad():
+                code = model.codes([sample])
+                scores = model.scores(code)[0]
+                best = int(scores.argmax())
+                choices[name] = meta["behaviors"][best]
+            codes[name] = [round(float(x), 5) for x in code[0]]
+            # calibrated on held-out training meshes when trained (none: the raw sigmoid)
+            p_success[name] = round(success_probability(meta["train_args"].get("calibration", {}),
+                                                        float(scores[best])), 5)
+        except ObjectNotSeen:  # the cameras do not see the object: nothing to select from
+            choices[name] = None
+        decide_ms[name] = (time.perf_counter() - t0) * 1e3
+    if rates is not None:  # first of the best on ties
+        choices["oracle"] = max((n for n in library if n in rates), key=lambda n: rates[n])
+    if job["best_fixed"]:
+        choices["best_fixed"] = job["best_fixed"]
+    choices.update(job["fixed"])
+    rng = np.random.default_rng([int(cfg.id, 16) % 2**32, 7, PROTOCOLS.index(protocol)])
+    # from the behaviors the 3D selector chooses among (a library grown since does not change it)
+    pool = selectors["selector_3d"][1]["behaviors"]
+    choices["random"] = pool[int(rng.integers(len(pool)))]
+    done, methods = {}, {}
+    for method, behavior in choices.items():
+        if behavior is None:
+            methods[method] = {"behavior": None, "success": False, "reason": "object_not_seen"}
+            continue
+        if behavior not in done:
+            seed = rollout_seed(cfg.id, behavior, EVAL_REPEAT + PROTOCOLS.index(protocol))
+            try:
+                r = run_rollout(env, make_behavior(cfg.task, behavior), cfg, seed, source=job["source"],
+                                views=views)
+                done[behavior] = {"success": r.success, "reason": r.reason, "seed": seed, "steps": r.steps}
+            except ObjectNotSeen:  # multiview state: the object is not visible to these cameras
+                done[behavior] = {"success": False, "reason": "object_not_seen", "seed": seed, "steps": 0}
+        methods[method] = {"behavior": behavior, **done[behavior]}
+        if method in p_success:
+            methods[method]["p_success"] = p_success[method]
+        if rates is not None:
+            methods[method]["offline"] = rates.get(behavior)  # None: not labelled
+    if job.get("tries", 1) > 1 and "selector_3d" in p_success:
+        methods["selector_3d"]["tries"] = _retries(env, cfg, selectors["selector_3d"], methods["selector_3d"],
+                                                   job, views, protocol)
+    return codes, decide_ms, methods, done
+
 
 def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol: str) -> list[dict]:
     """The selector's tries, up to job["tries"]: after a failure the scene is recovered (the hand
@@ -326,7 +341,7 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
         names = list(next(iter(train_rates.values())))
         best_fixed = max(names, key=lambda n: np.mean([r[n] for r in train_rates.values()]))
     else:
-        best_fixed = loaded["selector_3d"][1]["train_args"].get("best_fixed")
+        best_fixed = loaded["selector_3d"][1]["train_args"].get("best_fixed") if "selector_3d" in loaded else None
     configs = catalogue(task, job.split) if job.configs is None else list(job.configs)
     indices = job.indices
     if indices is None:
@@ -349,12 +364,15 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
         settings["objects"] = job.objects
     if job.tries > 1:  # the same
         settings["tries"] = job.tries
+    if job.policies_only:  # the same
+        settings["policies_only"] = True
     if task in FIXED or policies:  # only then: earlier grasp evaluations keep resuming
         settings.update(policies={k: _checkpoint_id(v) for k, v in sorted(policies.items())}, fixed=FIXED.get(task, {}))
     done = _prepare(out, settings)
     jobs = [{"config": c.to_dict(), "selectors": selectors, "protocols": list(job.protocols), "n_views": job.n_views,
              "source": job.source, "image_size": job.image_size, "rates": rates[c.id] if rates else None,
-             "best_fixed": best_fixed, "policies": policies, "fixed": FIXED.get(task, {}), "tries": job.tries}
+             "best_fixed": best_fixed, "policies": policies, "fixed": FIXED.get(task, {}), "tries": job.tries,
+             "policies_only": job.policies_only}
             for c in configs if c.id not in done]
     bar = tqdm(total=len(configs), initial=len(configs) - len(jobs), unit="config", disable=not progress,
                dynamic_ncols=True)

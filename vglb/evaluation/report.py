@@ -153,7 +153,9 @@ def write_report(out: Path, results: dict, records: list[dict], configs: list, v
         figure = tsne_figure(out / "tsne_codes.png", codes, colour, [r["category"] for r in rows],
                              f"t-SNE of the 3D selector's codes of {len(rows)} test configs, coloured by {how}; "
                              "marker: category")
-    vids = rollout_videos(out, rows, configs, videos, image_size, results["state_source"]) if videos else []
+    # the videos are the 3D selector's episodes (none in a --policies-only run)
+    selected = bool(rows) and "selector_3d" in rows[0]["methods"]
+    vids = rollout_videos(out, rows, configs, videos, image_size, results["state_source"]) if videos and selected else []
     results["videos"] = vids
     if figure:
         results["tsne_figure"] = figure.name
