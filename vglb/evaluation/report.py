@@ -184,7 +184,8 @@ def render_markdown(results: dict) -> str:
          "", f"State of the object for the behaviors: `{results['state_source']}`"
          + (" (from the same cameras the selector sees)" if results["state_source"] == "multiview" else
             " (the simulator's, closed loop; selectors and image policies see only the cameras)")
-         + f". Best fixed behavior (training labels): `{results['best_fixed_behavior']}`.", ""]
+         + (f". Best fixed behavior (training labels): `{results['best_fixed_behavior']}`."
+            if results["best_fixed_behavior"] else "."), ""]
     if results.get("command"):
         L += ["Command:", "", f"    {results['command']}", ""]
     for p, block in results["protocols"].items():
