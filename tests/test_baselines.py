@@ -494,6 +494,31 @@ def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_repla
     assert all(reason == "success" for _, reason in outcomes), outcomes
 
 
+@pytest.mark.slow
+def test_the_image_policy_overfits_a_handful_of_perturbed_demos_until_it_replays_most(noisy_demos, tmp_path):
+    """Abstract 3D + Image (phased head, front camera, images shifted by up to 4 px), fitted
+    to the same 9 perturbed bowl demos, replays at least 8 from their seeds (measured: 8, the
+    ninth 5.5 cm off the goal, 5 the threshold; keypoints also jittered by 0.05 in training: 4
+    of 9; docs/push.md). About 10 CPU-minutes."""
+    from vglb.baselines.bc import demo_files, train_bc
+    from vglb.baselines.policies import IMAGE_SIZE, ImitationPolicy, load_policy
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.objects.catalogue import catalogue
+    from vglb.perception.views import paper_views
+    from vglb.tasks import cached_env
+
+    train_bc(noisy_demos, tmp_path / "bc.pt", view="front", epochs=300, batch=8, lr=3e-4, seed=0, head="phased",
+             val_fraction=0, shift=4, log=lambda _: None)
+    loaded = load_policy(tmp_path / "bc.pt")
+    env, byid = cached_env("push", "train", IMAGE_SIZE), {c.id: c for c in catalogue("push", "train")}
+    outcomes = []
+    for f in demo_files(noisy_demos)[0]:
+        meta = json.loads(str(np.load(f)["meta"]))
+        r = run_rollout(env, ImitationPolicy(loaded), byid[meta["config_id"]], meta["seed"], views=[paper_views()[2]])
+        outcomes.append((meta["config_id"], r.reason, round(r.final_distance, 3)))
+    assert sum(reason == "success" for _, reason, _ in outcomes) >= 8, outcomes
+
+
 def test_the_image_cache_reads_what_memory_holds_and_follows_added_demos(noisy_demos, tmp_path):
     from vglb.baselines.bc import CACHE_DIR, load_demos
 
