@@ -238,8 +238,6 @@ def evaluate_config(job: dict) -> dict:
     return {"config_id": cfg.id, "records": records}
 
 
-# -- the evaluation -------------------------------------------------------------------------------
-
 def _library_methods(env, cfg: Config, job: dict, selectors: dict, library: list, rates, views, protocol: str) -> tuple:
     """(codes, decision ms, methods, rollouts run) of the selectors and the baselines that run
     library behaviors (oracle, best fixed, fixed, random) on one config under one protocol."""
@@ -328,6 +326,8 @@ def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol
             break
     return tries
 
+
+# -- the evaluation -------------------------------------------------------------------------------
 
 def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
     """Run (or finish) an evaluation into job.out; returns the results (also OUT/results.json)."""
