@@ -440,19 +440,33 @@ def noisy_demos(tmp_path_factory):
     return out
 
 
+def _replay_demos(make_policy, demos_dir, views=None) -> list:
+    """(config id, outcome, final distance) of a fresh `make_policy()` run from each demo's
+    config and seed, in the 128-px train env (the cameras: `views`, default the config's)."""
+    from vglb.baselines.bc import demo_files
+    from vglb.behaviors.rollout import run_rollout
+    from vglb.objects.catalogue import catalogue
+    from vglb.tasks import cached_env
+
+    env, byid = cached_env("push", "train", 128), {c.id: c for c in catalogue("push", "train")}
+    outcomes = []
+    for f in demo_files(demos_dir)[0]:
+        meta = json.loads(str(np.load(f)["meta"]))
+        r = run_rollout(env, make_policy(), byid[meta["config_id"]], meta["seed"], views=views)
+        outcomes.append((meta["config_id"], r.reason, round(r.final_distance, 3)))
+    return outcomes
+
+
 def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_replays_them(noisy_demos):
     """Contextual 3D's network (phased head), fitted to 9 perturbed demos of 3 bowls, replays
     every one from its seed (without the perturbation the replays collide on the rims:
     docs/push.md)."""
     import torch
 
-    from vglb.baselines.bc import demo_files, load_demos
+    from vglb.baselines.bc import load_demos
     from vglb.baselines.experts import MEMORYLESS_SCALE, STATE_IN, policy_input, to_pose
     from vglb.baselines.policies import ContextPolicy, fit_loss
     from vglb.behaviors.base import Behavior
-    from vglb.behaviors.rollout import run_rollout
-    from vglb.objects.catalogue import catalogue
-    from vglb.tasks import cached_env
 
     d = load_demos(noisy_demos, "front")
     assert len(d["config_ids"]) == 9
@@ -485,13 +499,8 @@ def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_repla
                 a = model(torch.as_tensor(policy_input(state))[None], torch.zeros(1, 1))[0].numpy()
             return to_pose(a, state, MEMORYLESS_SCALE)
 
-    env, byid = cached_env("push", "train", 128), {c.id: c for c in catalogue("push", "train")}
-    outcomes = []
-    for f in demo_files(noisy_demos)[0]:
-        meta = json.loads(str(np.load(f)["meta"]))
-        r = run_rollout(env, Fitted(), byid[meta["config_id"]], meta["seed"])
-        outcomes.append((meta["config_id"], r.reason))
-    assert all(reason == "success" for _, reason in outcomes), outcomes
+    outcomes = _replay_demos(Fitted, noisy_demos)
+    assert all(reason == "success" for _, reason, _ in outcomes), outcomes
 
 
 @pytest.mark.slow
@@ -500,22 +509,14 @@ def test_the_image_policy_overfits_a_handful_of_perturbed_demos_until_it_replays
     to the same 9 perturbed bowl demos, replays at least 8 from their seeds (measured: 8, the
     ninth 5.5 cm off the goal, 5 the threshold; keypoints also jittered by 0.05 in training: 4
     of 9; docs/push.md). About 10 CPU-minutes."""
-    from vglb.baselines.bc import demo_files, train_bc
-    from vglb.baselines.policies import IMAGE_SIZE, ImitationPolicy, load_policy
-    from vglb.behaviors.rollout import run_rollout
-    from vglb.objects.catalogue import catalogue
+    from vglb.baselines.bc import train_bc
+    from vglb.baselines.policies import ImitationPolicy, load_policy
     from vglb.perception.views import paper_views
-    from vglb.tasks import cached_env
 
     train_bc(noisy_demos, tmp_path / "bc.pt", view="front", epochs=300, batch=8, lr=3e-4, seed=0, head="phased",
              val_fraction=0, shift=4, log=lambda _: None)
     loaded = load_policy(tmp_path / "bc.pt")
-    env, byid = cached_env("push", "train", IMAGE_SIZE), {c.id: c for c in catalogue("push", "train")}
-    outcomes = []
-    for f in demo_files(noisy_demos)[0]:
-        meta = json.loads(str(np.load(f)["meta"]))
-        r = run_rollout(env, ImitationPolicy(loaded), byid[meta["config_id"]], meta["seed"], views=[paper_views()[2]])
-        outcomes.append((meta["config_id"], r.reason, round(r.final_distance, 3)))
+    outcomes = _replay_demos(lambda: ImitationPolicy(loaded), noisy_demos, views=[paper_views()[2]])
     assert sum(reason == "success" for _, reason, _ in outcomes) >= 8, outcomes
 
 

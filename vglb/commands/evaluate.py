@@ -15,7 +15,7 @@ D = EvaluateJob
 def add_arguments(p) -> None:
     add_task(p)
     p.add_argument("--split", choices=SPLITS, default=D.split)
-    p.add_argument("--selector", help="the 3D selector's checkpoint (vglb train); required but with --policies-only")
+    p.add_argument("--selector", help="the 3D selector's checkpoint (vglb train); required unless --policies-only")
     p.add_argument("--selector-2d", help="the 2D baseline's checkpoint (vglb train --encoder 2d)")
     p.add_argument("--selector-top", help="the top-grasps-only checkpoint (vglb train --behaviors top)")
     p.add_argument("--extra", action="append", metavar="NAME=CKPT", help="more selectors to run beside")

@@ -69,8 +69,8 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
         oracle = float(np.mean([r["methods"]["oracle"]["success"] for r in rows])) if "oracle" in names else None
         protocols[p] = {"n_configs": len(rows), "methods": {n: _method_summary(rows, n, oracle, abstain_below, settings.get("tries", 1))
                                     for n in names},
-                        "paired_vs_selector_3d": {n: mcnemar(rows, "selector_3d", n) for n in names
-                                                  if n != "selector_3d" and "selector_3d" in names}}
+                        "paired_vs_selector_3d": {n: mcnemar(rows, "selector_3d", n) for n in names if n != "selector_3d"}
+                        if "selector_3d" in names else {}}
     main = "random" if "random" in protocols else next(iter(protocols))
     views = {"n_views": settings["n_views"], "main_protocol": main,
              "protocols": {"random": {"ranges": TRAINING_RANGES, "n_views": settings["n_views"]},
