@@ -378,26 +378,29 @@ def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp
     train_bc(root / "demos", bc, view="front", epochs=1, batch=8, log=lambda _: None)
     train_rl("can", tmp_path / "rl", minutes=0.001, epoch_steps=200, epoch_tests=1, measure=1, log=lambda _: None)
     res = evaluate(EvaluateJob(str(tmp_path / "ev"), {"selector_3d": sel}, task="push",
-                               policies={"abstract_3d_image_front": bc, "abstract_3d_rl": tmp_path / "rl.zip"},
+                               policies={"abstract_3d_image": bc, "abstract_3d_rl": tmp_path / "rl.zip"},
                                protocols=("random", "front"), limit=2, videos=0, runner=Runner(workers=1)),
                    progress=False)
     assert res["state_source"] == "ground_truth"
     for p in ("random", "front"):
         m = res["protocols"][p]["methods"]
-        assert {"selector_3d", "abstract_3d", "abstract_3d_image_front", "abstract_3d_rl", "random"} <= set(m)
+        assert {"selector_3d", "abstract_3d", "abstract_3d_image", "abstract_3d_rl", "random"} <= set(m)
         assert m["abstract_3d"]["n_configs"] == 2 and m["abstract_3d_rl"]["n_configs"] == 2
     recs = [json.loads(x) for x in (tmp_path / "ev" / "records.jsonl").read_text().splitlines()]
     assert all(r["methods"]["abstract_3d"]["behavior"] == "p24_general" for r in recs)
-    assert "abstract_3d_image:train_single_test_single" in res["table3"]
+    # Table 3 reads the training cameras from the checkpoint, not the name: this one saw the front camera
+    assert res["policies"]["abstract_3d_image"]["train_view"] == "front"
+    assert {k for k in res["table3"] if k.startswith("abstract_3d_image:")} == {
+        "abstract_3d_image:train_single_test_single", "abstract_3d_image:train_single_test_multi"}
     assert "abstract_3d" in (tmp_path / "ev" / "report.md").read_text()
     # --policies-only: the same policy's rollouts (same seeds, same cameras), and nothing else run
-    alone = evaluate(EvaluateJob(str(tmp_path / "alone"), {}, task="push", policies={"abstract_3d_image_front": bc},
+    alone = evaluate(EvaluateJob(str(tmp_path / "alone"), {}, task="push", policies={"abstract_3d_image": bc},
                                  protocols=("random", "front"), limit=2, videos=0, runner=Runner(workers=1),
                                  policies_only=True), progress=False)
     solo = [json.loads(x) for x in (tmp_path / "alone" / "records.jsonl").read_text().splitlines()]
-    assert [r["methods"] for r in solo] == [{"abstract_3d_image_front": r["methods"]["abstract_3d_image_front"]}
+    assert [r["methods"] for r in solo] == [{"abstract_3d_image": r["methods"]["abstract_3d_image"]}
                                             for r in recs]
-    assert alone["methods"]["abstract_3d_image_front"] == res["methods"]["abstract_3d_image_front"]
+    assert alone["methods"]["abstract_3d_image"] == res["methods"]["abstract_3d_image"]
     with pytest.raises(VglbError, match="policies-only"):
         EvaluateJob(str(tmp_path / "ev3"), {"selector_3d": sel}, task="push", policies={"a": bc}, policies_only=True)
     with pytest.raises(VglbError, match="3D selector"):

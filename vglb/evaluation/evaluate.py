@@ -384,11 +384,19 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
             bar.update(1)
     bar.close()
     records = _read_records(out)
-    results = summarise(records, settings, loaded, command=job.command, abstain_below=job.abstain_below)
+    results = summarise(records, settings, loaded, command=job.command, abstain_below=job.abstain_below,
+                        policy_views=_image_policy_views(_policies(policies, task)))
     write_report(out, results, records, configs, videos=job.videos, image_size=job.image_size)
     with atomic_path(out / "results.json") as tmp:
         Path(tmp).write_text(json.dumps(results, indent=1))
     return results
+
+
+def _image_policy_views(loaded: dict) -> dict:
+    """{name: the cameras it was trained on} for the imitation image policies (Table 3's rows)."""
+    return {name: m[-1]["train_args"]["view"] for name, m in loaded.items()
+            if isinstance(m, tuple) and isinstance(m[-1], dict) and m[-1].get("kind") == "image"
+            and "view" in m[-1].get("train_args", {})}
 
 
 def _checkpoint_id(path) -> dict:

@@ -56,9 +56,11 @@ def _method_summary(rows: list[dict], name: str, oracle_rate: float | None, abst
 
 
 def summarise(records: list[dict], settings: dict, loaded: dict, command: str | None = None,
-              abstain_below: float | None = None) -> dict:
+              abstain_below: float | None = None, policy_views: dict | None = None) -> dict:
     """`abstain_below`: also say how often, and how well, each selector acts when it acts only
-    where its calibrated probability of success is at least this."""
+    where its calibrated probability of success is at least this. `policy_views`: each image
+    policy's training cameras ("front" or "random", from its checkpoint), for Table 3."""
+    policy_views = policy_views or {}
     by_protocol: dict = {}
     for r in records:
         if r["config_id"] in settings["config_ids"] and r["protocol"] in settings["protocols"]:
@@ -84,7 +86,9 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
                "methods": protocols[main]["methods"], "views": views, "protocols": protocols,
                "selectors": {k: {**settings["selectors"][k], "config": m[1]["config"],
                                  "train_args": m[1]["train_args"]} for k, m in loaded.items()},
-               "policies": settings.get("policies", {}), "labels": settings["labels"], "command": command}
+               "policies": {k: {**v, **({"train_view": policy_views[k]} if k in policy_views else {})}
+                            for k, v in settings.get("policies", {}).items()},
+               "labels": settings["labels"], "command": command}
     inv = {}
     for name in ("selector_3d", "selector_2d"):
         for other in protocols:
@@ -100,10 +104,14 @@ def summarise(records: list[dict], settings: dict, loaded: dict, command: str | 
                 inv.setdefault(f"{name}:{main}_vs_{other}", {})["same_choice"] = round(float(np.mean(same)), 4)
     if inv:
         results["view_invariance"] = inv
+    # Table 3: the selectors by name (selector_3d is trained on random views); the image policies
+    # by the cameras their checkpoint says they were trained on, the first name of each kind.
+    trained_on = {"selector": {"multi": "selector_3d", "single": "selector_3d_front"}, "abstract_3d_image": {}}
+    for name, view in sorted(policy_views.items()):
+        trained_on["abstract_3d_image"].setdefault("single" if view == "front" else "multi", name)
     t3 = {}
-    for family, multi, single in (("selector", "selector_3d", "selector_3d_front"),
-                                  ("abstract_3d_image", "abstract_3d_image", "abstract_3d_image_front")):
-        for trained, name in (("multi", multi), ("single", single)):
+    for family, names in trained_on.items():
+        for trained, name in sorted(names.items()):
             for tested, p in (("multi", "random"), ("single", "front")):
                 m = protocols.get(p, {}).get("methods", {}).get(name)
                 if m:
