@@ -258,6 +258,32 @@ def test_behavior_cloning_reduces_its_loss_and_its_policy_runs(demos, tmp_path):
     _assert_same_episode(_run_policy(ImitationPolicy(load_policy(tmp_path / "bc.pt")))[0], first)
 
 
+def test_a_policy_trained_without_the_objects_extent_never_reads_it(demos, tmp_path):
+    from vglb.baselines.bc import train_bc
+    from vglb.baselines.experts import EXTENT_COLUMNS, STATE_IN, visible_input
+    from vglb.baselines.imitation import TrainPolicyJob
+    from vglb.baselines.policies import ImitationPolicy, load_policy
+
+    x = np.arange(2 * STATE_IN, dtype=np.float32).reshape(2, STATE_IN) + 1
+    hidden = visible_input(x, "no_extent")
+    assert (hidden[:, list(EXTENT_COLUMNS)] == 0).all() and np.count_nonzero(hidden) == 2 * (STATE_IN - len(EXTENT_COLUMNS))
+    assert visible_input(x, "full") is x and (x != 0).all()  # the paper's state: all of it, untouched
+    with pytest.raises(VglbError, match="unknown policy state"):
+        visible_input(x, "none")
+    with pytest.raises(VglbError, match="behavior cloning"):
+        TrainPolicyJob(kind="dagger", out=str(tmp_path / "d.pt"), selector="s.pt", state="no_extent")
+    root, _ = demos
+    train_bc(root / "demos", tmp_path / "bc.pt", view="front", epochs=1, batch=8, state="no_extent", log=lambda _: None)
+    loaded = load_policy(tmp_path / "bc.pt")
+    assert loaded[2]["train_args"]["state"] == "no_extent"
+    # what it was trained on is what it reads: at every step its network gets the extent zeroed
+    policy = ImitationPolicy(loaded)
+    seen = []
+    policy.model.forward = lambda s, f, _fwd=policy.model.forward: seen.append(s.numpy().copy()) or _fwd(s, f)
+    first, _ = _run_policy(policy)
+    assert first.steps > 0 and seen and all((v[0, list(EXTENT_COLUMNS)] == 0).all() for v in seen)
+
+
 def test_the_phased_head_reproduces_a_phase_switch_on_a_synthetic_trajectory():
     """A trajectory whose action jumps where a state feature crosses a threshold (as the push
     experts' do on arriving at a waypoint): the phased head, trained on it, switches phase at

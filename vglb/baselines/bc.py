@@ -21,7 +21,7 @@ import torch
 import torch.nn.functional as F
 from tqdm import tqdm
 
-from vglb.baselines.experts import IMAGE_EVERY, STATE_IN, expert_name, label_scale, run_episode
+from vglb.baselines.experts import IMAGE_EVERY, STATE_IN, expert_name, label_scale, run_episode, visible_input
 from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, fit_loss, image_tensor, save_policy
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
@@ -273,15 +273,17 @@ def random_shift(images: torch.Tensor, pad: int, rng) -> torch.Tensor:
 
 def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 32, lr: float = 1e-3,
              seed: int = 0, val_fraction: float = 0.1, max_demos: int | None = None, device: str = "auto",
-             head: str = "paper", cache: bool | None = None, shift: int = 0, log=print) -> dict:
+             head: str = "paper", cache: bool | None = None, shift: int = 0, state: str = "full", log=print) -> dict:
     """Behavior cloning of Abstract 3D + Image on the demos of one camera kind (`max_demos`
     drawn with `seed`: a smaller number takes a prefix of a larger one's from the same
     directory; the stems drawn are saved as train_files / val_files), with the paper's or
     the phased head; best validation epoch kept. `cache`: images from memory maps on disk
     (load_demos); None: when one camera's images of the demos used pass IN_MEMORY_BYTES.
     `shift`: each training image moved by up to this many pixels (random_shift); 0: none.
-    `device`: where the network trains (vglb.jobs.torch_device); saved on the CPU."""
+    `state`: what of the state input it reads (experts.STATE_KINDS; "no_extent": not the
+    object's size). `device`: where the network trains (vglb.jobs.torch_device); saved on the CPU."""
     check_int("--shift", shift, 0, IMAGE_SIZE // 4)
+    visible_input(np.zeros(STATE_IN, np.float32), state)  # an unknown kind fails before the demos load
     dev = torch_device(device)
     torch.manual_seed(seed)
     torch.set_num_threads(1)
@@ -293,6 +295,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
         cache = n * IMAGE_BYTES > IN_MEMORY_BYTES
     pick = rng.permutation(n_all)[:n]
     d = load_demos(demos_dir, view, pick=pick, cache=cache)
+    d["inputs"] = visible_input(d["inputs"], state)
     order = np.arange(n)
     # none held out (val_fraction 0, or under 4 demos): the training loss picks the epoch
     n_val = max(1, int(round(n * val_fraction))) if n >= 4 and val_fraction > 0 else 0
@@ -343,7 +346,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
             best, best_state = history[-1]["val_action_loss"], {k: v.clone() for k, v in model.state_dict().items()}
     model.load_state_dict(best_state)
     model.cpu()
-    args = {"demos": str(demos_dir), "view": view, "head": head, "image_cache": cache, "shift": shift, "action_scale": scale,
+    args = {"demos": str(demos_dir), "view": view, "head": head, "state": state, "image_cache": cache, "shift": shift,
+            "action_scale": scale,
             "epochs": epochs, "batch": batch,
             "lr": lr, "seed": seed, "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1),
             # which demos: the draw depends on how many the directory held, so the count alone does not say

@@ -18,6 +18,7 @@ from vglb.behaviors.base import StateSource
 from vglb.behaviors.push import MEMORYLESS_LEAD, push_direction, wrist_quat
 from vglb.behaviors.push_train import SUBSETS, behavior_name
 from vglb.behaviors.rollout import PERCEPTION_NOISE
+from vglb.errors import VglbError
 from vglb.tasks import task_spec
 
 ACTION_SCALE = 0.25   # m: the largest TCP target offset per axis a learned policy commands (the world-2 library's lead reaches 21 cm)
@@ -59,6 +60,25 @@ def policy_input(state) -> np.ndarray:
 
 
 STATE_IN = 13  # len(policy_input)
+
+# What of policy_input a BC policy may read (train_bc's `state`): all of it (the paper's
+# Abstract 3D state has the object's size), or not the object's extent: the hand's height from
+# the box centre, the box's size and half-widths and the hand's height as a fraction of it are
+# zeroed, so the policy has to see from its image how tall and wide the object is (a
+# diagnostic: whether a policy that needs its image loses on cameras it was not trained on).
+STATE_KINDS = ("full", "no_extent")
+EXTENT_COLUMNS = (2, 7, 8, 9, 10, 11, 12)
+
+
+def visible_input(x: np.ndarray, kind: str = "full") -> np.ndarray:
+    """policy_input's rows `x` (..., STATE_IN) as a policy of state `kind` reads them."""
+    if kind not in STATE_KINDS:
+        raise VglbError(f"unknown policy state {kind!r}; choose one of: {', '.join(STATE_KINDS)}")
+    if kind == "full":
+        return x
+    x = np.array(x, copy=True)
+    x[..., list(EXTENT_COLUMNS)] = 0.0
+    return x
 
 
 def expert_name(cfg) -> str:

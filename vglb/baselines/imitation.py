@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from vglb.baselines.bc import VIEW_KINDS, train_bc
+from vglb.baselines.experts import STATE_KINDS
 from vglb.baselines.policies import HEADS
 from vglb.baselines.dagger import train_dagger
 from vglb.errors import VglbError, check_float, check_int
@@ -21,7 +22,7 @@ KINDS = ("bc", "dagger")
 class TrainPolicyJob:
     """What `vglb train-policy` does. bc: Abstract 3D + Image from `demos` (the camera `view`),
     `epochs` epochs, `limit` demos (drawn with `seed`), training images moved by up to `shift`
-    pixels; dagger: Contextual 3D on `selector`'s 3D code, `iterations` x `episodes` rollouts
+    pixels, reading `state` of the state input (experts.STATE_KINDS); dagger: Contextual 3D on `selector`'s 3D code, `iterations` x `episodes` rollouts
     on the first `limit` training configs, the expert acting with probability `mix`^iteration,
     an MLP of `hidden` widths; either with the paper's or the phased `head`. `device`: where
     BC's image network trains; DAgger's small MLP trains on the CPU between its rollouts."""
@@ -33,6 +34,7 @@ class TrainPolicyJob:
     head: str = "paper"
     epochs: int = 8
     shift: int = 0
+    state: str = "full"
     selector: str | None = None
     iterations: int = 20
     episodes: int = 15
@@ -53,6 +55,10 @@ class TrainPolicyJob:
             raise VglbError(f"unknown demo view {self.view!r}; choose one of: {', '.join(VIEW_KINDS)}")
         if self.head not in HEADS:
             raise VglbError(f"unknown policy head {self.head!r}; choose one of: {', '.join(HEADS)}")
+        if self.state not in STATE_KINDS:
+            raise VglbError(f"unknown policy state {self.state!r}; choose one of: {', '.join(STATE_KINDS)}")
+        if self.state != "full" and self.kind != "bc":
+            raise VglbError("--state is behavior cloning's (--kind bc)")
         check_int("--epochs", self.epochs, 1)
         check_int("--shift", self.shift, 0, 32)
         check_int("--iterations", self.iterations, 1)
@@ -70,6 +76,6 @@ class TrainPolicyJob:
 def train_policy(job: TrainPolicyJob, log=print) -> dict:
     if job.kind == "bc":
         return train_bc(job.demos, job.out, view=job.view, epochs=job.epochs, seed=job.seed, max_demos=job.limit,
-                        device=job.device, head=job.head, shift=job.shift, log=log)
+                        device=job.device, head=job.head, shift=job.shift, state=job.state, log=log)
     return train_dagger(job.selector, job.out, catalogue("push", "train")[:job.limit], iterations=job.iterations,
                         episodes=job.episodes, seed=job.seed, head=job.head, mix=job.mix, hidden=job.hidden, log=log)

@@ -20,7 +20,8 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from vglb.baselines.experts import ACTION_DIM, ACTION_SCALE, IMAGE_EVERY, PHASES, STATE_IN, policy_input, to_pose
+from vglb.baselines.experts import (ACTION_DIM, ACTION_SCALE, IMAGE_EVERY, PHASES, STATE_IN, policy_input, to_pose,
+                                    visible_input)
 from vglb.behaviors.base import VisualPolicy
 from vglb.errors import VglbError
 from vglb.paths import read_checkpoint, write_checkpoint
@@ -177,6 +178,7 @@ class ImitationPolicy(VisualPolicy):
         self.model, self.selector, payload = loaded
         self.kind, self.name = payload["kind"], name
         self.scale = payload["train_args"].get("action_scale", ACTION_SCALE)  # m per unit of its step
+        self.state_kind = payload["train_args"].get("state", "full")  # what of the state it was trained to read
 
     def params(self) -> dict:
         return {"kind": self.kind}
@@ -191,6 +193,7 @@ class ImitationPolicy(VisualPolicy):
             if self.kind == "image" and self.t % IMAGE_EVERY == 0:
                 o = cameras(IMAGE_SIZE, 1)[0]
                 self.feature = self.model.keypoints(image_tensor(o["rgb"], o["depth"])[None])
-            a = self.model(torch.as_tensor(policy_input(state))[None], self.feature)[0].numpy()
+            x = visible_input(policy_input(state), self.state_kind)
+            a = self.model(torch.as_tensor(x)[None], self.feature)[0].numpy()
         self.t += 1
         return to_pose(a, state, self.scale)

@@ -1,3 +1,4 @@
+from vglb.baselines.experts import STATE_KINDS
 from vglb.baselines.imitation import KINDS, TrainPolicyJob, train_policy
 from vglb.commands.common import add_device, output_file
 from vglb.errors import VglbError
@@ -19,6 +20,9 @@ def add_arguments(p) -> None:
     p.add_argument("--epochs", type=int, default=D.epochs, help="bc")
     p.add_argument("--shift", type=int, default=D.shift,
                    help="bc: move each training image by up to this many pixels (augmentation; 0: none)")
+    p.add_argument("--state", choices=STATE_KINDS, default=D.state,
+                   help="bc: read all of the state input (the paper's, with the object's size) or all but the "
+                        "object's extent (no_extent: the image must show it; a diagnostic for Table 3)")
     p.add_argument("--selector", help="dagger: the push selector whose 3D encoder gives the context")
     p.add_argument("--iterations", type=int, default=D.iterations, help="dagger")
     p.add_argument("--episodes", type=int, default=D.episodes, help="dagger: rollouts per iteration")
@@ -34,7 +38,7 @@ def run(args) -> None:
     out = output_file(args.out)
     job = TrainPolicyJob(kind=args.kind, out=str(out), demos=args.demos, view=args.view, head=args.head, epochs=args.epochs,
                          selector=args.selector, iterations=args.iterations, episodes=args.episodes, mix=args.mix,
-                         hidden=_widths(args.hidden), limit=args.limit, shift=args.shift,
+                         hidden=_widths(args.hidden), limit=args.limit, shift=args.shift, state=args.state,
                          seed=args.seed, device=args.device)
     r = train_policy(job)
     print(f"wrote {args.out} ({args.kind}, {r['cpu_seconds']:.0f} CPU-s)")
