@@ -486,10 +486,12 @@ def _replay_demos(make_policy, demos_dir, views=None) -> list:
     return outcomes
 
 
-def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_replays_them(noisy_demos):
+def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_replays_most(noisy_demos):
     """Contextual 3D's network (phased head), fitted to 9 perturbed demos of 3 bowls, replays
-    every one from its seed (without the perturbation the replays collide on the rims:
-    docs/push.md)."""
+    at least 8 from their seeds (without the perturbation the replays collide on the rims:
+    docs/push.md). All 9 on the machine that wrote it; 8 on an AMD EPYC (one collision 15-18 mm
+    from the goal, after 3,000 fitting steps and after 6,000): the replays are near things whose
+    outcome follows the CPU's float arithmetic, so it asks 8, as the image policy's test does."""
     import torch
 
     from vglb.baselines.bc import load_demos
@@ -529,7 +531,7 @@ def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_repla
             return to_pose(a, state, MEMORYLESS_SCALE)
 
     outcomes = _replay_demos(Fitted, noisy_demos)
-    assert all(reason == "success" for _, reason, _ in outcomes), outcomes
+    assert sum(reason == "success" for _, reason, _ in outcomes) >= 8, outcomes
 
 
 @pytest.mark.slow
