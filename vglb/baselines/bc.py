@@ -21,7 +21,8 @@ import torch
 import torch.nn.functional as F
 from tqdm import tqdm
 
-from vglb.baselines.experts import IMAGE_EVERY, STATE_IN, expert_name, label_scale, run_episode, visible_input
+from vglb.baselines.experts import (IMAGE_EVERY, STATE_IN, STATE_KINDS, expert_name, label_scale, run_episode,
+                                    visible_input)
 from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, fit_loss, image_tensor, save_policy
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
@@ -283,7 +284,8 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     `state`: what of the state input it reads (experts.STATE_KINDS; "no_extent": not the
     object's size). `device`: where the network trains (vglb.jobs.torch_device); saved on the CPU."""
     check_int("--shift", shift, 0, IMAGE_SIZE // 4)
-    visible_input(np.zeros(STATE_IN, np.float32), state)  # an unknown kind fails before the demos load
+    if state not in STATE_KINDS:  # before the demos load
+        raise VglbError(f"unknown policy state {state!r}; choose one of: {', '.join(STATE_KINDS)}")
     dev = torch_device(device)
     torch.manual_seed(seed)
     torch.set_num_threads(1)
@@ -347,8 +349,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     model.load_state_dict(best_state)
     model.cpu()
     args = {"demos": str(demos_dir), "view": view, "head": head, "state": state, "image_cache": cache, "shift": shift,
-            "action_scale": scale,
-            "epochs": epochs, "batch": batch,
+            "action_scale": scale, "epochs": epochs, "batch": batch,
             "lr": lr, "seed": seed, "train_demos": len(train), "val_demos": len(val), "cpu_seconds": round(time.process_time() - t0, 1),
             # which demos: the draw depends on how many the directory held, so the count alone does not say
             "train_files": [files[pick[i]].stem for i in train], "val_files": [files[pick[i]].stem for i in val]}

@@ -22,10 +22,11 @@ KINDS = ("bc", "dagger")
 class TrainPolicyJob:
     """What `vglb train-policy` does. bc: Abstract 3D + Image from `demos` (the camera `view`),
     `epochs` epochs, `limit` demos (drawn with `seed`), training images moved by up to `shift`
-    pixels, reading `state` of the state input (experts.STATE_KINDS); dagger: Contextual 3D on `selector`'s 3D code, `iterations` x `episodes` rollouts
-    on the first `limit` training configs, the expert acting with probability `mix`^iteration,
-    an MLP of `hidden` widths; either with the paper's or the phased `head`. `device`: where
-    BC's image network trains; DAgger's small MLP trains on the CPU between its rollouts."""
+    pixels, reading `state` of the state input (experts.STATE_KINDS); dagger: Contextual 3D on
+    `selector`'s 3D code, `iterations` x `episodes` rollouts on the first `limit` training
+    configs, the expert acting with probability `mix`^iteration, an MLP of `hidden` widths;
+    either with the paper's or the phased `head`. `device`: where BC's image network trains;
+    DAgger's small MLP trains on the CPU between its rollouts."""
 
     kind: str
     out: str
