@@ -21,7 +21,7 @@ import torch
 import torch.nn.functional as F
 from tqdm import tqdm
 
-from vglb.baselines.experts import (IMAGE_EVERY, STATE_IN, STATE_KINDS, expert_name, label_scale, run_episode,
+from vglb.baselines.experts import (IMAGE_EVERY, STATE_IN, check_state_kind, expert_name, label_scale, run_episode,
                                     visible_input)
 from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, fit_loss, image_tensor, save_policy
 from vglb.behaviors.base import make_behavior
@@ -284,8 +284,7 @@ def train_bc(demos_dir, out, view: str = "front", epochs: int = 8, batch: int = 
     `state`: what of the state input it reads (experts.STATE_KINDS; "no_extent": not the
     object's size). `device`: where the network trains (vglb.jobs.torch_device); saved on the CPU."""
     check_int("--shift", shift, 0, IMAGE_SIZE // 4)
-    if state not in STATE_KINDS:  # before the demos load
-        raise VglbError(f"unknown policy state {state!r}; choose one of: {', '.join(STATE_KINDS)}")
+    check_state_kind(state)  # before the demos load
     dev = torch_device(device)
     torch.manual_seed(seed)
     torch.set_num_threads(1)

@@ -70,10 +70,14 @@ STATE_KINDS = ("full", "no_extent")
 EXTENT_COLUMNS = (2, 7, 8, 9, 10, 11, 12)
 
 
-def visible_input(x: np.ndarray, kind: str = "full") -> np.ndarray:
-    """policy_input's rows `x` (..., STATE_IN) as a policy of state `kind` reads them."""
+def check_state_kind(kind: str) -> None:
     if kind not in STATE_KINDS:
         raise VglbError(f"unknown policy state {kind!r}; choose one of: {', '.join(STATE_KINDS)}")
+
+
+def visible_input(x: np.ndarray, kind: str = "full") -> np.ndarray:
+    """policy_input's rows `x` (..., STATE_IN) as a policy of state `kind` reads them."""
+    check_state_kind(kind)
     if kind == "full":
         return x
     x = np.array(x, copy=True)

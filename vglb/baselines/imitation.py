@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from vglb.baselines.bc import VIEW_KINDS, train_bc
-from vglb.baselines.experts import STATE_KINDS
+from vglb.baselines.experts import check_state_kind
 from vglb.baselines.policies import HEADS
 from vglb.baselines.dagger import train_dagger
 from vglb.errors import VglbError, check_float, check_int
@@ -56,8 +56,7 @@ class TrainPolicyJob:
             raise VglbError(f"unknown demo view {self.view!r}; choose one of: {', '.join(VIEW_KINDS)}")
         if self.head not in HEADS:
             raise VglbError(f"unknown policy head {self.head!r}; choose one of: {', '.join(HEADS)}")
-        if self.state not in STATE_KINDS:
-            raise VglbError(f"unknown policy state {self.state!r}; choose one of: {', '.join(STATE_KINDS)}")
+        check_state_kind(self.state)
         if self.state != "full" and self.kind != "bc":
             raise VglbError("--state is behavior cloning's (--kind bc)")
         check_int("--epochs", self.epochs, 1)
