@@ -1,0 +1,98 @@
+"""The BC learning curve's table: every 50-config point in results/push_bc_curve/.
+
+    python results/push_bc_curve/curve_table.py [--json results/push_bc_curve/curve.json]
+
+One row per run named VIEW_HEAD_DEMOS[_sSEED]: top level, the fifth session's runs (drawn
+from its up to 2,392 demos; pool "fifth"); demos964/, those of curve.sh (pool "964").
+Each row gives its success tested front and from random cameras on
+the 50 spread test configs, the configs solved from one protocol only, the exact two-sided
+McNemar p of the two protocols' paired outcomes, and the training CPU seconds. Rows are read
+from the runs' records.jsonl; a run still going is left out.
+"""
+
+import argparse
+import json
+import math
+import re
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+# The fifth session's training logs, named before this table.
+FIFTH_SESSION_LOGS = {"front_phased_500": "ml500_front_phased", "front_phased_500_s1": "ml500_front_phased_s1",
+                      "front_phased_500_s2": "ml500_front_phased_s2", "front_phased_1500": "ml1500_front_phased",
+                      "front_phased_2392": "ml2392_front_phased", "random_phased_1500": "ml1500_random_phased"}
+NAME = re.compile(r"^(front|random)_(paper|phased)_(\d+|all)(?:_s(\d+))?$")
+
+
+def mcnemar_p(only_a: int, only_b: int) -> float:
+    """Exact two-sided McNemar test: a binomial(n, 1/2) on the discordant pairs."""
+    n = only_a + only_b
+    if n == 0:
+        return 1.0
+    k = min(only_a, only_b)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2**n
+    return min(1.0, 2 * tail)
+
+
+def read_run(folder: Path) -> dict | None:
+    records = folder / "records.jsonl"
+    if not (folder / "results.json").exists():
+        return None
+    success = {"front": {}, "random": {}}
+    for line in records.read_text().splitlines():
+        record = json.loads(line)
+        outcome = record["methods"]["abstract_3d_image"]
+        success[record["protocol"]][record["config_id"]] = bool(outcome["success"])
+    configs = sorted(success["front"])
+    if sorted(success["random"]) != configs:
+        raise ValueError(f"{folder}: front and random runs cover other configs")
+    only_front = sum(success["front"][c] and not success["random"][c] for c in configs)
+    only_random = sum(success["random"][c] and not success["front"][c] for c in configs)
+    return {
+        "n_configs": len(configs),
+        "front": sum(success["front"].values()) / len(configs),
+        "random": sum(success["random"].values()) / len(configs),
+        "only_front": only_front,
+        "only_random": only_random,
+        "mcnemar_p": round(mcnemar_p(only_front, only_random), 4),
+    }
+
+
+def train_cpu_seconds(name: str) -> float | None:
+    log = HERE.parent / "push_bc" / f"train_{name}.log"
+    if not log.exists():
+        return None
+    found = re.search(r"\(bc, ([\d.]+) CPU-s\)", log.read_text())
+    return float(found.group(1)) if found else None
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", type=Path, help="also write the rows here")
+    args = parser.parse_args()
+    rows = []
+    folders = [("fifth", f) for f in HERE.iterdir()] + [("964", f) for f in (HERE / "demos964").iterdir()]
+    for pool, folder in sorted(folders):
+        match = NAME.match(folder.name)
+        if not folder.is_dir() or not match:
+            continue
+        run = read_run(folder)
+        if run is None:
+            continue
+        view, head, demos, seed = match.groups()
+        rows.append({"run": str(folder.relative_to(HERE)), "pool": pool, "trained_on": view, "head": head, "demos": demos,
+                     "seed": int(seed or 0), "train_cpu_s": train_cpu_seconds(FIFTH_SESSION_LOGS.get(folder.name, folder.name) if pool == "fifth" else folder.name), **run})
+    rows.sort(key=lambda r: (r["pool"], r["head"], r["trained_on"], r["demos"] == "all",
+                             int(r["demos"]) if r["demos"] != "all" else 0, r["seed"]))
+    print("| pool | head | trained on | demos | seed | front | random | only front / only random | McNemar p | train CPU-s | run |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['pool']} | {r['head']} | {r['trained_on']} | {r['demos']} | {r['seed']} | {r['front']:.2f} | "
+              f"{r['random']:.2f} | {r['only_front']} / {r['only_random']} | {r['mcnemar_p']:.2f} | "
+              f"{r['train_cpu_s'] or ''} | `{r['run']}` |")
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
