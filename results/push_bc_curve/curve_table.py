@@ -12,9 +12,10 @@ from the runs' records.jsonl; a run still going is left out.
 
 import argparse
 import json
-import math
 import re
 from pathlib import Path
+
+from vglb.evaluation.statistics import mcnemar
 
 HERE = Path(__file__).resolve().parent
 # The fifth session's training logs, named before this table.
@@ -24,20 +25,10 @@ FIFTH_SESSION_LOGS = {"front_phased_500": "ml500_front_phased", "front_phased_50
 NAME = re.compile(r"^(front|random)_(paper|phased)_(\d+|all)(?:_s(\d+))?$")
 
 
-def mcnemar_p(only_a: int, only_b: int) -> float:
-    """Exact two-sided McNemar test: a binomial(n, 1/2) on the discordant pairs."""
-    n = only_a + only_b
-    if n == 0:
-        return 1.0
-    k = min(only_a, only_b)
-    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2**n
-    return min(1.0, 2 * tail)
-
-
 def read_run(folder: Path) -> dict | None:
-    records = folder / "records.jsonl"
     if not (folder / "results.json").exists():
         return None
+    records = folder / "records.jsonl"
     success = {"front": {}, "random": {}}
     for line in records.read_text().splitlines():
         record = json.loads(line)
@@ -46,15 +37,16 @@ def read_run(folder: Path) -> dict | None:
     configs = sorted(success["front"])
     if sorted(success["random"]) != configs:
         raise ValueError(f"{folder}: front and random runs cover other configs")
-    only_front = sum(success["front"][c] and not success["random"][c] for c in configs)
-    only_random = sum(success["random"][c] and not success["front"][c] for c in configs)
+    # Each config's two protocols as one paired row, the shape statistics.mcnemar reads.
+    paired = [{"methods": {p: {"success": success[p][c]} for p in success}} for c in configs]
+    test = mcnemar(paired, "front", "random")
     return {
         "n_configs": len(configs),
         "front": sum(success["front"].values()) / len(configs),
         "random": sum(success["random"].values()) / len(configs),
-        "only_front": only_front,
-        "only_random": only_random,
-        "mcnemar_p": round(mcnemar_p(only_front, only_random), 4),
+        "only_front": test["only_front"],
+        "only_random": test["only_random"],
+        "mcnemar_p": test["p_value"],
     }
 
 
@@ -80,8 +72,9 @@ def main() -> None:
         if run is None:
             continue
         view, head, demos, seed = match.groups()
+        log_name = FIFTH_SESSION_LOGS.get(folder.name, folder.name) if pool == "fifth" else folder.name
         rows.append({"run": str(folder.relative_to(HERE)), "pool": pool, "trained_on": view, "head": head, "demos": demos,
-                     "seed": int(seed or 0), "train_cpu_s": train_cpu_seconds(FIFTH_SESSION_LOGS.get(folder.name, folder.name) if pool == "fifth" else folder.name), **run})
+                     "seed": int(seed or 0), "train_cpu_s": train_cpu_seconds(log_name), **run})
     rows.sort(key=lambda r: (r["pool"], r["head"], r["trained_on"], r["demos"] == "all",
                              int(r["demos"]) if r["demos"] != "all" else 0, r["seed"]))
     print("| pool | head | trained on | demos | seed | front | random | only front / only random | McNemar p | train CPU-s | run |")
