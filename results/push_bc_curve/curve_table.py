@@ -3,7 +3,8 @@
     python results/push_bc_curve/curve_table.py [--json results/push_bc_curve/curve.json]
 
 One row per run named VIEW_HEAD_DEMOS[_sSEED]: top level, the fifth session's runs (drawn
-from its up to 2,392 demos; pool "fifth"); demos964/, those of curve.sh (pool "964").
+from its up to 2,392 demos; pool "fifth"); demosN/, those of curve.sh on a pool of N demos
+(pool "N"; its training logs beside the runs).
 Each row gives its success tested front and from random cameras on
 the 50 spread test configs, the configs solved from one protocol only, the exact two-sided
 McNemar p of the two protocols' paired outcomes, and the training CPU seconds. Rows are read
@@ -50,8 +51,7 @@ def read_run(folder: Path) -> dict | None:
     }
 
 
-def train_cpu_seconds(name: str) -> float | None:
-    log = HERE.parent / "push_bc" / f"train_{name}.log"
+def train_cpu_seconds(log: Path) -> float | None:
     if not log.exists():
         return None
     found = re.search(r"\(bc, ([\d.]+) CPU-s\)", log.read_text())
@@ -63,7 +63,9 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the rows here")
     args = parser.parse_args()
     rows = []
-    folders = [("fifth", f) for f in HERE.iterdir()] + [("964", f) for f in (HERE / "demos964").iterdir()]
+    folders = [("fifth", f) for f in HERE.iterdir()]
+    for pool in HERE.glob("demos*"):
+        folders += [(pool.name.removeprefix("demos"), f) for f in pool.iterdir()]
     for pool, folder in sorted(folders):
         match = NAME.match(folder.name)
         if not folder.is_dir() or not match:
@@ -72,11 +74,16 @@ def main() -> None:
         if run is None:
             continue
         view, head, demos, seed = match.groups()
-        log_name = FIFTH_SESSION_LOGS.get(folder.name, folder.name) if pool == "fifth" else folder.name
-        rows.append({"run": str(folder.relative_to(HERE)), "pool": pool, "trained_on": view, "head": head, "demos": demos,
-                     "seed": int(seed or 0), "train_cpu_s": train_cpu_seconds(log_name), **run})
-    rows.sort(key=lambda r: (r["pool"], r["head"], r["trained_on"], r["demos"] == "all",
-                             int(r["demos"]) if r["demos"] != "all" else 0, r["seed"]))
+        if demos == "all":  # every demo of its pool
+            demos = pool
+        if pool == "fifth":
+            log = HERE.parent / "push_bc" / f"train_{FIFTH_SESSION_LOGS.get(folder.name, folder.name)}.log"
+        else:
+            log = folder.parent / f"train_{folder.name}.log"
+        rows.append({"run": str(folder.relative_to(HERE)), "pool": pool, "trained_on": view, "head": head, "demos": int(demos),
+                     "seed": int(seed or 0), "train_cpu_s": train_cpu_seconds(log), **run})
+    rows.sort(key=lambda r: (r["pool"] != "fifth", r["pool"] != "fifth" and int(r["pool"]), r["head"],
+                             r["trained_on"], int(r["demos"]), r["seed"]))
     print("| pool | head | trained on | demos | seed | front | random | only front / only random | McNemar p | train CPU-s | run |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
