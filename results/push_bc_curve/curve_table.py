@@ -82,8 +82,8 @@ def main() -> None:
             log = folder.parent / f"train_{folder.name}.log"
         rows.append({"run": str(folder.relative_to(HERE)), "pool": pool, "trained_on": view, "head": head, "demos": int(demos),
                      "seed": int(seed or 0), "train_cpu_s": train_cpu_seconds(log), **run})
-    rows.sort(key=lambda r: (r["pool"] != "fifth", r["pool"] != "fifth" and int(r["pool"]), r["head"],
-                             r["trained_on"], int(r["demos"]), r["seed"]))
+    rows.sort(key=lambda r: (0 if r["pool"] == "fifth" else int(r["pool"]), r["head"], r["trained_on"],
+                             r["demos"], r["seed"]))
     print("| pool | head | trained on | demos | seed | front | random | only front / only random | McNemar p | train CPU-s | run |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
