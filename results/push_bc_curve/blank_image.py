@@ -1,7 +1,7 @@
 """Does the image policy use what its image shows? Evaluate it, on the same configs, seeds and
 cameras as `vglb evaluate --policies-only`, with its camera frames replaced:
 
-    python results/push_bc_curve/blank_image.py CKPT OUT --mode blank|other [--spread 50]
+    python results/push_bc_curve/blank_image.py CKPT OUT --mode blank|other [--spread 50] [--split test]
 
 blank: every frame zeros (RGB and depth): a constant input the policy never saw.
 other: the image features the policy computed, at the same step, in the previous config's
@@ -59,13 +59,14 @@ def main() -> None:
     ap.add_argument("out")
     ap.add_argument("--mode", choices=("blank", "other"), required=True)
     ap.add_argument("--spread", type=int, default=50)
+    ap.add_argument("--split", choices=("train", "test"), default="test")
     a = ap.parse_args()
     if a.mode == "blank":
         policies.image_tensor = _blank
     else:
         policies.ImitationPolicy.reset, policies.ImitationPolicy.act = _reset_other, _act_other
-    job = EvaluateJob(a.out, {}, task="push", split="test", policies={"abstract_3d_image": a.ckpt},
-                      protocols=PROTOCOLS, indices=tuple(spread_indices("push", "test", a.spread)),
+    job = EvaluateJob(a.out, {}, task="push", split=a.split, policies={"abstract_3d_image": a.ckpt},
+                      protocols=PROTOCOLS, indices=tuple(spread_indices("push", a.split, a.spread)),
                       videos=0, runner=Runner(workers=1), policies_only=True,
                       command="python " + " ".join(sys.argv) + f"  # camera frames: {a.mode}")
     res = evaluate(job)
