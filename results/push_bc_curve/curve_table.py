@@ -26,15 +26,19 @@ FIFTH_SESSION_LOGS = {"front_phased_500": "ml500_front_phased", "front_phased_50
 NAME = re.compile(r"^(front|random)_(paper|phased)_(\d+|all)(?:_s(\d+))?$")
 
 
+def outcomes(folder: Path, method: str = "abstract_3d_image") -> dict:
+    """{protocol: {config_id: success}} of one method in a run's records.jsonl."""
+    success = {}
+    for line in (folder / "records.jsonl").read_text().splitlines():
+        record = json.loads(line)
+        success.setdefault(record["protocol"], {})[record["config_id"]] = bool(record["methods"][method]["success"])
+    return success
+
+
 def read_run(folder: Path) -> dict | None:
     if not (folder / "results.json").exists():
         return None
-    records = folder / "records.jsonl"
-    success = {"front": {}, "random": {}}
-    for line in records.read_text().splitlines():
-        record = json.loads(line)
-        outcome = record["methods"]["abstract_3d_image"]
-        success[record["protocol"]][record["config_id"]] = bool(outcome["success"])
+    success = outcomes(folder)
     configs = sorted(success["front"])
     if sorted(success["random"]) != configs:
         raise ValueError(f"{folder}: front and random runs cover other configs")
