@@ -60,6 +60,8 @@ CASES = [
     (["train-policy", "--task", "push", "--kind", "bc", "--demos", "d", "--limit", "0", "--out", "p.pt"], "--limit"),
     (["evaluate", "--task", "grasp", "--selector", S, "--limit", "0", "--out", "e"], "--limit"),
     (["collect", "--task", "grasp", "--split", "test", "--limit", "0", "--out", "c"], "--limit"),
+    (["collect", "--task", "push", "--split", "train", "--spread", "0", "--out", "c"], "--spread"),
+    (["collect", "--task", "push", "--split", "train", "--spread", "5", "--limit", "2", "--out", "c"], "not with"),
     (TR[:-2] + ["--epochs", "0", "--out", "new.pt"], "--epochs"),
     (TR + ["--batch", "0"], "--batch"),
     (TR + ["--lr", "nan"], "--lr"),

@@ -1,8 +1,9 @@
 from vglb.behaviors.base import STATE_SOURCES
 from vglb.commands.common import add_meshes, add_runner, add_task, mesh_configs_of, output_dir, runner
 from vglb.errors import VglbError
+from vglb.evaluation.protocols import spread_indices
 from vglb.labels.collect import CollectJob, collect
-from vglb.objects.catalogue import SPLITS
+from vglb.objects.catalogue import SPLITS, catalogue
 
 NAME, HELP = "collect", "run every behavior on every config of a split: the labels"
 D = CollectJob
@@ -17,6 +18,9 @@ def add_arguments(p) -> None:
     add_runner(p)
     add_meshes(p)
     p.add_argument("--limit", type=int, help="only the first N configs of the split")
+    p.add_argument("--spread", type=int, metavar="N",
+                   help="N configs evenly spaced through the split, the ones `vglb evaluate --spread N` runs "
+                        "(e.g. train labels for a train-split oracle)")
     p.add_argument("--source", choices=STATE_SOURCES, default=D.source,
                    help="where behaviors get the object state from")
     p.add_argument("--extra-views", type=int, default=D.extra_views, help="random views observed besides the paper's 5")
@@ -67,7 +71,13 @@ def run(args) -> None:
     split = args.split or "test"
     if args.heuristics and args.task != "transport":
         raise VglbError("--heuristics are supplement F.3's, for --task transport only")
-    job = CollectJob(task=args.task, split=split, configs=mesh_configs_of(args, args.task, split),
+    configs = mesh_configs_of(args, args.task, split)
+    if args.spread is not None:
+        if configs is not None or args.limit is not None:
+            raise VglbError("--spread spaces configs through the catalogue's split; not with --meshes or --limit")
+        every = catalogue(args.task, split)
+        configs = tuple(every[i] for i in spread_indices(args.task, split, args.spread))
+    job = CollectJob(task=args.task, split=split, configs=configs,
                      out=str(output_dir(args.out)), repeats=args.repeats,
                      limit=args.limit, source=args.source, extra_views=args.extra_views,
                      early_end=not args.full_length, reuse=args.reuse,
