@@ -358,7 +358,7 @@ def test_collect_behaviors_option_names_a_subset_or_table2():
             behaviors_of("grasp", bad)
 
 
-def test_collect_spread_labels_the_configs_evaluate_spread_runs(monkeypatch):
+def test_collect_spread_labels_the_configs_evaluate_spread_runs(monkeypatch, tmp_path):
     """`vglb collect --spread N` takes the configs `vglb evaluate --spread N` runs (a train-split
     oracle needs labels of exactly those), every category among them."""
     import vglb.commands.collect as command
@@ -369,8 +369,7 @@ def test_collect_spread_labels_the_configs_evaluate_spread_runs(monkeypatch):
     jobs = []
     monkeypatch.setattr(command, "collect", lambda job: jobs.append(job) or {"counts": {
         "configs_done": 0, "configs": len(job.configs), "pairs_done": 0, "rollouts": 0}, "finalised": False})
-    out = tempfile.mkdtemp()
-    assert main(["collect", "--task", "push", "--split", "train", "--spread", "50", "--out", out]) == 0
+    assert main(["collect", "--task", "push", "--split", "train", "--spread", "50", "--out", str(tmp_path / "c")]) == 0
     every = catalogue("push", "train")
     want = [every[i].id for i in spread_indices("push", "train", 50)]
     assert [c.id for c in jobs[0].configs] == want and len(want) == 50
