@@ -35,23 +35,33 @@ def outcomes(folder: Path, method: str = "abstract_3d_image") -> dict:
     return success
 
 
+def paired_test(first: dict, second: dict) -> dict:
+    """Exact McNemar of two {config_id: success} on the same configs: configs solved by the
+    first only, by the second only, and the two-sided p."""
+    configs = sorted(first)
+    if sorted(second) != configs:
+        raise ValueError("the two outcome sets cover other configs")
+    # Each config's two outcomes as one paired row, the shape statistics.mcnemar reads.
+    test = mcnemar([{"methods": {"a": {"success": first[c]}, "b": {"success": second[c]}}} for c in configs], "a", "b")
+    return {"only_first": test["only_a"], "only_second": test["only_b"], "p": test["p_value"]}
+
+
 def read_run(folder: Path) -> dict | None:
     if not (folder / "results.json").exists():
         return None
     success = outcomes(folder)
     configs = sorted(success["front"])
-    if sorted(success["random"]) != configs:
-        raise ValueError(f"{folder}: front and random runs cover other configs")
-    # Each config's two protocols as one paired row, the shape statistics.mcnemar reads.
-    paired = [{"methods": {p: {"success": success[p][c]} for p in success}} for c in configs]
-    test = mcnemar(paired, "front", "random")
+    try:
+        test = paired_test(success["front"], success["random"])
+    except ValueError:
+        raise ValueError(f"{folder}: front and random runs cover other configs") from None
     return {
         "n_configs": len(configs),
         "front": sum(success["front"].values()) / len(configs),
         "random": sum(success["random"].values()) / len(configs),
-        "only_front": test["only_front"],
-        "only_random": test["only_random"],
-        "mcnemar_p": test["p_value"],
+        "only_front": test["only_first"],
+        "only_random": test["only_second"],
+        "mcnemar_p": test["p"],
     }
 
 

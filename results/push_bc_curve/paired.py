@@ -9,8 +9,7 @@ method's name, so only runs under the same name share their seeds.
 """
 import argparse
 
-from curve_table import HERE, outcomes
-from vglb.evaluation.statistics import mcnemar
+from curve_table import HERE, outcomes, paired_test
 
 
 def main() -> None:
@@ -20,13 +19,13 @@ def main() -> None:
     runs = [(run.partition(":")[0], run.partition(":")[2] or "abstract_3d_image") for run in args.runs]
     a, b = (outcomes(HERE / folder, method) for folder, method in runs)
     for protocol in a:
-        configs = sorted(a[protocol])
-        if sorted(b.get(protocol, {})) != configs:
-            raise SystemExit(f"protocol {protocol}: the two runs cover other configs")
-        paired = [{"methods": {"a": {"success": a[protocol][c]}, "b": {"success": b[protocol][c]}}} for c in configs]
-        test = mcnemar(paired, "a", "b")
-        print(f"{protocol}: {sum(a[protocol].values()) / len(configs):.3f} vs {sum(b[protocol].values()) / len(configs):.3f},"
-              f" only first {test['only_a']} / only second {test['only_b']}, McNemar p = {test['p_value']:.3f}")
+        try:
+            test = paired_test(a[protocol], b.get(protocol, {}))
+        except ValueError:
+            raise SystemExit(f"protocol {protocol}: the two runs cover other configs") from None
+        n = len(a[protocol])
+        print(f"{protocol}: {sum(a[protocol].values()) / n:.3f} vs {sum(b[protocol].values()) / n:.3f},"
+              f" only first {test['only_first']} / only second {test['only_second']}, McNemar p = {test['p']:.3f}")
 
 
 if __name__ == "__main__":

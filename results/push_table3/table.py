@@ -15,20 +15,15 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "push_bc_curve"))
-from curve_table import outcomes  # noqa: E402
-
-from vglb.evaluation.statistics import mcnemar  # noqa: E402
+from curve_table import outcomes, paired_test  # noqa: E402
 
 TRAINED = {"front": "abstract_3d_image", "multi": "abstract_3d_image_multi"}  # run.sh's --policy names
 TESTED = {"front": "front", "multi": "random"}  # protocol of each test camera kind
 
 
 def paired(x: dict, y: dict) -> dict:
-    configs = sorted(x)
-    if sorted(y) != configs:
-        raise SystemExit("the two outcome sets cover other configs")
-    test = mcnemar([{"methods": {"a": {"success": x[c]}, "b": {"success": y[c]}}} for c in configs], "a", "b")
-    return {"only_first": test["only_a"], "only_second": test["only_b"], "p": round(test["p_value"], 4)}
+    test = paired_test(x, y)
+    return {**test, "p": round(test["p"], 4)}
 
 
 def cell_table(folder: Path) -> dict:
