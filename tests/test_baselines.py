@@ -42,8 +42,8 @@ def test_rl_training_runs_end_to_end_and_its_policy_is_a_behavior(tmp_path):
     assert s["stopped"] == "budget" and s["env_steps"] == 200 and s["measured_on"] == 2
     assert s["settings"]["n_envs"] == 4 and s["settings"]["gradient_steps"] == 1  # 0.25 a step of 4 envs
     assert 0.0 <= s["success"] <= 1.0 and len(s["history"]) == 1 and "train_success" in s["history"][0]
-    model, meta = load_policy(tmp_path / "can.zip")
-    assert meta["algo"] == "td3" and model.num_timesteps == 200
+    model, meta = load_policy(tmp_path / "can.pt")
+    assert meta["algo"] == "td3" and meta["env_steps"] == 200
     with pytest.raises(VglbError, match="unknown RL algorithm"):
         train_rl("can", tmp_path / "x", algo="ppo")
 
@@ -404,7 +404,7 @@ def test_push_evaluation_runs_the_single_policies_beside_the_selector(demos, tmp
     train_bc(root / "demos", bc, view="front", epochs=1, batch=8, log=lambda _: None)
     train_rl("can", tmp_path / "rl", minutes=0.001, epoch_steps=200, epoch_tests=1, measure=1, log=lambda _: None)
     res = evaluate(EvaluateJob(str(tmp_path / "ev"), {"selector_3d": sel}, task="push",
-                               policies={"abstract_3d_image": bc, "abstract_3d_rl": tmp_path / "rl.zip"},
+                               policies={"abstract_3d_image": bc, "abstract_3d_rl": tmp_path / "rl.pt"},
                                protocols=("random", "front"), limit=2, videos=0, runner=Runner(workers=1)),
                    progress=False)
     assert res["state_source"] == "ground_truth"

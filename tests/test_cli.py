@@ -26,7 +26,7 @@ def test_render_writes_all_views(tmp_path):
     img = iio.imread(out)
     assert img.shape == (3 * 130, 5 * 130, 3)  # rows rgb/depth/mask, 5 views, 2 px gaps
     vglb("render", "--task", "grasp", "--split", "train", "--category", "plate", "--index", "1",
-         "--views", "random", "--size", "64", "--out", str(out))
+         "--views", "random", "--pixels", "64", "--out", str(out))
     assert iio.imread(out).shape == (3 * 66, 5 * 66, 3)
 
 

@@ -42,6 +42,22 @@ def world(tmp_path_factory):
     (root / "foreign" / "report.md").write_text("someone else's report\n")
     (root / "garbage_eval").mkdir()
     (root / "garbage_eval" / "evaluation.json").write_text("{not json")
+    # Earlier outputs of other commands, each as its command leaves it (what must survive a typo)
+    old = root / "old_demo" / "grasp"
+    (old / "evaluation_seed0").mkdir(parents=True)
+    (old / "evaluation_seed0" / "evaluation.json").write_text(json.dumps({"protocols": ["random"]}))
+    (old / "evaluation_seed0" / "report.md").write_text("an earlier demo's report\n")
+    (old / "demo.json").write_text(json.dumps({"report": "evaluation_seed0/report.md"}))
+    (root / "old_eval").mkdir()
+    (root / "old_eval" / "evaluation.json").write_text(json.dumps({"protocols": ["random"]}))
+    (root / "old_eval" / "records.jsonl").write_text("")
+    clash = root / "demo_clash" / "grasp" / "evaluation_seed0"
+    clash.mkdir(parents=True)
+    (clash / "notes.txt").write_text("not an evaluation: someone's notes\n")
+    (clash.parent / "demo.json").write_text(json.dumps({"report": "evaluation_seed0/report.md"}))
+    (root / "junk.pt").write_bytes(b"not a checkpoint")
+    shutil.copy(Path(pretrained_selector("grasp")).parent / "bc_push.pt", root / "policy.pt")
+    (root / "other.json").write_text(json.dumps({"some": "other json"}))
     return root
 
 
@@ -118,7 +134,7 @@ CASES = [
     (["render", "--out", L], "--out"),
     (["render", "--out", "note.txt/x.png"], "not a writable directory"),
     (["render", "--seed", "-1", "--views", "random", "--out", "x.png"], "--seed"),
-    (["render", "--size", "0", "--out", "x.png"], "--size"),
+    (["render", "--pixels", "0", "--out", "x.png"], "--pixels"),
     (["render", "--category", "", "--out", "x.png"], "unknown category"),
     (["render", "--mesh", "box.stl", "--scale", "1e6", "--out", "x.png"], "m"),
     (["render", "--mesh", "box.stl", "--scale", "1e-5", "--out", "x.png"], "m"),
@@ -141,6 +157,39 @@ CASES = [
     (PL[:4] + ["note.txt/x.pt"] + PL[5:], "not a writable directory"),
     (["evaluate", "--task", "grasp", "--selector", S, "--policy", f"dexnet={S}", "--out", "e"], "not a vglb grasp planner"),
     (["train", "--task", "grasp", "--data", L, "--out", "new.pt", "--epochs", "x"], "invalid int"),
+    # no mistake deletes or overwrites: --out at another command's folder, a file in it, or a foreign file
+    (["demo", "--task", "grasp", "--out", "old_demo", "--selector", "missing.pt"], "not found"),
+    (["demo", "--task", "grasp", "--out", "old_demo", "--selector", "junk.pt"], "junk.pt"),
+    (["demo", "--task", "grasp", "--out", "demo_clash", "--objects", "1"], "not an evaluation"),
+    (["demo", "--task", "grasp", "--out", "/", "--objects", "1"], "--out /"),
+    (["demo", "--task", "grasp", "--out", "labels", "--objects", "1"], "label dataset"),
+    (["demo", "--task", "grasp", "--out", "old_eval", "--objects", "1"], "holds an evaluation"),
+    (TR[:-2] + ["--out", "labels/manifest.json"], "inside"),
+    (TR[:-2] + ["--out", "labels/new.pt"], "inside"),
+    (TR[:-2] + ["--out", "old_demo/grasp/evaluation_seed0/sel.pt"], "inside"),
+    (TR[:-2] + ["--out", F], "must end in .pt"),
+    (TR[:-2] + ["--out", "junk.pt"], "not a vglb selector checkpoint"),
+    (TR[:-2] + ["--out", "policy.pt"], "not a vglb selector checkpoint"),
+    (TR[:-2] + ["--out", "policy.pt", "--add-to", S], "not a vglb selector checkpoint"),
+    (["train-policy", "--task", "push", "--kind", "bc", "--demos", "d", "--out", S], "not a push policy checkpoint"),
+    (["train-policy", "--task", "push", "--kind", "bc", "--demos", "d", "--out", "old_eval/p.pt"], "inside"),
+    (PL[:4] + [S] + PL[5:], "not a grasp planner checkpoint"),
+    (PL[:4] + ["labels/p.pt"] + PL[5:], "inside"),
+    (PL[:-2] + ["--data", L], "holds a vglb label dataset"),
+    (PL[:-2] + ["--data", "foreign"], "not a grasp planner's data"),
+    (PL[:-2] + ["--data", "old_eval/stage"], "inside"),
+    (EV[:-2] + ["--out", L], "holds a vglb label dataset"),
+    (EV[:-2] + ["--out", "labels/eval"], "inside"),
+    (EV[:-2] + ["--out", "foreign"], "not an evaluation"),
+    (EV[:-2] + ["--out", "old_demo"], "not an evaluation"),
+    (["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--out", "old_eval"], "holds an evaluation"),
+    (["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--out", "old_eval/labels"], "inside"),
+    (["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--out", "foreign"], "not a vglb label dataset"),
+    (["demos", "--task", "push", "--limit", "1", "--out", L], "holds a vglb label dataset"),
+    (["demos", "--task", "push", "--limit", "1", "--out", "old_demo/grasp"], "holds a demo"),
+    (["train-behavior", "--task", "push", "--subset", "can", "--out", "other.json"], "not a push library file"),
+    (["train-behavior", "--task", "push", "--subset", "can", "--out", "labels/lib.json"], "inside"),
+    (["render", "--out", "labels/x.png"], "inside"),
 ]
 
 
@@ -156,6 +205,42 @@ def test_bad_input_gets_one_line_exit_2_and_touches_nothing(world, args, message
     assert code == 2, err
     assert err.count("\n") == 1 and err.startswith("vglb: error: ") and message in err, err
     assert _tree(world) == before
+
+
+def test_a_second_evaluate_on_one_out_is_refused(world, tmp_path, capsys):
+    """Two evaluations on one --out: while the first holds the directory the second is refused
+    at once and writes nothing."""
+    from vglb.paths import claim_output_dir, output_lock
+
+    out = tmp_path / "ev"
+    claim_output_dir(out, "evaluation")
+    with output_lock(out, "evaluation"):  # the first run, holding its --out
+        before = _tree(out)
+        code = main(["evaluate", "--task", "grasp", "--selector", str(world / S), "--limit", "1",
+                     "--protocols", "front", "--workers", "1", "--videos", "0", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "in use by another vglb evaluation" in err, err
+    assert _tree(out) == before
+
+
+def test_demo_replaces_only_its_own_earlier_evaluation(world, tmp_path, monkeypatch):
+    """The demo removes its earlier evaluation_seed<k> (it made it) and nothing else; whatever
+    else sits in its folder stays."""
+    import vglb.evaluation.demo as demo
+
+    out = tmp_path / "dm"
+    shutil.copytree(world / "old_demo", out)
+    (out / "grasp" / "mine.txt").write_text("kept\n")
+    seen = {}
+
+    def fake_evaluate(job, progress=True):  # stands in for the rollouts: what the demo asked for is checked
+        seen["existed"] = Path(job.out).exists()
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(demo, "evaluate", fake_evaluate)
+    assert main(["demo", "--task", "grasp", "--out", str(out), "--objects", "1"]) == 130
+    assert seen == {"existed": False}  # the old run was removed before the new one
+    assert (out / "grasp" / "mine.txt").read_text() == "kept\n" and (out / "grasp" / "demo.json").is_file()
 
 
 def test_interrupted_collection_says_how_to_resume_and_resumes(tmp_path):

@@ -361,13 +361,13 @@ def test_collect_behaviors_option_names_a_subset_or_table2():
 def test_collect_spread_labels_the_configs_evaluate_spread_runs(monkeypatch, tmp_path):
     """`vglb collect --spread N` takes the configs `vglb evaluate --spread N` runs (a train-split
     oracle needs labels of exactly those), every category among them."""
-    import vglb.commands.collect as command
+    import vglb.labels.collect as labels_collect  # the command imports its collect() when it runs
     from vglb.cli import main
     from vglb.evaluation.protocols import spread_indices
     from vglb.objects.catalogue import catalogue
 
     jobs = []
-    monkeypatch.setattr(command, "collect", lambda job: jobs.append(job) or {"counts": {
+    monkeypatch.setattr(labels_collect, "collect", lambda job: jobs.append(job) or {"counts": {
         "configs_done": 0, "configs": len(job.configs), "pairs_done": 0, "rollouts": 0}, "finalised": False})
     assert main(["collect", "--task", "push", "--split", "train", "--spread", "50", "--out", str(tmp_path / "c")]) == 0
     every = catalogue("push", "train")

@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parent.parent / "vglb"
 
 # Lowest first: a module may import from its own layer and the layers below it, never above.
 LAYERS = [
-    ("vglb.errors", "vglb.paths", "vglb.world", "vglb.jobs"),
+    ("vglb.errors", "vglb.paths", "vglb.world", "vglb.jobs", "vglb.settings"),
     ("vglb.perception",),
     ("vglb.objects",),
     ("vglb.sim",),

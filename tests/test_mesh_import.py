@@ -243,3 +243,179 @@ def test_cli_refuses_absurd_mesh_in_one_line(box, tmp_path, flags, message):
     assert out.returncode == 2, out.stderr
     assert out.stderr.strip().count("\n") == 0 and message in out.stderr
     assert not (tmp_path / "x.png").exists()
+
+
+# Hopeless meshes (issue 44): refused at once, before CoACD (which once spent 743 s on a
+# 1.6M-face mesh before failing, and accepted a mesh with no volume).
+def _no_coacd(*args, **kwargs):
+    pytest.fail("CoACD was run on a mesh that should have been refused before it")
+
+
+def _hopeless(tmp_path, kind):
+    import trimesh
+
+    if kind == "flat_quad":  # a 20 x 10 cm sheet: zero volume, zero extent in z
+        path = tmp_path / "quad.obj"
+        trimesh.Trimesh([[0, 0, 0], [0.2, 0, 0], [0.2, 0.1, 0], [0, 0.1, 0]], [[0, 1, 2], [0, 2, 3]]).export(path)
+    elif kind == "tilted_sheet":  # the same sheet turned: no axis has zero extent, yet it is flat
+        path = tmp_path / "tilted.stl"
+        sheet = trimesh.Trimesh([[0, 0, 0], [0.2, 0, 0], [0.2, 0.1, 0], [0, 0.1, 0]], [[0, 1, 2], [0, 2, 3]])
+        sheet.apply_transform(trimesh.transformations.rotation_matrix(0.7, [1, 1, 1]))
+        sheet.export(path)
+    elif kind == "paper_thin":  # a closed box 10 um thick on 10 cm: 1/10,000 of its largest side
+        path = tmp_path / "thin.ply"
+        trimesh.creation.box((0.1, 0.05, 1e-5)).export(path)
+    elif kind == "nan":
+        cube = trimesh.creation.box((0.1, 0.1, 0.1))
+        v = np.array(cube.vertices)
+        v[2] = np.nan
+        path = tmp_path / "nan.obj"
+        path.write_text(_obj_text(v, cube.faces))
+    elif kind == "degenerate":  # a good cube's 12 faces and 13 with a corner repeated: 52% zero area
+        cube = trimesh.creation.box((0.1, 0.1, 0.1))
+        path = tmp_path / "collapsed.obj"
+        path.write_text(_obj_text(cube.vertices, np.vstack([cube.faces, [[k % 8, k % 8, (k + 1) % 8]
+                                                                          for k in range(13)]])))
+    elif kind == "too_many_faces":  # 320 faces, over the limit the tests set (MAX_FACES 100)
+        path = tmp_path / "dense.obj"
+        trimesh.creation.icosphere(subdivisions=2, radius=0.05).export(path)
+    return path
+
+
+@pytest.mark.parametrize("kind, message", [
+    ("flat_quad", r"quad\.obj is flat \(0\.2 x 0\.1 x 0 in x, y and z, the thinnest under 1/1000 of the "
+                  r"largest\), so it has no volume"),
+    ("tilted_sheet", r"tilted\.stl is flat \(0\.2 x 0\.1 x \S+ along its principal axes,"),
+    ("paper_thin", r"thin\.ply is flat \(0\.1 x 0\.05 x 1e-05 in x, y and z,"),
+    ("nan", r"nan\.obj has 1 of 8 vertices that are not finite \(NaN or inf\)"),
+    ("degenerate", r"collapsed\.obj has 13 of its 25 faces \(52%\) with zero area, over the 50% a usable mesh "
+                   r"may have"),
+    ("too_many_faces", r"dense\.obj has 320 faces, over the limit of 100 .*simplify it first"),
+])
+def test_a_hopeless_mesh_is_refused_at_once_before_coacd(tmp_path, fresh_cache, monkeypatch, kind, message):
+    path = _hopeless(tmp_path, kind)
+    monkeypatch.setattr(mesh_import, "MAX_FACES", 100)
+    monkeypatch.setattr(mesh_import, "_run_isolated", _no_coacd)
+    t = time.monotonic()
+    with pytest.raises(VglbError, match=message) as err:
+        import_mesh(path)
+    assert time.monotonic() - t < 1.0
+    assert "\n" not in str(err.value) and str(path) in str(err.value)
+    with pytest.raises(VglbError, match=message):  # the --size path reads the mesh through load_mesh too
+        mesh_import.load_mesh(path)
+    assert not list(fresh_cache.glob("meshes/*"))
+
+
+def test_the_guards_edges_pass_what_is_usable(tmp_path, monkeypatch):
+    """Just inside each limit is accepted: the face count at the limit, a card-thin plate (1/100
+    of its side), a mesh with just under half of its faces degenerate."""
+    import trimesh
+
+    monkeypatch.setattr(mesh_import, "MAX_FACES", 320)
+    sphere = tmp_path / "sphere.obj"
+    trimesh.creation.icosphere(subdivisions=2, radius=0.05).export(sphere)
+    assert len(mesh_import.load_mesh(sphere)[1]) == 320
+    card = tmp_path / "card.obj"
+    trimesh.creation.box((0.1, 0.05, 0.001)).export(card)
+    mesh_import.load_mesh(card)
+    cube = trimesh.creation.box((0.1, 0.1, 0.1))
+    some = tmp_path / "some_degenerate.obj"
+    some.write_text(_obj_text(cube.vertices, np.vstack([cube.faces, [[k % 8, k % 8, (k + 1) % 8]
+                                                                     for k in range(12)]])))
+    assert len(mesh_import.load_mesh(some)[1]) == 24  # 12 of 24 degenerate: 50%, not over it
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".stl", ".ply", ".off", ".glb"])
+def test_too_many_faces_is_counted_before_the_mesh_is_read(tmp_path, monkeypatch, suffix):
+    """OBJ, STL, PLY and OFF say their face count in their bytes: refused without trimesh reading
+    the file (20 s for a 1.6M-face OBJ); a GLB is counted once read, before anything else."""
+    import trimesh
+
+    path = tmp_path / f"dense{suffix}"
+    trimesh.creation.icosphere(subdivisions=2, radius=0.05).export(path)
+    monkeypatch.setattr(mesh_import, "MAX_FACES", 319)
+    monkeypatch.setattr(mesh_import, "_run_isolated", _no_coacd)
+    if suffix != ".glb":
+        monkeypatch.setattr(trimesh, "load", lambda *a, **k: pytest.fail("read a mesh known to be too large"))
+    with pytest.raises(VglbError, match=rf"dense\{suffix} has 320 faces, over the limit of 319 that CoACD "
+                                        rf"decomposes within its 300 CPU-s limit: simplify it first"):
+        import_mesh(path)
+
+
+def test_a_mesh_over_the_real_face_limit_is_refused_at_once(tmp_path, monkeypatch):
+    """The shipped limit, no patching: a 327,680-triangle binary STL is refused in well under a second."""
+    n = 327_680
+    assert n > mesh_import.MAX_FACES
+    tris = np.zeros(n, dtype=[("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    tris["v"] = np.random.default_rng(0).uniform(0, 0.1, (n, 3, 3))
+    path = tmp_path / "scan.stl"
+    path.write_bytes(b"\0" * 80 + np.uint32(n).tobytes() + tris.tobytes())
+    monkeypatch.setattr(mesh_import, "_run_isolated", _no_coacd)
+    t = time.monotonic()
+    with pytest.raises(VglbError, match=rf"scan\.stl has 327,680 faces, over the limit of "
+                                        rf"{mesh_import.MAX_FACES:,}"):
+        import_mesh(path)
+    assert time.monotonic() - t < 1.0
+
+
+def test_a_fresh_decomposition_says_so_on_stderr_and_a_cached_one_is_silent(tmp_path, fresh_cache, capfd):
+    import re
+
+    path = _box_obj(tmp_path / "plain.obj")
+    import_mesh(path, mass=0.2)
+    lines = capfd.readouterr().err.splitlines()
+    assert len(lines) == 2, lines
+    assert lines[0] == ("vglb: decomposing plain.obj (12 faces) into convex parts with CoACD; this can take "
+                        "minutes (the result is cached)")
+    assert re.fullmatch(r"vglb: decomposed plain\.obj into 1 convex part in \d+\.\d s", lines[1]), lines[1]
+    import_mesh(path, mass=0.2)
+    assert capfd.readouterr().err == ""
+
+
+def test_a_mesh_in_millimetres_is_told_the_scale_and_size_that_fit(tmp_path, monkeypatch):
+    from vglb.objects.user_meshes import mesh_configs
+
+    path = _box_obj(tmp_path / "mm.stl", (120, 80, 40))  # a 12 cm box, in millimetres
+    with monkeypatch.context() as m:
+        m.setattr(mesh_import, "_run_isolated", _no_coacd)
+        with pytest.raises(VglbError) as err:
+            import_mesh(path)
+        assert str(err.value).endswith(
+            "mm.stl is 120 x 80 x 40 in its file's units; scaled by 1 it is 120 m across, outside the allowed "
+            "0.01 .. 0.5 m for a table-top object: if its units are millimetres, use --scale 0.001 (it is then "
+            "0.12 m across), or any --scale within 8.33e-05 .. 0.00417")  # render has no --size for a mesh
+        configs, skipped = mesh_configs("grasp", path)
+        assert not configs and skipped[0][1].endswith("; or --size 0.12 to set its largest side directly")
+    # What the hint names works.
+    assert np.allclose(import_mesh(path, scale=0.001).extents, [0.12, 0.08, 0.04], atol=1e-3)
+    assert np.isclose(mesh_configs("grasp", path, size=0.12)[0][0].shape().extents.max(), 0.12)
+
+
+@pytest.mark.parametrize("size", [(2e5, 1e5, 1e5), (1e-4, 1e-4, 5e-5)])
+def test_a_mesh_no_unit_fits_is_told_a_scale_that_does(tmp_path, monkeypatch, size):
+    import re
+
+    path = _box_obj(tmp_path / "odd.obj", size)
+    monkeypatch.setattr(mesh_import, "_run_isolated", _no_coacd)
+    with pytest.raises(VglbError, match=r"--scale \S+ \(it is then 0\.1 m across\)") as err:
+        import_mesh(path, mass=0.2)
+    assert "if its units are" not in str(err.value)
+    scale = float(re.search(r"--scale (\S+) \(it is then", str(err.value)).group(1))
+    verts, _ = mesh_import.load_mesh(path)
+    mesh_import._check_size(path, verts * scale, scale)  # in range: no error
+    assert np.isclose((verts * scale).max(0) - (verts * scale).min(0), np.array(size) / max(size) * 0.1,
+                      rtol=0.01).all()
+
+
+@pytest.mark.parametrize("kind", ["flat_quad", "nan", "degenerate", "too_many_faces"])
+def test_cli_refuses_a_hopeless_mesh_in_one_line_and_writes_nothing(tmp_path, fresh_cache, monkeypatch, capsys,
+                                                                   kind):
+    from vglb import cli
+
+    bad = _hopeless(tmp_path, kind)
+    monkeypatch.setattr(mesh_import, "MAX_FACES", 100)
+    monkeypatch.setattr(mesh_import, "_run_isolated", _no_coacd)
+    rc = cli.main(["render", "--task", "grasp", "--mesh", str(bad), "--out", str(tmp_path / "x.png")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and err.startswith(f"vglb: error: mesh {bad} "), err
+    assert not (tmp_path / "x.png").exists()

@@ -5,13 +5,45 @@ resume, exit code 130."""
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 
 from vglb.commands import COMMANDS
+from vglb.commands.common import check_shared_flags
 from vglb.errors import VglbError
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Each option's help ends with its default, where it has one (not None or False) that the
+    help does not already speak of."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if (default is None or default is False or default is argparse.SUPPRESS or action.nargs == 0
+                or not action.option_strings or "default" in text):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class _Parser(argparse.ArgumentParser):
+    """No abbreviated options (--sel is not --selector), defaults shown in the help."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def parse_known_args(self, args=None, namespace=None):
+        """As argparse's, and `given_flags`: the options on the command line (with no abbreviations,
+        each is its full name), so that a command can refuse one that would have no effect."""
+        args = sys.argv[1:] if args is None else list(args)
+        namespace, extras = super().parse_known_args(args, namespace)
+        words = args[:args.index("--")] if "--" in args else args
+        namespace.given_flags = (set(getattr(namespace, "given_flags", ()))
+                                 | {w.partition("=")[0] for w in words if w.startswith("--")})
+        return namespace, extras
+
     def error(self, message):  # one clear line instead of usage + error
         print(f"vglb: error: {message} (see 'vglb --help')", file=sys.stderr)
         sys.exit(2)
@@ -31,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        check_shared_flags(args)  # before any work
         args.func(args)
     except VglbError as err:
         print("vglb: error: " + " ".join(str(err).split()), file=sys.stderr)  # one line, whatever it quotes
@@ -40,7 +73,8 @@ def main(argv=None) -> int:
         return 130
     except OSError as err:  # the file system said no (permissions, a full disk, a path that is a directory)
         where = f": {err.filename}" if err.filename else ""
-        print(f"vglb: error: {err.strerror or err}{where}", file=sys.stderr)
+        then = "; free some space and run the same command again to resume" if err.errno == errno.ENOSPC else ""
+        print(f"vglb: error: {err.strerror or err}{where}{then}", file=sys.stderr)
         return 2
     return 0
 

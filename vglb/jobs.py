@@ -42,6 +42,8 @@ class Runner:
             raise VglbError(f"--workers must be a whole number of at least 1, got {self.workers!r}")
         if self.address is not None and self.backend != "ray":
             raise VglbError("--address names a Ray cluster: use it with --backend ray")
+        if self.address is not None and self.workers is not None:
+            raise VglbError("--workers sizes a process pool or a local Ray; a Ray cluster (--address) has its own")
 
     def map(self, fn, jobs: list):
         """Yield fn(job) for every job, in completion order. `fn` must be a module-level
@@ -144,9 +146,17 @@ def _run_ray(fn, jobs: list, workers: int | None, address: str | None):
         raise VglbError("the Ray backend needs ray: pip install 'ray==2.60.0'") from err
     started = not ray.is_initialized()
     if started:
-        if address:
+        if address:  # a cluster the user trusts: its workers run vglb code on the pickled jobs
             _check_address(address)
-        kwargs = {"address": address} if address else {"num_cpus": workers or available_cpus()}
+            kwargs = {"address": address}
+        else:
+            # A local Ray serves no dashboard (below). Its servers listen on every interface: Ray
+            # 2.60 cannot bind them to 127.0.0.1 (ray.init's _node_ip_address="127.0.0.1" is replaced
+            # by the machine's address), so they require Ray's token authentication (the token in
+            # ~/.ray/auth_token): Ray's default for a new cluster, made explicit here;
+            # RAY_AUTH_MODE=disabled in the environment opts out.
+            os.environ.setdefault("RAY_AUTH_MODE", "token")
+            kwargs = {"num_cpus": workers or available_cpus()}
         ray.init(include_dashboard=False, logging_level="ERROR", log_to_driver=False, **kwargs)
     try:
         task = ray.remote(num_cpus=1)(fn)

@@ -27,15 +27,15 @@ from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, fit_los
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
 from vglb.errors import VglbError, check_float, check_int
-from vglb.jobs import Runner, torch_device
+from vglb.jobs import torch_device
 from vglb.objects.catalogue import SPLITS, Config, catalogue
-from vglb.paths import atomic_path, refuse_foreign_dir
+from vglb.paths import atomic_path, claim_output_dir, output_lock
 from vglb.perception.views import TRAINING_RANGES, paper_views, sample_views
+from vglb.settings import VIEW_KINDS, DemosSettings
 from vglb.tasks import cached_env, task_spec
 from vglb.world import WORLD_VERSION
 
 DEMO_REPEAT = 2000    # rollout seeds of demonstrations: repeat indices no labels or evaluation use
-VIEW_KINDS = ("front", "random")
 MANIFEST, DEMOS_FORMAT = "demos.json", "vglb-demos"  # the job's settings, written first: the directory's mark
 # 2: labels in the action space of policy version 2 (whole wrist yaw, 0.25 m steps); 3: phases;
 # 4: push-frame inputs and labels (policy version 3)
@@ -75,22 +75,13 @@ def _demo_job(job: dict) -> dict:
 
 
 @dataclass(frozen=True)
-class DemosJob:
+class DemosJob(DemosSettings):
     """What `vglb demos` does: `repeats` successful expert demonstrations per push config of
     `split` (or of its first `limit`), up to `tries` rollouts of each expert for each.
     `memoryless`: the experts act (and label) with their phase read off the state
     (PushController.memoryless_act), so that each label is a function of what a policy sees.
     `noise` (m): the executed targets are perturbed by that much per axis, the labels not
-    (experts.run_episode)."""
-
-    out: str
-    split: str = "train"
-    limit: int | None = None
-    tries: int = 3
-    repeats: int = 1
-    memoryless: bool = False
-    noise: float = 0.0
-    runner: Runner = Runner()
+    (experts.run_episode). Its fields and their defaults: vglb.settings.DemosSettings."""
 
     def __post_init__(self):
         if self.split not in SPLITS:
@@ -110,20 +101,31 @@ def collect_demos(job: DemosJob, configs: list | None = None, progress: bool = T
     frame), each in its own file OUT/<demo_stem>.npz: run again to resume (or with more
     repeats to add to them). `configs`: instead of the job's (a chosen few). Returns a summary."""
     out = Path(job.out)
-    refuse_foreign_dir(out, MANIFEST, "a demonstrations directory")
-    out.mkdir(parents=True, exist_ok=True)
     manifest = {"format": DEMOS_FORMAT, "version": DEMOS_VERSION, "world": WORLD_VERSION, "split": job.split,
                 "tries": job.tries, "memoryless": job.memoryless, "noise": job.noise}
-    if (out / MANIFEST).exists():
-        try:
-            old = json.loads((out / MANIFEST).read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as err:
-            raise VglbError(f"{out / MANIFEST} is damaged ({err}); use a new --out or remove the directory") from err
-        if old != manifest:
-            raise VglbError(f"{out} holds demonstrations made with other settings ({old}); use a new --out")
-    else:  # first: it marks the directory as demonstrations
-        with atomic_path(out / MANIFEST) as tmp:
-            Path(tmp).write_text(json.dumps(manifest))
+    _check_manifest(out, manifest)  # before the lock file: a refused run touches nothing
+    claim_output_dir(out, "demonstrations")
+    with output_lock(out, "demonstrations run"):  # a second `vglb demos` on this --out is refused
+        if not _check_manifest(out, manifest):  # first: it marks the directory as demonstrations
+            with atomic_path(out / MANIFEST) as tmp:
+                Path(tmp).write_text(json.dumps(manifest))
+        return _collect_demos(job, out, configs, progress)
+
+
+def _check_manifest(out: Path, manifest: dict) -> bool:
+    """Whether `out` holds demonstrations of these settings already (False: none yet), or a VglbError."""
+    if not (out / MANIFEST).exists():
+        return False
+    try:
+        old = json.loads((out / MANIFEST).read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise VglbError(f"{out / MANIFEST} is damaged ({err}); use a new --out or remove the directory") from err
+    if old != manifest:
+        raise VglbError(f"{out} holds demonstrations made with other settings ({old}); use a new --out")
+    return True
+
+
+def _collect_demos(job: DemosJob, out: Path, configs: list | None, progress: bool) -> dict:
     configs = job.configs() if configs is None else configs
     failed_file = out / NO_DEMO
     try:

@@ -19,6 +19,7 @@ from vglb.behaviors.push import MEMORYLESS_LEAD, push_direction, wrist_quat
 from vglb.behaviors.push_train import SUBSETS, behavior_name
 from vglb.behaviors.rollout import PERCEPTION_NOISE
 from vglb.errors import VglbError
+from vglb.settings import STATE_KINDS
 from vglb.tasks import task_spec
 
 ACTION_SCALE = 0.25   # m: the largest TCP target offset per axis a learned policy commands (the world-2 library's lead reaches 21 cm)
@@ -66,7 +67,7 @@ STATE_IN = 13  # len(policy_input)
 # the box centre, the box's size and half-widths and the hand's height as a fraction of it are
 # zeroed, so the policy has to see from its image how tall and wide the object is (a
 # diagnostic: whether a policy that needs its image loses on cameras it was not trained on).
-STATE_KINDS = ("full", "no_extent")
+# STATE_KINDS (vglb.settings) names the two.
 EXTENT_COLUMNS = (2, 7, 8, 9, 10, 11, 12)
 
 

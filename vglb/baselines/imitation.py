@@ -14,36 +14,20 @@ from vglb.baselines.dagger import train_dagger
 from vglb.errors import VglbError, check_float, check_int
 from vglb.jobs import DEVICES
 from vglb.objects.catalogue import catalogue
-
-KINDS = ("bc", "dagger")
+from vglb.settings import POLICY_KINDS as KINDS
+from vglb.settings import TrainPolicySettings
 
 
 @dataclass(frozen=True)
-class TrainPolicyJob:
+class TrainPolicyJob(TrainPolicySettings):
     """What `vglb train-policy` does. bc: Abstract 3D + Image from `demos` (the camera `view`),
     `epochs` epochs, `limit` demos (drawn with `seed`), training images moved by up to `shift`
     pixels, reading `state` of the state input (experts.STATE_KINDS); dagger: Contextual 3D on
     `selector`'s 3D code, `iterations` x `episodes` rollouts on the first `limit` training
     configs, the expert acting with probability `mix`^iteration, an MLP of `hidden` widths;
     either with the paper's or the phased `head`. `device`: where BC's image network trains;
-    DAgger's small MLP trains on the CPU between its rollouts."""
-
-    kind: str
-    out: str
-    demos: str | None = None
-    view: str = "front"
-    head: str = "paper"
-    epochs: int = 8
-    shift: int = 0
-    state: str = "full"
-    selector: str | None = None
-    iterations: int = 20
-    episodes: int = 15
-    mix: float = 0.5
-    hidden: tuple = (64, 32)
-    limit: int | None = None
-    seed: int = 0
-    device: str = "auto"
+    DAgger's small MLP trains on the CPU between its rollouts. Its fields and their defaults:
+    vglb.settings.TrainPolicySettings."""
 
     def __post_init__(self):
         if self.kind not in KINDS:

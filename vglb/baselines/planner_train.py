@@ -24,8 +24,10 @@ from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import ObjectNotSeen, VglbError, check_int
 from vglb.jobs import Runner
 from vglb.objects.catalogue import TRAIN_SPLITS, Config, catalogue
-from vglb.paths import atomic_path
+from vglb.paths import atomic_path, claim_output_dir, output_lock
 from vglb.perception.views import TRAINING_RANGES, sample_views
+from vglb.settings import PLANNER_KINDS as KINDS
+from vglb.settings import PlannerSettings
 from vglb.tasks import cached_env
 from vglb.world import TABLE_TOP
 
@@ -37,31 +39,20 @@ IMAGE_SIZE = 128
 EXECUTE_REPEAT = 500     # rollout seeds: repeat indices no label collection or evaluation uses
 
 
-KINDS = ("dexnet", "graspnet_6dof")
-
-
 @dataclass(frozen=True)
-class PlannerJob:
-    out: str
-    data: str
-    kind: str = "dexnet"
-    splits: tuple = (("train-xl", 520), ("train-everyday", 100))
-    epochs: int = 2
-    finetune_epochs: int = 2
-    max_examples: int = 24000  # analytic examples per epoch (balanced), for this CPU's budget
-    steps: int = 3000  # graspnet_6dof: training steps of its sampler and evaluator
-    executed: bool = True
-    finetune_configs: int = 200  # executed on this many training configs, spread evenly through them
-    seed: int = 0
-    runner: Runner = Runner()
+class PlannerJob(PlannerSettings):
+    """What `vglb train-planner` does; its fields and their defaults: vglb.settings.PlannerSettings."""
 
     def __post_init__(self):
         if self.kind not in KINDS:
             raise VglbError(f"unknown planner kind {self.kind!r}; choose one of: {', '.join(KINDS)}")
+        names = [split for split, _ in self.splits]
+        if len(set(names)) != len(names):
+            raise VglbError(f"--splits names a split twice: {', '.join(names)}")
         for split, n in self.splits:
             if split not in TRAIN_SPLITS:
                 raise VglbError(f"the planner trains on training splits ({', '.join(TRAIN_SPLITS)}), not {split!r}")
-            check_int(f"--splits {split}", n, 1)
+            check_int(f"--splits {split}", n, 1, len(catalogue("grasp", split)))
         check_int("--epochs", self.epochs, 1)
         check_int("--finetune-epochs", self.finetune_epochs, 0)
         check_int("--max-examples", self.max_examples, 2)
@@ -210,7 +201,9 @@ def evaluate_split(model: GQCNN, crops, tips, labels) -> dict:
 
 
 def train_planner(job: PlannerJob) -> dict:
-    return (_train_dexnet if job.kind == "dexnet" else _train_graspnet)(job)
+    data = claim_output_dir(job.data, "planner data")
+    with output_lock(data, "train-planner"):  # a second one on this --data is refused
+        return (_train_dexnet if job.kind == "dexnet" else _train_graspnet)(job)
 
 
 def _start(job: PlannerJob) -> tuple:

@@ -27,6 +27,7 @@ from vglb.errors import VglbError
 from vglb.paths import read_checkpoint, write_checkpoint
 from vglb.selector.model import views_sample
 from vglb.selector.checkpoint import selector_from_payload
+from vglb.settings import HEADS
 
 IMAGE_SIZE = 128      # E.4
 POLICY_FORMAT, POLICY_VERSION = "vglb-push-policy", 3  # 2: whole wrist yaw, 0.25 m steps; 3: push-frame inputs and actions
@@ -52,9 +53,6 @@ class Normaliser(nn.Module):
 
     def forward(self, x):
         return (x - self.mean) / self.std
-
-
-HEADS = ("paper", "phased")
 
 
 class _Head(nn.Module):
@@ -147,10 +145,11 @@ def save_policy(out, kind: str, model: nn.Module, args: dict, history: list, sel
     return out
 
 
-def load_policy(path) -> tuple:
-    """(policy, its selector or None, payload) from a checkpoint of train_bc / train_dagger."""
+def load_policy(path, payload: dict | None = None) -> tuple:
+    """(policy, its selector or None, payload) from a checkpoint of train_bc / train_dagger
+    (`payload`: its content, if already read with read_checkpoint)."""
     path = Path(path)
-    payload = read_checkpoint(path, "vglb push policy")
+    payload = read_checkpoint(path, "vglb push policy") if payload is None else payload
     if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
         raise VglbError(f"{path} is not a vglb push policy checkpoint")
     if payload.get("version") != POLICY_VERSION:

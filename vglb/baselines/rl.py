@@ -14,7 +14,8 @@ when it has not improved for `patience` epochs after epoch `min_epochs`, or when
 budget (`minutes`) is spent: E.3's patience 15 and min_epochs 100 are the defaults. Each
 epoch also records the training episodes' success (the last 100 ended, near starts
 included) and the test's mean final distance, which move before the test's success does.
-The summary (the learning curve so far) and the policy are written
+The summary (the learning curve so far, OUT.json) and the policy (OUT.pt: the deterministic
+actor alone, weights only, with the summary; see "the policy file" below) are written
 after every epoch, so an interrupted run keeps its curve and its latest policy.
 
 `expert_episodes` of the training episodes are acted by the library's expert for the config
@@ -29,7 +30,9 @@ from __future__ import annotations
 
 import collections
 import json
+import re
 import time
+import zipfile
 from pathlib import Path
 
 import gymnasium as gym
@@ -38,12 +41,12 @@ import numpy as np
 
 from vglb.baselines.experts import expert_name
 from vglb.behaviors.base import AbstractState, Behavior, StateSource, make_behavior
-from vglb.behaviors.push_train import measured_configs, score, subset_configs
+from vglb.behaviors.push_train import SUBSETS, measured_configs, score, subset_configs
 from vglb.errors import VglbError, check_float, check_int
+from vglb.paths import read_checkpoint, write_checkpoint
+from vglb.settings import ALGOS
 from vglb.tasks import make_env, task_spec
-from vglb.tasks.tabletop import DELTA_SCALE, STATE_SLICES, TOP_DOWN
-
-ALGOS = ("td3", "sac")
+from vglb.tasks.tabletop import DELTA_SCALE, STATE_DIM, STATE_SLICES, TOP_DOWN
 
 
 def state_vector(state: AbstractState) -> np.ndarray:
@@ -276,14 +279,326 @@ def _her_sac():
     return _with_experts(SAC)
 
 
-def load_policy(path):
-    """(SB3 model, its training summary) from train_rl's PATH.zip (PATH.json beside it)."""
+# -- the policy file ------------------------------------------------------------------------------
+# An RL push policy is kept as its deterministic actor only, in a weights-only checkpoint
+# (vglb.paths.write_checkpoint: tensors and plain JSON-safe values, checksummed), and acted by
+# a plain torch MLP rebuilt from its settings: never by stable-baselines3's `load`, which
+# unpickles parts of its zip (a crafted zip runs any code it likes). train_rl writes it;
+# convert_sb3_zip makes one from an older SB3 zip without unpickling anything.
+
+RL_FORMAT, RL_VERSION = "vglb-rl-push-policy", 1
+RL_WHAT = "vglb RL push policy"
+OBS_KEYS = ("achieved_goal", "desired_goal", "state")  # the Dict space's (sorted) order: the actor's input order
+OBS_DIMS = (3, 3, STATE_DIM)
+CONVERT = "python -m vglb.baselines.convert_sb3"
+_MAX_LAYERS, _MAX_WIDTH = 16, 8192
+_SB3_ALGO_MODULES = {"stable_baselines3.td3.policies": "td3", "stable_baselines3.sac.policies": "sac"}
+_MAX_ZIP_MEMBER = 512 * 2**20  # bytes read from one member of an SB3 zip
+
+
+def actor_from_sb3(state_dict: dict, where: str = "the policy") -> tuple:
+    """(algo, weights, hidden widths) of the deterministic actor in an SB3 TD3 or SAC policy's
+    state dict (a live model's policy.state_dict(), or its zip's policy.pth): TD3's actor.mu is
+    Linear, ReLU, ..., Linear, Tanh; SAC's actor.latent_pi holds the hidden layers and actor.mu
+    the output, which a deterministic action takes the tanh of (its log-std head is not needed).
+    `weights` are those of RLActor's nn.Sequential (Linear layers at 0, 2, 4, ...)."""
+    import torch
+
+    actor = {k[len("actor."):]: v for k, v in state_dict.items() if isinstance(k, str) and k.startswith("actor.")}
+    if "mu.weight" in actor:  # SAC
+        algo, prefix = "sac", "latent_pi."
+        allowed = {"mu.weight", "mu.bias", "log_std.weight", "log_std.bias"}
+    elif any(k.startswith("mu.") for k in actor):
+        algo, prefix, allowed = "td3", "mu.", set()
+    else:
+        raise VglbError(f"{where} holds no TD3 or SAC actor (no actor.mu weights)")
+    hidden = {k for k in actor if k.startswith(prefix)}
+    extra = sorted(set(actor) - hidden - allowed)
+    if extra:
+        raise VglbError(f"{where} has an actor unlike train_rl's MLP (e.g. actor.{extra[0]}); it cannot be converted")
+    idx = sorted({int(k[len(prefix):].split(".")[0]) for k in hidden if k[len(prefix):].split(".")[0].isdigit()})
+    linears = [(actor.get(f"{prefix}{i}.weight"), actor.get(f"{prefix}{i}.bias")) for i in idx]
+    if idx != list(range(0, 2 * len(idx), 2)) or len(hidden) != 2 * len(idx):
+        raise VglbError(f"{where}'s actor layers are not Linear/activation pairs as train_rl's MLP")
+    if algo == "sac":
+        linears.append((actor["mu.weight"], actor.get("mu.bias")))
+    if not 2 <= len(linears) <= _MAX_LAYERS + 1:
+        raise VglbError(f"{where}'s actor has {len(linears)} layers; an RL push actor has 2..{_MAX_LAYERS + 1}")
+    weights, width, widths = {}, None, []
+    for n, (w, b) in enumerate(linears):
+        if not (isinstance(w, torch.Tensor) and isinstance(b, torch.Tensor) and w.dtype == b.dtype == torch.float32
+                and w.ndim == 2 and b.shape == (w.shape[0],) and (width is None or w.shape[1] == width)
+                and 0 < w.shape[0] <= _MAX_WIDTH and 0 < w.shape[1] <= _MAX_WIDTH):
+            raise VglbError(f"{where}'s actor layer {n} is not a float32 Linear layer fitting the one before")
+        weights[f"{2 * n}.weight"], weights[f"{2 * n}.bias"] = w.detach().clone(), b.detach().clone()
+        widths.append(int(w.shape[0]))
+        width = w.shape[0]
+    return algo, weights, widths[:-1]
+
+
+def _summary_problem(summary) -> str | None:
+    """What is wrong with an RL training summary (train_rl's), or None."""
+    if not isinstance(summary, dict):
+        return "it is not a JSON object"
+    if summary.get("learner") != "rl":
+        return "its learner is not 'rl'"
+    if summary.get("algo") not in ALGOS:
+        return f"its algo {summary.get('algo')!r} is not one of {', '.join(ALGOS)}"
+    if summary.get("subset") not in SUBSETS:
+        return f"its subset {summary.get('subset')!r} is not a push subset"
+    try:
+        json.dumps(summary)
+    except (TypeError, ValueError) as err:
+        return f"it is not plain JSON ({err})"
+    return None
+
+
+def read_summary(path) -> dict:
+    """The training summary train_rl wrote beside its policy (PATH.json), validated."""
     path = Path(path)
-    if not path.is_file() or not path.with_suffix(".json").is_file():
-        raise VglbError(f"no RL push policy at {path} (train_rl writes PATH.zip and PATH.json)")
-    meta = json.loads(path.with_suffix(".json").read_text())
-    env = SubsetPushEnv(subset_configs(meta["subset"]))  # HER's replay buffer wants its env back
-    return {"td3": _her_td3, "sac": _her_sac}[meta["algo"]]().load(path, env=env, device="cpu"), meta
+    if not path.is_file():
+        raise VglbError(f"{path} is missing: the training summary that train_rl wrote beside the policy")
+    try:
+        summary = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        raise VglbError(f"{path} is not a readable JSON training summary ({err})") from None
+    problem = _summary_problem(summary)
+    if problem:
+        raise VglbError(f"{path} is not an RL training summary: {problem}")
+    return summary
+
+
+def write_rl_policy(out, algo: str, weights: dict, hidden: list, action_low, action_high, summary: dict,
+                    source: dict | None = None) -> Path:
+    """Write an RL policy file: the actor's weights and its settings (plain JSON-safe values)."""
+    out = Path(out)
+    payload = {"format": RL_FORMAT, "version": RL_VERSION, "algo": algo, "subset": summary.get("subset"),
+               "obs_keys": list(OBS_KEYS), "obs_dims": list(OBS_DIMS), "net_arch": [int(w) for w in hidden],
+               "activation": "relu", "action_low": [float(x) for x in action_low],
+               "action_high": [float(x) for x in action_high], "actor": weights,
+               "summary": json.loads(json.dumps(summary)), "source": source}
+    _check_rl_payload(payload, out)  # never write what load_policy would refuse
+    write_checkpoint(out, payload)
+    return out
+
+
+def save_rl_policy(model, out, summary: dict) -> Path:
+    """Write an SB3 TD3/SAC model's (trained on SubsetPushEnv) deterministic actor as an RL policy file."""
+    spaces = model.observation_space.spaces
+    layout = [(k, int(np.prod(s.shape))) for k, s in spaces.items()]
+    if layout != list(zip(OBS_KEYS, OBS_DIMS)):
+        raise VglbError(f"the model's observations {layout} are not the push env's {list(zip(OBS_KEYS, OBS_DIMS))}")
+    algo, weights, hidden = actor_from_sb3(model.policy.state_dict(), "the model")
+    return write_rl_policy(out, algo, weights, hidden, model.action_space.low, model.action_space.high, summary)
+
+
+def _check_rl_payload(payload, path) -> None:
+    """One clear VglbError if `payload` is not a valid RL policy file's content."""
+    import torch
+
+    def bad(why: str):
+        raise VglbError(f"{path} is not a valid {RL_WHAT}: {why}")
+
+    if not isinstance(payload, dict) or payload.get("format") != RL_FORMAT:
+        bad("not of format " + repr(RL_FORMAT))
+    if payload.get("version") != RL_VERSION:
+        bad(f"it is of version {payload.get('version')!r}; this vglb reads version {RL_VERSION}")
+    if payload.get("algo") not in ALGOS:
+        bad(f"its algo {payload.get('algo')!r} is not one of {', '.join(ALGOS)}")
+    if payload.get("obs_keys") != list(OBS_KEYS) or payload.get("obs_dims") != list(OBS_DIMS):
+        bad(f"its observations {payload.get('obs_keys')!r} {payload.get('obs_dims')!r} are not the push env's")
+    arch = payload.get("net_arch")
+    if (not isinstance(arch, list) or not 1 <= len(arch) <= _MAX_LAYERS
+            or not all(isinstance(w, int) and not isinstance(w, bool) and 0 < w <= _MAX_WIDTH for w in arch)):
+        bad(f"its net_arch {arch!r} is not a list of 1..{_MAX_LAYERS} layer widths")
+    if payload.get("activation") != "relu":
+        bad(f"its activation {payload.get('activation')!r} is not 'relu'")
+    low, high = payload.get("action_low"), payload.get("action_high")
+    ok = (isinstance(low, list) and isinstance(high, list) and len(low) == len(high) > 0
+          and all(isinstance(x, float) and np.isfinite(x) for x in low + high)
+          and all(a < b for a, b in zip(low, high)))
+    if not ok:
+        bad("its action bounds are not two equal-length lists of finite numbers, low < high")
+    problem = _summary_problem(payload.get("summary"))
+    if problem:
+        bad(f"its training summary: {problem}")
+    if (payload["summary"]["algo"], payload["summary"]["subset"]) != (payload["algo"], payload.get("subset")):
+        bad("its algo or subset differs from its training summary's")
+    if payload.get("source") is not None and not isinstance(payload.get("source"), dict):
+        bad("its source is not a JSON object")
+    weights = payload.get("actor")
+    dims = [sum(OBS_DIMS), *arch, len(low)]
+    want = {f"{2 * n}.{p}": (dims[n + 1], dims[n]) if p == "weight" else (dims[n + 1],)
+            for n in range(len(dims) - 1) for p in ("weight", "bias")}
+    if not isinstance(weights, dict) or set(weights) != set(want):
+        bad("its actor's weights are not those of its net_arch")
+    for k, shape in want.items():
+        t = weights[k]
+        if not isinstance(t, torch.Tensor) or t.dtype != torch.float32 or tuple(t.shape) != shape:
+            bad(f"its actor weight {k} is not a float32 tensor of shape {shape}")
+
+
+class RLActor:
+    """An RL push policy's deterministic actor as a plain torch MLP (Linear and ReLU layers, a
+    tanh output), acting exactly as the SB3 model's `predict(obs, deterministic=True)` did: the
+    observation's keys flattened and concatenated in the Dict space's order as float32, the
+    tanh output mapped from [-1, 1] onto the action bounds as SB3's unscale_action does."""
+
+    def __init__(self, payload: dict):
+        import torch
+
+        layers, width = [], sum(payload["obs_dims"])
+        for w in payload["net_arch"]:
+            layers += [torch.nn.Linear(width, w), torch.nn.ReLU()]
+            width = w
+        layers += [torch.nn.Linear(width, len(payload["action_low"])), torch.nn.Tanh()]
+        self.net = torch.nn.Sequential(*layers)
+        self.net.load_state_dict(payload["actor"])
+        self.net.eval()
+        self.algo, self.keys, self.dims = payload["algo"], payload["obs_keys"], payload["obs_dims"]
+        self.low = np.asarray(payload["action_low"], np.float32)
+        self.high = np.asarray(payload["action_high"], np.float32)
+
+    def predict(self, observation: dict, deterministic: bool = True) -> tuple:
+        """(action, None) as SB3's predict: one observation (an action) or a batch of them (a batch)."""
+        import torch
+
+        if not deterministic:
+            raise ValueError("an RL push policy file holds the deterministic actor only")
+        x = [np.array(observation[k]) for k in self.keys]
+        batched = x[0].ndim == 2
+        x = torch.cat([torch.as_tensor(a.reshape(-1, d)).float() for a, d in zip(x, self.dims)], dim=1)
+        with torch.no_grad():
+            a = self.net(x).cpu().numpy().reshape(-1, len(self.low))
+        a = self.low + (0.5 * (a + 1.0) * (self.high - self.low))
+        return (a if batched else a.squeeze(axis=0)), None
+
+
+def is_rl_policy(payload) -> bool:
+    """Whether a checkpoint's payload is meant as an RL policy file (then load_policy checks it)."""
+    return isinstance(payload, dict) and payload.get("format") == RL_FORMAT
+
+
+def is_sb3_zip(path) -> bool:
+    """Whether `path` is a stable-baselines3 model zip (its `data` and `policy.pth`); opens it only as a zip."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            return {"data", "policy.pth"} <= set(z.namelist())
+    except (OSError, zipfile.BadZipFile, ValueError):
+        return False
+
+
+def refuse_sb3_zip(path) -> None:
+    """A VglbError saying how to convert it safely, if `path` is an SB3 zip (or named .zip)."""
+    path = Path(path)
+    if path.is_file() and (path.suffix.lower() == ".zip" or is_sb3_zip(path)):
+        raise VglbError(f"{path} is a stable-baselines3 zip: loading one unpickles parts of it, which can run any "
+                        f"code, so vglb does not load them; convert it once with '{CONVERT} {path}' (it reads only "
+                        "its weights and plain JSON settings, never its pickles) and give the .pt file it writes")
+
+
+def load_policy(path, payload: dict | None = None) -> tuple:
+    """(RLActor, its training summary) from an RL policy file (train_rl's PATH.pt, or convert_sb3's),
+    read weights-only with its checksum verified; SB3 zips and anything else are refused."""
+    path = Path(path)
+    refuse_sb3_zip(path)
+    if payload is None:
+        payload = read_checkpoint(path, RL_WHAT)
+    _check_rl_payload(payload, path)
+    return RLActor(payload), payload["summary"]
+
+
+def _parse_floats(text, n: int, what: str) -> list:
+    """The n numbers of a numpy array's str (e.g. '[-1. -1. -1. -1.]'), as SB3's data JSON keeps them."""
+    try:
+        values = [float(x) for x in str(text).strip().removeprefix("[").removesuffix("]").split()]
+    except ValueError:
+        values = []
+    if len(values) != n:
+        raise VglbError(f"{what}: cannot read {n} numbers from {str(text)[:80]!r}")
+    return values
+
+
+def convert_sb3_zip(src, out=None) -> Path:
+    """Write the RL policy file (OUT, default SRC with .pt) of an SB3 TD3/SAC zip that train_rl
+    wrote (SRC, with its training summary SRC.json beside it), without unpickling anything: the
+    actor's weights come from the zip's policy.pth, read with torch.load(weights_only=True);
+    the observation and action spaces, the algorithm and the activation from plain JSON fields of
+    its `data` (never from the base64 pickles beside them); the net architecture from the
+    weights' shapes. The result acts exactly as the SB3 model did."""
+    import hashlib
+    import io
+
+    import torch
+
+    src = Path(src)
+    out = src.with_suffix(".pt") if out is None else Path(out)
+    if not src.is_file():
+        raise VglbError(f"{src} not found")
+    if not is_sb3_zip(src):
+        raise VglbError(f"{src} is not a stable-baselines3 model zip (no data and policy.pth in it)")
+    if out.suffix != ".pt" or out.resolve() == src.resolve():
+        raise VglbError(f"the converted policy must be a new .pt file, got {out}")
+    summary = read_summary(src.with_suffix(".json"))
+    with zipfile.ZipFile(src) as z:
+        sizes = {i.filename: i.file_size for i in z.infolist()}
+        if max(sizes["data"], sizes["policy.pth"]) > _MAX_ZIP_MEMBER:
+            raise VglbError(f"{src}: its data or policy.pth is implausibly large")
+        try:
+            data = json.loads(z.read("data"))
+        except (UnicodeDecodeError, ValueError) as err:
+            raise VglbError(f"{src}: its data is not JSON ({err})") from None
+        try:
+            state_dict = torch.load(io.BytesIO(z.read("policy.pth")), map_location="cpu", weights_only=True)
+        except Exception as err:
+            first = str(err).strip().splitlines()[0][:200] if str(err).strip() else type(err).__name__
+            raise VglbError(f"{src}: its policy.pth is not a weights-only state dict ({first})") from None
+        version = z.read("_stable_baselines3_version").decode(errors="replace")[:40] \
+            if "_stable_baselines3_version" in sizes else None
+    if not isinstance(data, dict) or not isinstance(state_dict, dict):
+        raise VglbError(f"{src}: its data or policy.pth is not a mapping")
+
+    def field(entry, key):  # a plain JSON field of one of data's entries (pickled objects keep some beside)
+        value = data.get(entry)
+        return value.get(key) if isinstance(value, dict) else None
+
+    algo = _SB3_ALGO_MODULES.get(field("policy_class", "__module__"))
+    if algo is None:
+        raise VglbError(f"{src}: its policy class ({field('policy_class', '__module__')!r}) is not SB3's TD3 or SAC "
+                        "policy")
+    if algo != summary["algo"]:
+        raise VglbError(f"{src} holds a {algo} policy but its summary says {summary['algo']}")
+    if data.get("use_sde"):
+        raise VglbError(f"{src} uses gSDE, which train_rl's policies do not: it cannot be converted")
+    kwargs = data.get("policy_kwargs")
+    kwargs = kwargs if isinstance(kwargs, dict) else {}
+    activation = kwargs.get("activation_fn", "<class 'torch.nn.modules.activation.ReLU'>")  # SB3's default
+    if activation != "<class 'torch.nn.modules.activation.ReLU'>":
+        raise VglbError(f"{src}: its actor's activation {activation!r} is not ReLU")
+    unsupported = sorted(k for k in set(kwargs) - {":type:", ":serialized:", "net_arch", "activation_fn"}
+                         if not (k == "use_sde" and kwargs[k] is False))  # SAC records use_sde there
+    if unsupported:
+        raise VglbError(f"{src}: its policy_kwargs set {unsupported[0]}, which train_rl's policies do not")
+    spaces = str(field("observation_space", "spaces"))
+    layout = [(k, int(n)) for k, n in re.findall(r"'(\w+)': Box\([^()]*\((\d+),\)", spaces)]
+    if layout != list(zip(OBS_KEYS, OBS_DIMS)) or spaces.count("Box(") != len(layout):
+        raise VglbError(f"{src}: its observation space {spaces[:160]!r} is not the push env's")
+    shape = field("action_space", "_shape")
+    if not (isinstance(shape, list) and len(shape) == 1 and isinstance(shape[0], int)) \
+            or field("action_space", "dtype") != "float32":
+        raise VglbError(f"{src}: its action space is not a float32 vector Box")
+    low = _parse_floats(field("action_space", "low"), shape[0], f"{src}: its action space's low")
+    high = _parse_floats(field("action_space", "high"), shape[0], f"{src}: its action space's high")
+    got, weights, hidden = actor_from_sb3(state_dict, f"{src}'s policy.pth")
+    if got != algo:
+        raise VglbError(f"{src}: its policy.pth holds a {got} actor, its data a {algo} policy")
+    arch = kwargs.get("net_arch")
+    arch = arch.get("pi") if isinstance(arch, dict) else arch
+    if isinstance(arch, list) and arch != hidden:
+        raise VglbError(f"{src}: its actor's layers {hidden} differ from its net_arch {arch}")
+    source = {"converted_from": src.name, "sha256": hashlib.sha256(src.read_bytes()).hexdigest(),
+              "stable_baselines3": version}
+    return write_rl_policy(out, algo, weights, hidden, low, high, summary, source)
 
 
 def _measure(model, configs: list, seed: int) -> tuple:
@@ -295,7 +610,8 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
              epoch_tests: int = 10, patience: int = 15, min_epochs: int = 100, measure: int = 40, n_envs: int = 8,
              grad_ratio: float = 0.25, near_start: float = 0.5, expert_episodes: float = 0.0, demo_weight: float = 4.0,
              log=print) -> dict:
-    """Train one push behavior by RL on its subset; saves OUT.zip and OUT.json, returns the summary."""
+    """Train one push behavior by RL on its subset; saves OUT.pt (the policy file: its actor, weights
+    only, with the summary) and OUT.json (the summary), returns the summary."""
     import torch
     from stable_baselines3 import HerReplayBuffer
     from stable_baselines3.common.callbacks import BaseCallback
@@ -366,8 +682,9 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
                             "train_success": round(float(np.mean(ended)), 3) if ended else None,
                             "cpu_seconds": round(cpu, 1)})
             log(json.dumps({"subset": subset, "algo": algo, **history[-1]}))
-            self.model.save(out.with_suffix(".zip"))
-            out.with_suffix(".json").write_text(json.dumps(summary("running", cpu), indent=1))
+            running = summary("running", cpu)
+            save_rl_policy(self.model, out.with_suffix(".pt"), running)
+            out.with_suffix(".json").write_text(json.dumps(running, indent=1))
             state["streak"] = state["streak"] + 1 if rate >= 0.95 else 0
             if rate > state["best"]:
                 state["best"], state["since_best"] = rate, 0
@@ -383,9 +700,9 @@ def train_rl(subset: str, out, algo: str = "td3", minutes: float = 8.0, seed: in
 
     model.learn(total_timesteps=10**8, callback=Epochs())
     cpu = time.process_time() - t0
-    model.save(out.with_suffix(".zip"))
     measured = measured_configs(pool, measure, seed)
     # the training's CPU time: the final measurement is not part of the budget
     result = summary(state["stop"], cpu, round(_measure(model, measured, seed + 1)[0], 4), len(measured))
+    save_rl_policy(model, out.with_suffix(".pt"), result)
     out.with_suffix(".json").write_text(json.dumps(result, indent=1))
     return result

@@ -18,10 +18,9 @@ import numpy as np
 
 from vglb.errors import VglbError
 from vglb.perception.geometry import box_on_table, object_cloud, oriented_box
+from vglb.settings import STATE_SOURCES
 from vglb.tasks import task_spec
 from vglb.world import TABLE_TOP
-
-STATE_SOURCES = ("ground_truth", "multiview")
 
 
 @dataclass(frozen=True)

@@ -28,13 +28,9 @@ from vglb.errors import VglbError, check_int
 from vglb.jobs import Runner
 from vglb.objects.catalogue import Config, catalogue
 from vglb.paths import atomic_path
+from vglb.settings import SUBSETS
 from vglb.tasks import cached_env
 from vglb.world import WORLD_VERSION
-
-ROTATED = (0, 45, 90, 135)
-SUBSETS = (["camera", "cap", "basket"] + [f"keyboard_{a}" for a in ROTATED]
-           + ["earphone", "bottle", "bowl", "cup", "can"] + [f"bus_{a}" for a in ROTATED]
-           + [f"car_{a}" for a in ROTATED] + [f"knife_{a}" for a in ROTATED] + ["general"])
 
 
 def behavior_name(subset: str) -> str:
@@ -119,11 +115,28 @@ def cem(subset: str, iterations: int = 8, population: int = 12, configs: int = 8
             "history": history}
 
 
+LIBRARY_FORMAT = "vglb-push-library"
+
+
+def read_library_file(path) -> dict | None:
+    """A push library file's content (None when there is none yet), or a VglbError: a file that
+    is not a push library is never written over."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        lib = json.loads(path.read_text())
+    except (OSError, ValueError) as err:
+        raise VglbError(f"{path} is not a readable push library file ({err}); give another --out") from None
+    if not isinstance(lib, dict) or lib.get("format") != LIBRARY_FORMAT or not isinstance(lib.get("behaviors"), dict):
+        raise VglbError(f"{path} is not a push library file (format {LIBRARY_FORMAT!r}); give another --out")
+    return lib
+
+
 def save_behavior(entry: dict, path) -> Path:
     """Add (or replace) one behavior in a push library file."""
     path = Path(path)
-    lib = json.loads(path.read_text()) if path.is_file() else {"format": "vglb-push-library", "version": 1,
-                                                               "behaviors": {}}
+    lib = read_library_file(path) or {"format": LIBRARY_FORMAT, "version": 1, "behaviors": {}}
     lib["behaviors"][behavior_name(entry["subset"])] = entry
     lib["behaviors"] = dict(sorted(lib["behaviors"].items()))
     path.parent.mkdir(parents=True, exist_ok=True)

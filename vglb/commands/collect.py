@@ -1,12 +1,10 @@
-from vglb.behaviors.base import STATE_SOURCES
-from vglb.commands.common import add_meshes, add_runner, add_task, mesh_configs_of, output_dir, runner
+from vglb.commands.common import add_meshes, add_runner, add_task, mesh_configs_of, runner
 from vglb.errors import VglbError
-from vglb.evaluation.protocols import spread_indices
-from vglb.labels.collect import CollectJob, collect
-from vglb.objects.catalogue import SPLITS, catalogue
+from vglb.settings import SPLITS, STATE_SOURCES, CollectSettings
+from vglb.paths import check_output_dir
 
 NAME, HELP = "collect", "run every behavior on every config of a split: the labels"
-D = CollectJob
+D = CollectSettings
 
 
 def add_arguments(p) -> None:
@@ -14,7 +12,7 @@ def add_arguments(p) -> None:
     p.add_argument("--split", choices=SPLITS, help="the catalogue's split (required without --meshes; with it, the "
                                                     "split the configs are labelled as, default test)")
     p.add_argument("--out", required=True, help="dataset directory (run again to resume)")
-    p.add_argument("--repeats", type=int, default=D.repeats)
+    p.add_argument("--repeats", type=int, default=D.repeats, help="rollouts of each behavior on each config")
     add_runner(p)
     add_meshes(p)
     p.add_argument("--limit", type=int, help="only the first N configs of the split")
@@ -66,9 +64,14 @@ def behaviors_of(task: str, spec: str | None) -> tuple | None:
 
 
 def run(args) -> None:
+    from vglb.evaluation.protocols import spread_indices
+    from vglb.labels.collect import CollectJob, collect
+    from vglb.objects.catalogue import catalogue
+
     if args.split is None and args.meshes is None:
         raise VglbError("give --split (the catalogue's train or test), or --meshes")
     split = args.split or "test"
+    check_output_dir(args.out, "label dataset")
     if args.heuristics and args.task != "transport":
         raise VglbError("--heuristics are supplement F.3's, for --task transport only")
     configs = mesh_configs_of(args, args.task, split)
@@ -78,7 +81,7 @@ def run(args) -> None:
         every = catalogue(args.task, split)
         configs = tuple(every[i] for i in spread_indices(args.task, split, args.spread))
     job = CollectJob(task=args.task, split=split, configs=configs,
-                     out=str(output_dir(args.out)), repeats=args.repeats,
+                     out=str(args.out), repeats=args.repeats,
                      limit=args.limit, source=args.source, extra_views=args.extra_views,
                      early_end=not args.full_length, reuse=args.reuse,
                      behaviors=behaviors_of(args.task, args.behaviors), runner=runner(args),

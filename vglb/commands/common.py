@@ -1,23 +1,23 @@
 """Flags and checks that several commands share."""
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from vglb.errors import VglbError
 from vglb.jobs import BACKENDS, DEVICES, Runner
-from vglb.objects.catalogue import SPLITS
+from vglb.paths import check_writable, inside_message, owned_ancestor
+from vglb.settings import SPLITS
 from vglb.tasks import task_names
 
 
 def add_task(p, default: str | None = None) -> None:
     """--task, required unless it has a default."""
-    p.add_argument("--task", choices=task_names(), default=default, required=default is None)
+    p.add_argument("--task", choices=task_names(), default=default, required=default is None, help="the task")
 
 
 def add_split(p, default: str | None = None) -> None:
     """--split, required unless it has a default."""
-    p.add_argument("--split", choices=SPLITS, default=default, required=default is None)
+    p.add_argument("--split", choices=SPLITS, default=default, required=default is None, help="the catalogue's split")
 
 
 def add_meshes(p) -> None:
@@ -30,9 +30,29 @@ def add_meshes(p) -> None:
     g.add_argument("--scale", type=float, help="scale of each mesh (default 1: its units are metres)")
     g.add_argument("--mass", type=float, help="mass of each mesh, kg (default: its volume at --density)")
     g.add_argument("--density", type=float, help="density, kg/m^3 (default 500)")
-    g.add_argument("--material", default="plastic", help="the meshes' material (sets friction)")
+    g.add_argument("--material", default="plastic", help="the meshes' material (sets friction; vglb.objects.materials)")
     g.add_argument("--poses", type=int, default=1, help="configs per mesh, each a seeded pose, start and goal")
     g.add_argument("--mesh-seed", type=int, default=0, help="seed of the poses, starts and goals")
+
+
+MESH_FLAGS = ("--size", "--scale", "--mass", "--density", "--material", "--poses", "--mesh-seed")
+
+
+def refuse_given(args, flags, why: str) -> None:
+    """A VglbError "FLAG WHY" for the first of `flags` on the command line: one that would have no effect."""
+    for flag in flags:
+        if flag in args.given_flags:
+            raise VglbError(f"{flag} {why}")
+
+
+def check_shared_flags(args) -> None:
+    """Refuse the flags of add_meshes and add_runner that would have no effect (vglb.cli runs this
+    before any command): a mesh flag without --meshes; --workers with --address, or --address
+    without --backend ray (vglb.jobs.Runner)."""
+    if getattr(args, "meshes", "") is None:
+        refuse_given(args, MESH_FLAGS, "is for --meshes")
+    if hasattr(args, "backend"):
+        runner(args)
 
 
 def mesh_configs_of(args, task: str, split: str) -> tuple | None:
@@ -42,17 +62,15 @@ def mesh_configs_of(args, task: str, split: str) -> tuple | None:
     from vglb.objects.user_meshes import mesh_configs
 
     if args.meshes is None:
-        given = [f for f in ("size", "scale", "mass", "density") if getattr(args, f) is not None]
-        if given:
-            raise VglbError(f"--{given[0]} is for --meshes")
         return None
     configs, skipped = mesh_configs(task, args.meshes, split, size=args.size, scale=args.scale, mass=args.mass,
                                     density=args.density, poses=args.poses, seed=args.mesh_seed,
                                     material=args.material)
+    if not configs:  # one line: the error, with the first mesh's reason
+        first = f" ({skipped[0][0]}: {skipped[0][1]})" if skipped else ""
+        raise VglbError(f"--meshes {args.meshes}: every mesh was skipped{first}")
     for path, why in skipped:
         print(f"vglb: skipped {path}: {why}", file=sys.stderr)
-    if not configs:
-        raise VglbError(f"--meshes {args.meshes}: every mesh was skipped")
     print(f"vglb: {len(configs)} configs of {len(configs) // args.poses} meshes"
           + (f" ({len(skipped)} skipped)" if skipped else ""), file=sys.stderr)
     return tuple(configs)
@@ -76,8 +94,9 @@ def add_device(p) -> None:
 
 
 def output_file(path, suffixes: tuple = ()) -> Path:
-    """--out as a file this command may write: not a directory, in a directory that exists or
-    can be made, with one of `suffixes` when given. Checked before any work is done."""
+    """--out as a file this command may write (a picture, a library file): not a directory, with
+    one of `suffixes` when given, not inside another command's output, in a directory that exists
+    or can be made. Checked before any work is done. Training commands use vglb.paths.check_output_checkpoint."""
     out = Path(path)
     if str(path).strip() == "":
         raise VglbError("--out must name a file")
@@ -85,27 +104,11 @@ def output_file(path, suffixes: tuple = ()) -> Path:
         raise VglbError(f"--out {out} is a directory; give a file path")
     if suffixes and out.suffix.lower() not in suffixes:
         raise VglbError(f"--out must end in {' or '.join(suffixes)}, got {out.name!r}")
-    _check_writable(out, out.parent)
+    inside = owned_ancestor(out)
+    if inside is not None:
+        raise VglbError(inside_message(out, inside))
+    check_writable(out, out.parent)
     return out
-
-
-def output_dir(path) -> Path:
-    """--out as a directory this command may write into (its own checks of what is inside follow)."""
-    out = Path(path)
-    if str(path).strip() == "":
-        raise VglbError("--out must name a directory")
-    if out.exists() and not out.is_dir():
-        raise VglbError(f"--out {out} exists and is not a directory")
-    _check_writable(out, out)
-    return out
-
-
-def _check_writable(out: Path, start: Path) -> None:
-    """The nearest existing directory at or above `start` must be one this process can write in."""
-    while not start.exists():
-        start = start.parent
-    if not start.is_dir() or not os.access(start, os.W_OK):
-        raise VglbError(f"--out {out}: {start} is not a writable directory")
 
 
 def name_value(spec: str, flag: str) -> tuple[str, str]:

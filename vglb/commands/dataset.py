@@ -1,19 +1,19 @@
 import json
 from pathlib import Path
 
-from vglb.labels.dataset import info
-
 NAME, HELP = "dataset", "inspect a label dataset"
 
 
 def add_arguments(p) -> None:
     sub = p.add_subparsers(dest="action", required=True, parser_class=type(p))
     i = sub.add_parser("info", help="schema, counts and the per-behavior success table")
-    i.add_argument("dir")
-    i.add_argument("--json", action="store_true")
+    i.add_argument("dir", help="the dataset's directory (vglb collect --out)")
+    i.add_argument("--json", action="store_true", help="print the whole summary as JSON")
 
 
 def run(args) -> None:
+    from vglb.labels.dataset import info
+
     summary = info(Path(args.dir))
     if args.json:
         print(json.dumps(summary, indent=1, sort_keys=True))
@@ -23,6 +23,10 @@ def run(args) -> None:
           f"{'finalised' if summary['finalised'] else 'in progress'}")
     print(f"  {c['configs_done']}/{c['configs']} configs, {c['behaviors']} behaviors, {c['pairs_done']} pairs, "
           f"{c['rollouts']} rollouts, {summary['repeats']} repeats, state from {summary['state_source']}")
+    if "observations" in summary:  # finalised: info read every observation
+        print("  observations.h5: every config read and matching its sha256 checksum"
+              if summary["observations"]["checksums"] == "sha256" else
+              "  observations.h5: has no checksums (written by an earlier vglb): every config read, none unreadable")
     if "behaviors" not in summary:
         return
     cats = list(summary["categories"])

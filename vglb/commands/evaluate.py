@@ -1,20 +1,19 @@
+import dataclasses
 import sys
 from pathlib import Path
 
-from vglb.behaviors.base import STATE_SOURCES
-from vglb.commands.common import add_meshes, add_runner, add_task, mesh_configs_of, name_value, output_dir, runner
+from vglb.commands.common import add_meshes, add_runner, add_task, mesh_configs_of, name_value, refuse_given, runner
 from vglb.errors import VglbError
-from vglb.evaluation.evaluate import BASELINES, EvaluateJob, evaluate
-from vglb.evaluation.protocols import spread_indices
-from vglb.objects.catalogue import SPLITS
+from vglb.settings import SPLITS, STATE_SOURCES, EvaluateSettings
+from vglb.paths import check_output_dir
 
 NAME, HELP = "evaluate", "select and execute behaviors on a split, beside the baselines"
-D = EvaluateJob
+D = EvaluateSettings
 
 
 def add_arguments(p) -> None:
     add_task(p)
-    p.add_argument("--split", choices=SPLITS, default=D.split)
+    p.add_argument("--split", choices=SPLITS, default=D.split, help="the catalogue's split")
     p.add_argument("--selector", help="the 3D selector's checkpoint (vglb train); required unless --policies-only")
     p.add_argument("--selector-2d", help="the 2D baseline's checkpoint (vglb train --encoder 2d)")
     p.add_argument("--selector-top", help="the top-grasps-only checkpoint (vglb train --behaviors top)")
@@ -47,7 +46,19 @@ def add_arguments(p) -> None:
     p.add_argument("--videos", type=int, default=D.videos, help="videos of this many successes and failures")
 
 
+POLICIES_ONLY_IGNORES = ("--selector", "--selector-2d", "--selector-top", "--extra", "--labels", "--train-labels",
+                         "--abstain-below")
+
+
 def run(args) -> None:
+    from vglb.evaluation.evaluate import BASELINES, EvaluateJob, check_checkpoints, evaluate
+    from vglb.evaluation.protocols import spread_indices
+
+    if args.policies_only:  # --tries 1 and --videos 0 (what it does) are accepted: recorded runs give them
+        ignored = POLICIES_ONLY_IGNORES + (("--tries",) if args.tries > 1 else ()) + (("--videos",) if args.videos else ())
+        refuse_given(args, ignored, "is not used with --policies-only (the --policy checkpoints run alone)")
+    if not {"random", "unseen"} & set(args.protocols.split(",")):
+        refuse_given(args, ("--views",), "counts the cameras of the random and unseen protocols; --protocols has neither")
     selectors = {"selector_3d": args.selector} if args.selector else {}
     for name, path in (("selector_2d", args.selector_2d), ("top_grasps_only", args.selector_top)):
         if path:
@@ -63,19 +74,21 @@ def run(args) -> None:
         if name in selectors or name in BASELINES or name in policies:
             raise VglbError(f"--policy name {name!r} is taken")
         policies[name] = path
-    configs = mesh_configs_of(args, args.task, args.split)
-    if configs is not None and args.spread is not None:
+    if args.meshes is not None and args.spread is not None:
         raise VglbError("--spread spaces configs through the catalogue's split; with --meshes use --limit")
-    if args.objects is not None and configs is None:
+    if args.objects is not None and args.meshes is None:
         raise VglbError("--objects names --meshes objects")
-    job = EvaluateJob(out=str(output_dir(args.out)), selectors=selectors, task=args.task, split=args.split,
+    job = EvaluateJob(out=str(check_output_dir(args.out, "evaluation")), selectors=selectors, task=args.task, split=args.split,
                       labels=args.labels, train_labels=args.train_labels, policies=policies,
                       protocols=tuple(p for p in args.protocols.split(",") if p), n_views=args.views, limit=args.limit,
                       indices=None if args.spread is None else spread_indices(args.task, args.split, args.spread),
                       source=args.source, videos=args.videos, runner=runner(args),
-                      command="vglb " + " ".join(sys.argv[1:]), configs=configs,
-                      objects="catalogue" if configs is None else (args.objects or args.meshes),
-                      abstain_below=args.abstain_below, tries=args.tries, policies_only=args.policies_only)
+                      command="vglb " + " ".join(sys.argv[1:]), abstain_below=args.abstain_below, tries=args.tries,
+                      policies_only=args.policies_only)  # every check before the meshes' minutes of decomposition
+    check_checkpoints(job)
+    configs = mesh_configs_of(args, args.task, args.split)
+    if configs is not None:
+        job = dataclasses.replace(job, configs=configs, objects=args.objects or args.meshes)
     results = evaluate(job)
     print(f"wrote {Path(args.out) / 'results.json'} and {Path(args.out) / 'report.md'}")
     for p, block in results["protocols"].items():

@@ -2,8 +2,6 @@ import json
 
 from vglb.commands.common import add_split, add_task
 from vglb.errors import VglbError
-from vglb.objects.catalogue import catalogue
-from vglb.objects.generators import CATEGORIES
 
 NAME, HELP = "objects", "list the configuration catalogue with counts per category"
 
@@ -11,16 +9,20 @@ NAME, HELP = "objects", "list the configuration catalogue with counts per catego
 def add_arguments(p) -> None:
     add_task(p)
     add_split(p)
-    p.add_argument("--category")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--category", help="only this category's configs")
+    p.add_argument("--json", action="store_true", help="print JSON (every config) instead of the counts")
 
 
 def check_category(category: str) -> None:
+    from vglb.objects.generators import CATEGORIES
+
     if category not in CATEGORIES:
         raise VglbError(f"unknown category {category!r}; choose one of: {', '.join(CATEGORIES)}")
 
 
 def run(args) -> None:
+    from vglb.objects.catalogue import catalogue
+
     configs = catalogue(args.task, args.split)
     if args.category is not None:
         check_category(args.category)

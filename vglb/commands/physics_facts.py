@@ -1,15 +1,15 @@
 import json
 
-from vglb.sim.physics import physics_facts
-
 NAME, HELP = "physics-facts", "the simulated hand's standard probes beside the Franka Hand's limits"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
 
 
 def run(args) -> None:
+    from vglb.sim.physics import physics_facts
+
     facts = physics_facts()
     if args.json:
         print(json.dumps(facts, indent=1))

@@ -1,11 +1,12 @@
 import json
 
-from vglb.commands.common import add_device, add_task, output_file
-from vglb.selector.model import ENCODERS, PRESETS
-from vglb.selector.train import TrainJob, add_keys, calibrate, growth_test, offline_test, train
+from vglb.paths import check_output_checkpoint
+
+from vglb.commands.common import add_device, add_task, refuse_given
+from vglb.settings import ENCODERS, PRESETS, TrainSettings
 
 NAME, HELP = "train", "train the visual selector on a label dataset"
-D = TrainJob
+D = TrainSettings
 FRONT_VIEW = 2  # "front": one camera, the paper's 0-degree view (index 2 of its 5): the single-view protocol
 
 
@@ -14,10 +15,11 @@ def add_arguments(p) -> None:
     p.add_argument("--data", required=True, nargs="+", help="label dataset directory (vglb collect); several are "
                                                             "trained on as one (same task and behaviors)")
     p.add_argument("--out", required=True, help="checkpoint file to write")
-    p.add_argument("--epochs", type=int, default=D.epochs)
-    p.add_argument("--batch", type=int, default=D.batch)
-    p.add_argument("--lr", type=float, default=D.lr)
-    p.add_argument("--seed", type=int, default=D.seed)
+    p.add_argument("--epochs", type=int, default=D.epochs, help="passes over the training configs")
+    p.add_argument("--batch", type=int, default=D.batch, help="configs per gradient step")
+    p.add_argument("--lr", type=float, default=D.lr, help="Adam's learning rate")
+    p.add_argument("--seed", type=int, default=D.seed, help="seed of the initial weights, the held-out meshes and the "
+                                                            "view draws")
     p.add_argument("--soft-labels", action="store_true", help="fit success rates instead of 1[rate >= 0.8]")
     p.add_argument("--config", choices=tuple(PRESETS), default=D.config,
                    help="selector sizes: ours, or the original's 64^3 scene grid and 32^3 crop")
@@ -33,8 +35,8 @@ def add_arguments(p) -> None:
                    help="fraction of samples seen with the world turned by k x 30 deg, centre-grasp labels turned too")
     p.add_argument("--goal-frame", action="store_true",
                    help="lift into the goal's frame (x from the object to the goal), e.g. for pushing (3d encoder)")
-    p.add_argument("--min-views", type=int, default=D.views[0])
-    p.add_argument("--max-views", type=int, default=D.views[1])
+    p.add_argument("--min-views", type=int, default=D.views[0], help="fewest observed views a training sample draws")
+    p.add_argument("--max-views", type=int, default=D.views[1], help="most observed views a training sample draws")
     p.add_argument("--test-data", help="another label dataset to report the offline metric on (with --add-to: the "
                                        "grown selector against the one it grew from)")
     p.add_argument("--limit", type=int, help="only the first N configs of --data (a point of a learning curve)")
@@ -46,8 +48,25 @@ def add_arguments(p) -> None:
     add_device(p)
 
 
+# what only training a selector from scratch reads: --calibrate and --add-to take the rest from their checkpoint
+TRAINING_FLAGS = ("--epochs", "--batch", "--lr", "--soft-labels", "--config", "--encoder", "--behaviors",
+                  "--aux-occupancy", "--train-views", "--turn-augment", "--goal-frame", "--min-views", "--max-views",
+                  "--limit", "--device")
+
+
 def run(args) -> None:
-    out = output_file(args.out)
+    from vglb.selector.checkpoint import CHECKPOINT_FORMAT
+    from vglb.selector.train import TrainJob, add_keys, calibrate, growth_test, offline_test, train
+
+    if args.calibrate:
+        refuse_given(args, TRAINING_FLAGS + ("--seed", "--test-data", "--add-to"),
+                     "is not used with --calibrate (it fits only the calibration of that selector)")
+    elif args.add_to:
+        refuse_given(args, TRAINING_FLAGS, "is not used with --add-to (it fits only the new behaviors' keys)")
+    elif args.train_views == "front":
+        refuse_given(args, ("--min-views", "--max-views"), "is not used with --train-views front (one view)")
+
+    out = check_output_checkpoint(args.out, CHECKPOINT_FORMAT, "vglb selector")
     if args.calibrate:
         c = calibrate(args.calibrate, out, args.data)
         print(f"wrote {out}: {args.calibrate} with temperature {c['temperature']:.3f} (validation ECE of the chosen "

@@ -17,7 +17,7 @@ self-supervised or the single-view-trained one). Pushing adds its single policie
                          --kind bc); it sees the first of the protocol's cameras, every 4 steps
     contextual_3d        DAgger on the 3D selector code of all the protocol's cameras + state
                          (--policy, vglb train-policy --kind dagger)
-    abstract_3d_rl       TD3/SAC + HER on the E.3 state (--policy NAME=PATH.zip, vglb
+    abstract_3d_rl       TD3/SAC + HER on the E.3 state (--policy NAME=PATH.pt, vglb
                          train-behavior --learner rl); state only, as abstract_3d
 
 and grasping its grasp planners (--policy NAME=CKPT, vglb train-planner):
@@ -53,7 +53,8 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from dataclasses import dataclass, field
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -63,7 +64,7 @@ from tqdm import tqdm
 from vglb.baselines.gqcnn import PlannerPolicy
 from vglb.baselines.planners import load_grasp_planner, planner_policy
 from vglb.baselines.policies import ImitationPolicy, load_policy
-from vglb.baselines.rl import RLPushBehavior
+from vglb.baselines.rl import RLActor, RLPushBehavior, is_rl_policy, refuse_sb3_zip
 from vglb.baselines.rl import load_policy as load_rl_policy
 from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
 from vglb.behaviors.rollout import rollout_seed, run_rollout
@@ -71,13 +72,13 @@ from vglb.errors import ObjectNotSeen, VglbError, check_float, check_int
 from vglb.evaluation.protocols import PROTOCOLS, protocol_views
 from vglb.evaluation.report import write_report
 from vglb.evaluation.summary import summarise
-from vglb.jobs import Runner
 from vglb.labels.dataset import LabelDataset
 from vglb.objects.catalogue import SPLITS, TRAIN_SPLITS, Config, catalogue, check_configs
-from vglb.paths import atomic_path, refuse_foreign_dir
+from vglb.paths import atomic_path, claim_output_dir, output_lock, read_checkpoint
 from vglb.selector.calibration import success_probability
 from vglb.selector.model import views_sample
 from vglb.selector.checkpoint import load_checkpoint
+from vglb.settings import EvaluateSettings
 from vglb.tasks import cached_env, task_spec
 
 BASELINES = ("oracle", "best_fixed", "random")
@@ -89,7 +90,7 @@ RECORDS, SETTINGS = "records.jsonl", "evaluation.json"
 
 
 @dataclass(frozen=True)
-class EvaluateJob:
+class EvaluateJob(EvaluateSettings):
     """What `vglb evaluate` does. `selectors`: method name -> checkpoint path ("selector_3d"
     required); `labels`: the split's label dataset (for the oracle and the offline metric);
     `train_labels`: the training split's, to choose the best fixed behavior on (default: the one
@@ -101,29 +102,8 @@ class EvaluateJob:
     3D selector tries again from where the object lies, up to this many tries; `policies`:
     method name -> push policy checkpoint (vglb train-policy); `policies_only`: run those alone
     (no selector, library or baseline rollouts: a policy's learning curve at a fraction of the
-    cost; `selectors` may then be empty); `source`: default the task's (TaskSpec.eval_source)."""
-
-    out: str
-    selectors: dict
-    task: str = "grasp"
-    split: str = "test"
-    labels: str | None = None
-    train_labels: str | None = None
-    protocols: tuple = PROTOCOLS
-    n_views: int = 3
-    limit: int | None = None
-    indices: tuple | None = None
-    source: str | None = None
-    policies: dict = field(default_factory=dict)
-    videos: int = 2
-    image_size: int = 128
-    runner: Runner = Runner()
-    command: str | None = None
-    configs: tuple | None = None
-    objects: str = "catalogue"
-    abstain_below: float | None = None
-    tries: int = 1
-    policies_only: bool = False
+    cost; `selectors` may then be empty); `source`: default the task's (TaskSpec.eval_source).
+    Its fields and their defaults: vglb.settings.EvaluateSettings."""
 
     def __post_init__(self):
         spec = task_spec(self.task)
@@ -182,9 +162,11 @@ def _selectors(paths: dict, task: str) -> dict:
 def _load_policy(path, task: str):
     if task == "grasp":
         return load_grasp_planner(path)
-    if Path(path).suffix == ".zip":  # an RL behavior: (SB3 model, its summary)
-        return load_rl_policy(path)
-    return load_policy(path)
+    refuse_sb3_zip(path)  # SB3's zips unpickle when loaded: refused, with how to convert them
+    payload = read_checkpoint(path, "vglb push policy")  # weights only, checksummed
+    if is_rl_policy(payload):  # an RL behavior: (its actor, its training summary)
+        return load_rl_policy(path, payload)
+    return load_policy(path, payload)
 
 
 def _policies(paths: dict, task: str) -> dict:
@@ -197,7 +179,7 @@ def _policies(paths: dict, task: str) -> dict:
 def _policy(task: str, loaded: tuple, name: str, seed: int):
     if task == "grasp":
         return planner_policy(loaded, name, seed)
-    if loaded[-1].get("learner") == "rl":  # RL's (model, training summary); imitation's end in its payload
+    if isinstance(loaded[0], RLActor):  # RL's (actor, training summary); imitation's (model, selector, payload)
         return RLPushBehavior(loaded[0], name)
     return ImitationPolicy(loaded, name)
 
@@ -329,13 +311,24 @@ def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol
 
 # -- the evaluation -------------------------------------------------------------------------------
 
+def check_checkpoints(job: EvaluateJob) -> tuple[dict, dict, dict]:
+    """Load, and so check, the job's checkpoints and labels (one clear error for a bad one) before
+    any work: (policy paths, selector paths, the loaded selectors). Loaded once per process."""
+    policies = {k: str(Path(v).resolve()) for k, v in job.policies.items()}
+    _policies(policies, job.task)
+    selectors = {k: str(Path(v).resolve()) for k, v in job.selectors.items()}
+    loaded = _selectors(selectors, job.task)
+    _check_roles(loaded, job.selectors)
+    for labels, split in ((job.labels, job.split), (job.train_labels, TRAIN_SPLITS)):
+        if labels:
+            _label_rates(labels, job.task, split, behavior_names(job.task))
+    return policies, selectors, loaded
+
+
 def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
     """Run (or finish) an evaluation into job.out; returns the results (also OUT/results.json)."""
     out, task = Path(job.out), job.task
-    policies = {k: str(Path(v).resolve()) for k, v in job.policies.items()}
-    _policies(policies, task)  # fails early, clearly
-    selectors = {k: str(Path(v).resolve()) for k, v in job.selectors.items()}
-    loaded = _selectors(selectors, task)  # fails early, clearly
+    policies, selectors, loaded = check_checkpoints(job)
     if job.train_labels:
         train_rates = _label_rates(job.train_labels, task, TRAIN_SPLITS, behavior_names(task))
         names = list(next(iter(train_rates.values())))
@@ -368,28 +361,49 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
         settings["policies_only"] = True
     if task in FIXED or policies:  # only then: earlier grasp evaluations keep resuming
         settings.update(policies={k: _checkpoint_id(v) for k, v in sorted(policies.items())}, fixed=FIXED.get(task, {}))
-    done = _prepare(out, settings)
-    jobs = [{"config": c.to_dict(), "selectors": selectors, "protocols": list(job.protocols), "n_views": job.n_views,
-             "source": job.source, "image_size": job.image_size, "rates": rates[c.id] if rates else None,
-             "best_fixed": best_fixed, "policies": policies, "fixed": FIXED.get(task, {}), "tries": job.tries,
-             "policies_only": job.policies_only}
-            for c in configs if c.id not in done]
-    bar = tqdm(total=len(configs), initial=len(configs) - len(jobs), unit="config", disable=not progress,
-               dynamic_ncols=True)
-    with open(out / RECORDS, "a") as f:
-        for result in job.runner.map(evaluate_config, jobs):
-            for r in result["records"]:
-                f.write(json.dumps(r) + "\n")
-            f.flush()
-            bar.update(1)
-    bar.close()
-    records = _read_records(out)
-    results = summarise(records, settings, loaded, command=job.command, abstain_below=job.abstain_below,
-                        policy_views=_image_policy_views(_policies(policies, task)))
-    write_report(out, results, records, configs, videos=job.videos, image_size=job.image_size)
-    with atomic_path(out / "results.json") as tmp:
-        Path(tmp).write_text(json.dumps(results, indent=1))
-    return results
+    _check_settings(out, settings)  # before the lock file: a refused run touches nothing
+    claim_output_dir(out, "evaluation")
+    with output_lock(out, "evaluation"):  # a second run on this --out is refused
+        done = _prepare(out, settings)
+        jobs = [{"config": c.to_dict(), "selectors": selectors, "protocols": list(job.protocols), "n_views": job.n_views,
+                 "source": job.source, "image_size": job.image_size, "rates": rates[c.id] if rates else None,
+                 "best_fixed": best_fixed, "policies": policies, "fixed": FIXED.get(task, {}), "tries": job.tries,
+                 "policies_only": job.policies_only}
+                for c in configs if c.id not in done]
+        bar = tqdm(total=len(configs), initial=len(configs) - len(jobs), unit="config", disable=not progress,
+                   dynamic_ncols=True)
+        with _writing(out / RECORDS):
+            f = open(out / RECORDS, "ab", buffering=0)  # unbuffered: a full disk fails the write, not a close
+        with f:
+            for result in job.runner.map(evaluate_config, jobs):
+                data = "".join(json.dumps(r) + "\n" for r in result["records"]).encode()
+                with _writing(out / RECORDS):
+                    while data:
+                        data = data[f.write(data):]
+                bar.update(1)
+        bar.close()
+        records = _read_records(out)
+        results = summarise(records, settings, loaded, command=job.command, abstain_below=job.abstain_below,
+                            policy_views=_image_policy_views(_policies(policies, task)))
+        with _writing(out, f"the report (report.md, videos/) in {out}"):
+            write_report(out, results, records, configs, videos=job.videos, image_size=job.image_size)
+        with _writing(out / "results.json"), atomic_path(out / "results.json") as tmp:
+            Path(tmp).write_text(json.dumps(results, indent=1))
+        return results
+
+
+def _check_roles(loaded: dict, paths: dict) -> None:
+    """Each named selector row must be the kind of selector its row reports."""
+    for name, (_, payload) in loaded.items():
+        encoder = payload["config"].get("encoder", "3d")
+        if name == "selector_2d" and encoder != "2d":
+            raise VglbError(f"--selector-2d {paths[name]} is a {encoder} selector; give one trained with --encoder 2d")
+        if name in ("selector_3d", "top_grasps_only") and encoder != "3d":
+            raise VglbError(f"{paths[name]} is a {encoder} selector; the {name} row is a 3d one")
+        if name == "top_grasps_only" and not all(
+                make_behavior("grasp", b).params().get("top_grasp") for b in payload["behaviors"]):
+            raise VglbError(f"--selector-top {paths[name]} scores more than the top grasps; give one trained "
+                            "with --behaviors top")
 
 
 def _image_policy_views(loaded: dict) -> dict:
@@ -417,28 +431,46 @@ def _label_rates(labels, task: str, split: str, library: list[str]) -> dict:
             for i, cid in enumerate(data.config_ids)}
 
 
-def _prepare(out: Path, settings: dict) -> set:
-    """Create `out`, or check it holds this same evaluation; the config ids already done."""
-    refuse_foreign_dir(out, SETTINGS, "an evaluation")  # the settings are written first: no marker, not ours
-    out.mkdir(parents=True, exist_ok=True)
+def _check_settings(out: Path, settings: dict) -> bool:
+    """Whether `out` holds this same evaluation already (False: none yet), or a VglbError."""
     f = out / SETTINGS
-    if f.exists():
-        try:
-            old = json.loads(f.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as err:
-            raise VglbError(f"{f} is corrupted ({err}); use a new --out or remove {out}") from err
-        if not isinstance(old, dict):
-            raise VglbError(f"{f} is not an evaluation's settings file; use a new --out")
-        diff = [k for k in settings if old.get(k) != settings[k]]
-        if diff:
-            raise VglbError(f"{out} holds another evaluation (differs in: {', '.join(diff)}); use a new --out")
-    else:
-        with atomic_path(f) as tmp:
+    if not f.exists():
+        return False
+    try:
+        old = json.loads(f.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise VglbError(f"{f} is corrupted ({err}); use a new --out or remove {out}") from err
+    if not isinstance(old, dict):
+        raise VglbError(f"{f} is not an evaluation's settings file; use a new --out")
+    diff = [k for k in settings if old.get(k) != settings[k]]
+    if diff:
+        raise VglbError(f"{out} holds another evaluation (differs in: {', '.join(diff)}); use a new --out")
+    return True
+
+
+@contextmanager
+def _writing(path, what: str | None = None):
+    """An OSError while writing `path` (a full disk above all) as one VglbError line naming it
+    (or `what`): the records written so far are kept and the same command resumes."""
+    try:
+        yield
+    except OSError as err:
+        text = (err.strerror or str(err)).strip()
+        why = text.splitlines()[0] if text else type(err).__name__
+        raise VglbError(f"could not write {what or path}: {why}; the records written so far are kept: "
+                        "run the same command again once there is space to resume") from err
+
+
+def _prepare(out: Path, settings: dict) -> set:
+    """Write the settings into `out`, or check it holds this same evaluation; the config ids already done."""
+    f = out / SETTINGS
+    if not _check_settings(out, settings):
+        with _writing(f), atomic_path(f) as tmp:
             Path(tmp).write_text(json.dumps(settings, indent=1))
     recs = _read_records(out)
     f = out / RECORDS
     if f.exists() and len(f.read_text().splitlines()) != len(recs):  # a cut or repeated line: write it clean
-        with atomic_path(f) as tmp:
+        with _writing(f), atomic_path(f) as tmp:
             Path(tmp).write_text("".join(json.dumps(r) + "\n" for r in recs))
     per = {}
     for r in recs:

@@ -13,8 +13,7 @@ import numpy as np
 from vglb.errors import VglbError
 from vglb.objects.catalogue import catalogue
 from vglb.perception.views import TRAINING_RANGES, UNSEEN_RANGES, View, paper_views, sample_views
-
-PROTOCOLS = ("random", "unseen", "front")
+from vglb.settings import PROTOCOLS
 
 
 def protocol_views(protocol: str, config_id: str, n_views: int, lookat=None) -> list:

@@ -9,7 +9,9 @@ behavior, repeat), so the labels do not depend on the backend, the worker count 
 When every config is done, the journal and observation shards are written out as the
 dataset files (see vglb/labels/dataset.py for the format). One collection at a time holds a
 directory (a lock file); the same command also redoes what a damaged shard or dataset file
-lost (observing those configs again) and removes the temporary files of a killed write.
+lost (observing those configs again) and removes the temporary files of a killed write. A full
+disk stops it with one line naming the file it could not write (nothing done is lost), and the
+same command resumes once there is space.
 After some behaviors are retrained, `reuse` takes the pairs of the unchanged ones (and the
 observations) from the earlier collection instead of running them again: by the seeds above,
 running them again in the same world would give the same labels.
@@ -21,6 +23,7 @@ import os
 import sqlite3
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,15 +32,14 @@ import numpy as np
 from vglb.behaviors.base import STATE_SOURCES, behavior_names, make_behavior
 from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import VglbError, check_int
-from vglb.jobs import Runner
 from vglb.labels import dataset as ds
 from vglb.labels.heuristics import INFERRED, inferred_failure
 from vglb.objects.catalogue import SPLITS, Config, catalogue, check_configs
 from vglb.paths import atomic_path
 from vglb.perception.views import sample_views
+from vglb.settings import CollectSettings
 from vglb.tasks import cached_env, task_spec
 
-DEFAULT_REPEATS = 5
 EARLY_STOP_FAILURES = 2  # the paper's early stop: no more rollouts after the second failure
 
 
@@ -110,7 +112,22 @@ class Journal:
         except sqlite3.Error as err:
             if self.db is not None:
                 self.db.close()
+            if _write_error(err):  # a full disk: the journal is fine
+                raise ds.write_failed(Path(path), err) from err
             raise ds.journal_damaged(Path(path), err) from err
+        self.path = Path(path)
+
+    @contextmanager
+    def _transaction(self):
+        """One transaction; a write the disk refuses (full) is one VglbError naming the journal."""
+        try:
+            with self.db:
+                self.db.execute("BEGIN")
+                yield
+        except sqlite3.Error as err:
+            if _write_error(err):
+                raise ds.write_failed(self.path, err) from err
+            raise
 
     def done_pairs(self) -> set:
         return set(self.db.execute("SELECT config_id, behavior FROM pairs"))
@@ -121,8 +138,7 @@ class Journal:
     def commit(self, result: dict, obs_dir: Path) -> None:
         if result["obs"] is not None:  # the shard first: the journal row is the commit point
             _write_shard(obs_dir / f"{result['config_id']}.npz", result["obs"])
-        with self.db:
-            self.db.execute("BEGIN")
+        with self._transaction():
             self.db.executemany(
                 "INSERT INTO pairs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 [(p["config_id"], p["behavior"], p["successes"], p["rollouts"], json.dumps(p["reasons"]),
@@ -133,22 +149,19 @@ class Journal:
 
     def copy_pairs(self, rows: list[dict]) -> None:
         """Rows of another collection's labels (vglb.labels.dataset.load_labels), in one transaction."""
-        with self.db:
-            self.db.execute("BEGIN")
+        with self._transaction():
             self.db.executemany(
                 "INSERT INTO pairs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 [(r["config_id"], r["behavior"], r["successes"], r["rollouts"], json.dumps(r["reasons"]),
                   json.dumps(r["seeds"]), r["steps"], r["physics"], r["artefacts"]) for r in rows])
 
     def mark_observed(self, config_ids: list[str]) -> None:
-        with self.db:
-            self.db.execute("BEGIN")
+        with self._transaction():
             self.db.executemany("INSERT INTO observed VALUES (?)", [(i,) for i in config_ids])
 
     def forget_observed(self, config_ids: list[str], obs_dir: Path) -> None:
         """Drop the observations of config_ids (damaged shards): the next pass observes them again."""
-        with self.db:
-            self.db.execute("BEGIN")
+        with self._transaction():
             self.db.executemany("DELETE FROM observed WHERE config_id = ?", [(i,) for i in config_ids])
         for i in config_ids:
             (obs_dir / f"{i}.npz").unlink(missing_ok=True)
@@ -157,8 +170,14 @@ class Journal:
         self.db.close()
 
 
+def _write_error(err: sqlite3.Error) -> bool:
+    """Whether SQLite failed to write (full disk, I/O error, read-only file), not a damaged journal."""
+    return getattr(err, "sqlite_errorcode", 0) & 0xFF in (sqlite3.SQLITE_FULL, sqlite3.SQLITE_IOERR,
+                                                          sqlite3.SQLITE_CANTOPEN, sqlite3.SQLITE_READONLY)
+
+
 def _write_shard(path: Path, obs: dict) -> None:
-    with atomic_path(path) as tmp:
+    with ds.writing(path), atomic_path(path) as tmp:
         with open(tmp, "wb") as f:
             np.savez(f, box=obs["box"], pose=obs["pose"], goal=obs["goal"],
                      views=np.array(json.dumps(obs["views"])), **obs["arrays"])
@@ -169,27 +188,14 @@ def _write_shard(path: Path, obs: dict) -> None:
 # -- the collection ------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
-class CollectJob:
+class CollectJob(CollectSettings):
     """What `vglb collect` does: every behavior (or `behaviors`) on the split's configs (or the
     given `configs`, e.g. from vglb.objects.user_meshes; or the first `limit`), `repeats`
     rollouts each, the object state from `source`, the paper's 5 views plus `extra_views`
     random ones observed per config at `image_size` px; `early_end`:
-    a rollout stops once it can no longer succeed (vglb.behaviors.rollout.run_rollout)."""
-
-    task: str
-    split: str
-    out: str
-    repeats: int = DEFAULT_REPEATS
-    limit: int | None = None
-    source: str = "ground_truth"
-    extra_views: int = 0
-    image_size: int = 128
-    behaviors: tuple | None = None
-    early_end: bool = True
-    reuse: str | None = None
-    runner: Runner = Runner()
-    configs: tuple | None = None
-    heuristics: bool = False  # supplement F.3's inferred failures (vglb.labels.heuristics), transport only
+    a rollout stops once it can no longer succeed (vglb.behaviors.rollout.run_rollout); `heuristics`:
+    supplement F.3's inferred failures (vglb.labels.heuristics), transport only. Its fields and
+    their defaults: vglb.settings.CollectSettings."""
 
     def __post_init__(self):
         task_spec(self.task)
@@ -226,8 +232,8 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
         raise VglbError(f"{out} was collected {'with' if not job.heuristics else 'without'} --heuristics; "
                         "give the same option or another directory")
     ds.prepare_dir(out, manifest, configs)
-    if ds.is_finalised(out) and ds.intact(out):
-        return ds.info(out)
+    if ds.is_finalised(out) and ds.intact(out):  # intact verified every observation's checksum
+        return ds.info(out, verify=False)
     with ds.collection_lock(out):  # one collection per directory at a time
         ds.prepare_dir(out, manifest, configs)  # again under the lock: another start may have come first
         ds.remove_temps(out)  # left by a run killed while writing a file
@@ -263,7 +269,7 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
             bar.close()
             journal.close()
         ds.finalise(out)
-    return ds.info(out)
+    return ds.info(out, verify=False)  # just written: not read back
 
 
 # What must agree for another collection's pairs to be the ones this one would run.
@@ -310,8 +316,14 @@ def _old_observations(src: Path, old: dict, need: list[str]):
             index = {i: k for k, i in enumerate(old["config_ids"])}
             for i in need:
                 k = index[i]
-                yield i, {"box": h5["box"][k], "pose": h5["pose"][k], "goal": h5["goal"][k],
-                          "views": json.loads(h5["views"][k]), "arrays": {a: h5[a][k] for a in ds.VIEW_ARRAYS}}
+                try:
+                    record = {"box": h5["box"][k], "pose": h5["pose"][k], "goal": h5["goal"][k],
+                              "views": json.loads(h5["views"][k]), "arrays": {a: h5[a][k] for a in ds.VIEW_ARRAYS}}
+                except Exception as err:  # h5py's read errors name no file
+                    raise VglbError(f"--reuse {src}: its {ds.OBSERVATIONS} cannot be read at config {i} "
+                                    f"({type(err).__name__}); run 'vglb collect' on it again to rebuild it, "
+                                    "or collect without --reuse") from err
+                yield i, record
         return
     damaged = set(ds.damaged_shards(src, need))
     for i in need:

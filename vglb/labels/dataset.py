@@ -20,7 +20,10 @@ columns, is still read):
                        0 = no hit), mask [N,V,H,W] uint8 (0 background, 1 object, 2 robot,
                        3 table), K [N,V,3,3], extrinsics [N,V,4,4] (camera-to-world, OpenCV),
                        box [N,2,3] (world-aligned lo, hi), pose [N,7] (position, quat wxyz),
-                       goal [N,3], views [N] (JSON of the camera Views), config_id [N]
+                       goal [N,3], views [N] (JSON of the camera Views), config_id [N],
+                       sha256 [N,A,32] uint8: per config, the SHA-256 of the bytes of its row of
+                       each of the A datasets its attribute "of" lists (all of the above; a file
+                       written before it has none and is still read, `info` saying so)
     journal.sqlite     the collection's journal (resume and audit); shards/ while collecting
     collect.lock       held (flock) by the collection running in the directory, if any
 
@@ -30,12 +33,16 @@ the rollouts not run count as failures, as in the paper. A success label is succ
 """
 from __future__ import annotations
 
+import errno
+import hashlib
 import json
 import os
 import re
 import shutil
+import signal
 import sqlite3
 import sys
+import threading
 from collections import Counter
 from contextlib import contextmanager
 from pathlib import Path
@@ -61,6 +68,11 @@ _IDENTITY = ("format", "schema_version", "world", "task", "split", "repeats", "e
 # What an observation shard (shards/<config_id>.npz) and observations.h5 hold.
 VIEW_ARRAYS = ("rgb", "depth", "mask", "K", "extrinsics")  # per view, stacked over the views
 SHARD_KEYS = VIEW_ARRAYS + ("box", "pose", "goal", "views")
+# The numeric datasets of observations.h5, with their dtypes, and what its checksums cover.
+OBS_DTYPES = {"rgb": np.uint8, "depth": np.float32, "mask": np.uint8, "K": np.float64, "extrinsics": np.float64,
+              "box": np.float64, "pose": np.float64, "goal": np.float64}
+CHECKSUMS = "sha256"
+CHECKED = tuple(OBS_DTYPES) + ("views", "config_id")
 # atomic_path's temporary files (.NAME.XXXXXXXX.SUFFIX) of the dataset's own files: left by a kill.
 _TEMP = re.compile("|".join(re.escape(f".{n}.") + "[a-z0-9_]+" + re.escape(Path(n).suffix)
                             for n in (MANIFEST, CONFIGS, LABELS, OBSERVATIONS)))
@@ -126,7 +138,8 @@ def prepare_dir(out: Path, manifest: dict, configs: list | None = None) -> None:
             _atomic_text(out / CONFIGS, _configs_text(manifest, configs))
             print(f"vglb: rewrote {out / CONFIGS} (it was missing or unreadable)", file=sys.stderr)
         return
-    out.mkdir(parents=True, exist_ok=True)
+    with writing(out):
+        out.mkdir(parents=True, exist_ok=True)
     _atomic_text(out / CONFIGS, _configs_text(manifest, configs))
     _atomic_text(out / MANIFEST, json.dumps(manifest, indent=1))
 
@@ -199,11 +212,34 @@ def is_finalised(out: Path) -> bool:
 
 
 def _atomic_text(path: Path, text: str) -> None:
-    with atomic_path(path) as tmp:
+    with writing(path), atomic_path(path) as tmp:
         with open(tmp, "w") as f:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
+
+
+def write_failed(path: Path, err: BaseException) -> VglbError:
+    """The one-line error for a file of a collection that could not be written (a full disk, or
+    another refusal of the file system): what is done is kept, the same command resumes."""
+    code = getattr(err, "errno", None)
+    if code is None and isinstance(err, sqlite3.Error):
+        code = {sqlite3.SQLITE_FULL: errno.ENOSPC}.get(getattr(err, "sqlite_errorcode", 0) & 0xFF)
+    if code == errno.ENOSPC:
+        return VglbError(f"could not write {path}: no space left on device; what was collected so far is kept: "
+                         "run the same command again once there is space to resume")
+    why = getattr(err, "strerror", None) or " ".join(str(err).split()) or type(err).__name__
+    return VglbError(f"could not write {path}: {why}; what was collected so far is kept: "
+                     "run the same command again once it can be written to resume")
+
+
+@contextmanager
+def writing(path: Path):
+    """Turn an OSError of writing `path` (ENOSPC above all) into write_failed's one line."""
+    try:
+        yield
+    except OSError as err:
+        raise write_failed(path, err) from err
 
 
 def journal_damaged(path: Path, err) -> VglbError:
@@ -256,7 +292,6 @@ def damaged_shards(out: Path, config_ids) -> list[str]:
 
 def finalise(out: Path) -> bool:
     """Write labels.parquet and observations.h5 once every pair and observation is in."""
-    import h5py
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -274,40 +309,198 @@ def finalise(out: Path) -> bool:
     rows.sort(key=lambda r: order[(r["config_id"], r["behavior"])])
     table = pa.table({k: [r[k] for r in rows] for k in COLUMNS})
     # The observations first: a damaged shard stops finalise before any dataset file is written.
-    with atomic_path(out / OBSERVATIONS) as tmp:
-        with h5py.File(tmp, "w") as h5:
-            shapes = {k: a.shape for k, a in read_shard(shards / f"{ids[0]}.npz").items()}
-            n = len(ids)
-            sets = {}
-            for key, dtype in (("rgb", np.uint8), ("depth", np.float32), ("mask", np.uint8), ("K", np.float64),
-                               ("extrinsics", np.float64), ("box", np.float64), ("pose", np.float64),
-                               ("goal", np.float64)):
-                shape = shapes[key]
-                chunks = (1,) + shape
-                sets[key] = h5.create_dataset(key, (n,) + shape, dtype=dtype, chunks=chunks,
-                                              compression="gzip", compression_opts=4, shuffle=True)
-            views = h5.create_dataset("views", (n,), dtype=h5py.string_dtype())
-            cid = h5.create_dataset("config_id", (n,), dtype=h5py.string_dtype())
-            for k, i in enumerate(ids):
-                z = read_shard(shards / f"{i}.npz")
-                if any(z[key].shape != shapes[key] for key in sets):
-                    raise VglbError(f"observation shard {shards / f'{i}.npz'} is not shaped like the others; "
-                                    "run the same 'vglb collect' again to observe its config again")
-                for key, d in sets.items():
-                    d[k] = z[key]
-                views[k] = str(z["views"])
-                cid[k] = i
-            h5.attrs["schema_version"] = SCHEMA_VERSION
-    with atomic_path(out / LABELS) as tmp:
+    _check_space(out, shards, ids)
+    with writing(out / OBSERVATIONS), atomic_path(out / OBSERVATIONS) as tmp:
+        _write_observations(tmp, shards, ids, out / OBSERVATIONS)
+    with writing(out / LABELS), atomic_path(out / LABELS) as tmp:
         pq.write_table(table, tmp)
+        _fsync(tmp)
     m["finalised"] = True
     _atomic_text(out / MANIFEST, json.dumps(m, indent=1))
     shutil.rmtree(shards, ignore_errors=True)
     return True
 
 
-def load_labels(out: Path) -> tuple[dict, list[dict]]:
-    """The manifest and the label rows (from labels.parquet, or the journal while collecting)."""
+def _fsync(path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+class _GuardedFile:
+    """The file h5py writes observations.h5 through (its fileobj driver). HDF5 2.0 crashes the
+    process (SIGSEGV) when a file is closed after a failed write, so HDF5 never sees one: the
+    first failed write (a full disk) is kept in `error`, and what HDF5 writes after it is held
+    in memory (and read back from there), so that the file still closes cleanly; the caller then
+    stops writing, discards the file and reports `error`."""
+
+    def __init__(self, fd: int):
+        self.fd, self.pos, self.error, self.held = fd, 0, None, []
+
+    def _size(self) -> int:
+        return max([os.fstat(self.fd).st_size] + [o + len(b) for o, b in self.held])
+
+    def seek(self, pos: int, whence: int = 0) -> int:
+        self.pos = pos if whence == 0 else self.pos + pos if whence == 1 else self._size() + pos
+        return self.pos
+
+    def tell(self) -> int:
+        return self.pos
+
+    def write(self, data) -> int:
+        data = bytes(data)
+        if self.error is None:
+            try:
+                done = 0
+                while done < len(data):
+                    done += os.pwrite(self.fd, data[done:], self.pos + done)
+            except OSError as err:
+                self.error = err
+        if self.error is not None:
+            self.held.append((self.pos, data))
+        self.pos += len(data)
+        return len(data)
+
+    def readinto(self, buf) -> int:
+        view = memoryview(buf).cast("B")
+        n = len(view)
+        got = os.pread(self.fd, n, self.pos)
+        view[:len(got)] = got
+        view[len(got):] = bytes(n - len(got))
+        for off, data in self.held:  # in the order written: later writes win
+            lo, hi = max(off, self.pos), min(off + len(data), self.pos + n)
+            if lo < hi:
+                view[lo - self.pos:hi - self.pos] = data[lo - off:hi - off]
+        self.pos += n
+        return n
+
+    def read(self, size: int = -1) -> bytes:
+        size = max(self._size() - self.pos, 0) if size is None or size < 0 else size
+        buf = bytearray(size)
+        self.readinto(buf)
+        return bytes(buf)
+
+    def truncate(self, size: int | None = None) -> int:
+        size = self.pos if size is None else size
+        if self.error is None:
+            try:
+                os.ftruncate(self.fd, size)
+            except OSError as err:
+                self.error = err
+        return size
+
+    def flush(self) -> None:
+        pass
+
+
+@contextmanager
+def _sigint_deferred():
+    """Ctrl-C while HDF5 writes would fail a write inside HDF5 (see _GuardedFile): hold it until
+    the file is closed. Yields a list that is non-empty once Ctrl-C came."""
+    came: list = []
+    if threading.current_thread() is not threading.main_thread():
+        yield came
+        return
+    previous = signal.signal(signal.SIGINT, lambda *_: came.append(True))
+    try:
+        yield came
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if came:
+        raise KeyboardInterrupt
+
+
+def _create_observations(h5, shapes: dict, n: int) -> dict:
+    import h5py
+
+    sets = {key: h5.create_dataset(key, (n,) + shapes[key], dtype=dtype, chunks=(1,) + shapes[key],
+                                   compression="gzip", compression_opts=4, shuffle=True)
+            for key, dtype in OBS_DTYPES.items()}
+    sets["views"] = h5.create_dataset("views", (n,), dtype=h5py.string_dtype())
+    sets["config_id"] = h5.create_dataset("config_id", (n,), dtype=h5py.string_dtype())
+    sums = h5.create_dataset(CHECKSUMS, (n, len(CHECKED), 32), dtype=np.uint8)
+    sums.attrs["of"] = json.dumps(list(CHECKED))
+    return {**sets, CHECKSUMS: sums}
+
+
+def _observation_row(shards: Path, i: str, shapes: dict) -> dict:
+    """Config i's row of every dataset of observations.h5, from its shard, as written."""
+    z = read_shard(shards / f"{i}.npz")
+    if any(z[key].shape != shapes[key] for key in OBS_DTYPES):
+        raise VglbError(f"observation shard {shards / f'{i}.npz'} is not shaped like the others; "
+                        "run the same 'vglb collect' again to observe its config again")
+    row = {key: np.ascontiguousarray(z[key], dtype=dtype) for key, dtype in OBS_DTYPES.items()}
+    row["views"], row["config_id"] = str(z["views"]), i
+    row[CHECKSUMS] = np.frombuffer(b"".join(_digest(row[key]) for key in CHECKED), np.uint8).reshape(-1, 32)
+    return row
+
+
+def _digest(value) -> bytes:
+    """SHA-256 of one config's row of one dataset: a string's UTF-8, an array's bytes."""
+    if isinstance(value, str):
+        value = value.encode()
+    elif not isinstance(value, bytes):
+        value = np.ascontiguousarray(value)
+    return hashlib.sha256(value).digest()
+
+
+def _write_observations(tmp, shards: Path, ids: list, name: Path) -> None:
+    import h5py
+
+    shapes = {k: a.shape for k, a in read_shard(shards / f"{ids[0]}.npz").items()}
+    fd = os.open(tmp, os.O_RDWR)
+    try:
+        guard = _GuardedFile(fd)
+        with _sigint_deferred() as interrupted:
+            with h5py.File(guard, "w") as h5:
+                sets = _create_observations(h5, shapes, len(ids))
+                for k, i in enumerate(ids):
+                    if guard.error is not None or interrupted:
+                        break
+                    for key, value in _observation_row(shards, i, shapes).items():
+                        sets[key][k] = value
+                h5.attrs["schema_version"] = SCHEMA_VERSION
+        if guard.error is not None:
+            raise write_failed(name, guard.error) from guard.error
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _check_space(out: Path, shards: Path, ids: list) -> None:
+    """Refuse at once (not after writing most of it) an observations.h5 that the disk cannot hold:
+    its size estimated from a few configs written, compressed, in memory."""
+    import io
+
+    import h5py
+
+    shapes = {k: a.shape for k, a in read_shard(shards / f"{ids[0]}.npz").items()}
+    sample = sorted({ids[0], ids[len(ids) // 2], ids[-1]}, key=ids.index)
+    buf, strings = io.BytesIO(), 0
+    with _sigint_deferred(), h5py.File(buf, "w") as h5:  # (a Ctrl-C inside a BytesIO write would fail it)
+        sets = _create_observations(h5, shapes, len(sample))
+        for k, i in enumerate(sample):
+            row = _observation_row(shards, i, shapes)
+            strings += len(row["views"]) + len(i)
+            for key, value in row.items():
+                sets[key][k] = value
+        h5.flush()
+        chunks = sum(sets[key].id.get_storage_size() for key in OBS_DTYPES)
+        overhead = len(buf.getbuffer()) - chunks  # metadata, mostly
+    per_config = (chunks + strings) / len(sample) + 32 * len(CHECKED) + 64
+    need = per_config * len(ids) + overhead
+    free = shutil.disk_usage(out).free
+    if free < need:
+        raise VglbError(f"could not write {out / OBSERVATIONS}: it needs about {need / 1e6:.3g} MB and "
+                        f"{out} has {free / 1e6:.3g} MB free; what was collected so far is kept: run the same "
+                        "command again once there is space to resume")
+
+
+def load_labels(out: Path, verify: bool = False) -> tuple[dict, list[dict]]:
+    """The manifest and the label rows (from labels.parquet, or the journal while collecting).
+    `verify`: also read every observation and check it against its checksum (verify_observations)."""
     out = Path(out)
     m = read_manifest(out)
     if m.get("finalised"):
@@ -324,6 +517,8 @@ def load_labels(out: Path) -> tuple[dict, list[dict]]:
         if len(keys) != len(want) or set(keys) != want:
             raise _damaged(out, LABELS, f"does not hold one row per config and behavior ({len(want)})")
         _check_observations(out, m)
+        if verify:
+            verify_observations(out, m)
     else:
         rows = _journal_rows(out, m["repeats"])
     return m, rows
@@ -345,9 +540,10 @@ def _damaged(out: Path, name: str, what: str) -> DamagedDataset:
 
 
 def intact(out: Path) -> bool:
-    """Whether a finalised dataset's files are all there and readable (cheap: see load_labels)."""
+    """Whether a finalised dataset's files are all there and readable, every observation
+    matching its checksum (verify_observations)."""
     try:
-        load_labels(out)
+        load_labels(out, verify=True)
     except DamagedDataset:
         return False
     return True
@@ -361,7 +557,7 @@ def reopen(out: Path) -> None:
     if not m.get("finalised"):
         return
     try:
-        load_labels(out)
+        load_labels(out, verify=True)
         return
     except DamagedDataset as err:
         damage = err
@@ -394,10 +590,90 @@ def _check_observations(out: Path, m: dict) -> None:
                        f"does not hold every config (bad or missing: {', '.join(short) or 'config_id'})")
 
 
-def info(out: Path) -> dict:
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip()
+    return f"{type(err).__name__}: {text.splitlines()[0][:200]}" if text else type(err).__name__
+
+
+def _has_checksums(h5, n: int) -> bool:
+    """Whether observations.h5 (open) has its checksums (False: a file written before them)."""
+    if CHECKSUMS not in h5:
+        return False
+    d = h5[CHECKSUMS]
+    try:
+        of = json.loads(d.attrs.get("of", "null"))
+    except (TypeError, ValueError):
+        of = None
+    if d.shape != (n, len(CHECKED), 32) or of != list(CHECKED):
+        raise ValueError(f"its {CHECKSUMS} dataset is malformed (shape {d.shape}, of {of})")
+    return True
+
+
+_VERIFY_BLOCK = 16  # configs read at once
+
+
+def verify_observations(out: Path, m: dict) -> dict:
+    """Read every config's observation in observations.h5 and check it against its checksum
+    (a file written before checksums: only that every chunk reads); a DamagedDataset naming the
+    first damaged config otherwise. Returns {"checksums": "sha256" or "none"}."""
+    import h5py
+
+    out, ids = Path(out), m["config_ids"]
+    n = len(ids)
+    try:
+        h5 = h5py.File(out / OBSERVATIONS, "r")
+    except Exception as err:
+        raise _damaged(out, OBSERVATIONS, f"is missing or unreadable ({type(err).__name__})") from err
+    with h5:
+        try:
+            has = _has_checksums(h5, n)
+            sums = h5[CHECKSUMS][:] if has else None
+        except Exception as err:
+            raise _damaged(out, OBSERVATIONS, f"has unreadable checksums ({_first_line(err)})") from err
+        for s in range(0, n, _VERIFY_BLOCK):
+            e = min(n, s + _VERIFY_BLOCK)
+            try:
+                block = {key: h5[key][s:e] for key in CHECKED}
+            except Exception:  # find the first config that does not read
+                for k in range(s, e):
+                    for key in CHECKED:
+                        try:
+                            h5[key][k]
+                        except Exception as err:
+                            raise _damaged(out, OBSERVATIONS, f"cannot be read at config {ids[k]} (row {k} of {n}, "
+                                           f"{key}: {_first_line(err)})") from err
+                raise
+            if sums is None:
+                continue
+            for k in range(s, e):
+                for j, key in enumerate(CHECKED):
+                    if _digest(block[key][k - s]) != sums[k, j].tobytes():
+                        raise _damaged(out, OBSERVATIONS, f"fails its checksum at config {ids[k]} "
+                                                          f"(row {k} of {n}, {key})")
+    return {"checksums": "sha256" if has else "none"}
+
+
+def observation_checksums(out: Path) -> str:
+    """"sha256" if a finalised dataset's observations.h5 has its checksums, "none" if it was
+    written before them (cheap: nothing verified)."""
+    import h5py
+
+    m = read_manifest(out)
+    try:
+        with h5py.File(Path(out) / OBSERVATIONS, "r") as h5:
+            return "sha256" if _has_checksums(h5, len(m["config_ids"])) else "none"
+    except Exception as err:
+        raise _damaged(Path(out), OBSERVATIONS, f"has unreadable checksums ({_first_line(err)})") from err
+
+
+def info(out: Path, verify: bool = True) -> dict:
     """Schema, counts and the per-behavior (and per-category) success table of a dataset.
-    Holds the labels' summary only, so equal labels print equal JSON."""
+    Holds the labels' summary only, so equal labels print equal JSON. `verify`: read every
+    observation and check its checksum (verify_observations; a DamagedDataset if one fails)."""
     m, rows = load_labels(out)
+    observations = None
+    if m.get("finalised"):
+        observations = verify_observations(out, m) if verify else {"checksums": observation_checksums(out)}
     names = [b["name"] for b in m["behaviors"]]
     configs = read_configs(out, m)
     category = {c["id"]: c["category"] for c in configs}
@@ -409,6 +685,8 @@ def info(out: Path) -> dict:
                           "pairs_done": len(rows), "rollouts": int(sum(r["rollouts"] for r in rows)),
                           "inferred_pairs": sum(any(x.startswith("inferred:") for x in r["reasons"][:1])
                                                 for r in rows)}}
+    if observations is not None:
+        summary["observations"] = observations
     if not done_ids:
         return summary
     mat = np.array([[rate[(i, n)] for n in names] for i in done_ids])
@@ -491,9 +769,13 @@ class LabelDataset:
     def __getitem__(self, i: int) -> dict:
         if not -len(self) <= i < len(self):
             raise IndexError(i)
-        h5 = self._file()
-        item = {k: h5[k][i] for k in ("rgb", "depth", "K", "extrinsics", "box", "pose", "goal")}
-        item["mask"] = h5["mask"][i].astype(np.int64)
+        try:
+            h5 = self._file()
+            item = {k: h5[k][i] for k in ("rgb", "depth", "K", "extrinsics", "box", "pose", "goal", "mask")}
+        except Exception as err:  # h5py: OSError, RuntimeError, KeyError... naming no file
+            raise _damaged(self.path, OBSERVATIONS, f"cannot be read at config {self.config_ids[i]} "
+                                                    f"(row {i}: {_first_line(err)})") from err
+        item["mask"] = item["mask"].astype(np.int64)
         item["success_rate"] = self.success_rate[i]
         item["label"] = self.labels[i]
         item["index"] = i

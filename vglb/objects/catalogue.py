@@ -22,14 +22,14 @@ from vglb.errors import VglbError
 from vglb.objects import ingredients
 from vglb.objects.generators import CATEGORIES, EVERYDAY_CATEGORIES, generate
 from vglb.perception.views import View, paper_views
+from vglb.settings import SPLITS, TRAIN_SPLITS
 from vglb.world import WORKSPACE_CENTRE
 
 TASKS = ("grasp", "push", "transport")
 # "train-xl" is ours, beside supplement D's two: XL_MESHES new meshes per category, each once in
 # a random pose (flipped and turned as the test split is), for training at scale. "train-everyday"
 # is the same for our everyday kinds (fruit, tools, toys, cartons), which supplement D lacks.
-SPLITS = ("train", "test", "train-xl", "train-everyday")
-TRAIN_SPLITS = ("train", "train-xl", "train-everyday")
+# (SPLITS and TRAIN_SPLITS, vglb.settings, name them.)
 CATALOGUE_SEED = 2021
 MESHES = {  # meshes per category and split (supplement D; plates are grasp-only, ours)
     "train": dict(camera=6, cap=3, basket=6, keyboard=3, earphone=3, bottle=6, bowl=6, cup=6, can=3,

@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -43,8 +44,29 @@ MASS_RANGE = (0.001, 3.0)  # kg
 DENSITY_MAX = 22_600.0  # kg/m^3
 # The most CPU time a decomposition may use before its child process is stopped (CPU, not wall
 # time: the same meshes are skipped on a busy machine as on an idle one). Household meshes of up
-# to ~100k triangles take seconds to a minute; a mesh that takes 5 minutes needs simplifying.
+# to ~100k triangles take seconds to two minutes (see MAX_FACES); one that takes 5 minutes needs simplifying.
 COACD_TIMEOUT_S = 300.0
+# What load_mesh refuses at once, before CoACD (and, for too many faces, before trimesh's full
+# read): each of these used to cost minutes of CoACD before an error, or gave no usable object.
+# Faces: CoACD 1.0.14 (COACD_THRESHOLD, COACD_MAX_HULLS, seed 0) on a closed (manifold) torus, which
+# it decomposes as it is, on the 2-core development machine: 20k faces 31 CPU-s (35 s wall),
+# 100k 115 CPU-s (108 s), 300k 213 CPU-s (286 s wall, the machine busy): a shape more involved
+# than a torus at 300k reaches the COACD_TIMEOUT_S limit, and a 1.6M-face one failed after 743 s (issue 44).
+# (A non-manifold mesh CoACD remeshes first, so its time hardly follows its faces: the pybullet
+# bunny subdivided to 58k and to 231k faces took 76 CPU-s each.) Hulls at COACD_THRESHOLD need no
+# such detail, so a mesh over 200k faces is refused at once with the advice to simplify it
+# (import_mesh does not simplify a mesh itself): 200k leaves the torus ~165 CPU-s of the 300.
+MAX_FACES = 200_000
+# Flat: the mesh's thinnest side, along x, y and z or else along its principal axes (so a tilted
+# sheet counts too), under this share of its largest side. A credit card (0.76 of 86 mm) is
+# 0.009; a sheet of paper, 0.0003, is a surface with no volume to grasp or push.
+FLAT_RATIO = 1e-3
+# Degenerate faces: a triangle with zero area (within ZERO_AREA x the squared bounding-box
+# diagonal: repeated or collinear corners). A few are harmless (CoACD ignores them); when more
+# than this share of the triangles are, the file is broken (its vertices collapsed together by a
+# failed unit conversion, quantisation or export) and what is left is not the object it was.
+DEGENERATE_SHARE = 0.5
+ZERO_AREA = 1e-12
 
 # What the child process runs: "module:function", called as function(vertices, faces) -> hulls.
 COACD_TARGET = "vglb.objects.mesh_import:coacd_parts"
@@ -64,14 +86,15 @@ def content_hash(path) -> str:
 
 def import_mesh(path, scale=1.0, mass: float | None = None, density: float | None = None,
                 rgba=(0.6, 0.6, 0.6, 1.0), material: str = "plastic",
-                timeout: float = COACD_TIMEOUT_S) -> ObjectShape:
+                timeout: float = COACD_TIMEOUT_S, hint_size: bool = False) -> ObjectShape:
     """Load, decompose into convex pieces, scale (scalar or per axis) and give a mass (kg).
 
     The mesh's units are taken as metres. Mass, if given, overrides density. `material` (one of
     vglb.objects.materials.MATERIALS) sets every piece's friction. The scaled
     object must be a table-top object: largest side within EXTENT_RANGE, mass within MASS_RANGE,
     density at most DENSITY_MAX; anything else is a VglbError naming the value and the range.
-    A fresh decomposition using more than `timeout` CPU seconds is stopped (a VglbError)."""
+    A fresh decomposition using more than `timeout` CPU seconds is stopped (a VglbError).
+    `hint_size`: a size out of range names the --size flag (--meshes has it) as well as --scale."""
     path = Path(path)
     s = _scale(scale)
     if mass is not None:
@@ -84,9 +107,9 @@ def import_mesh(path, scale=1.0, mass: float | None = None, density: float | Non
         if not 0 < density <= DENSITY_MAX:
             raise VglbError(f"density must be positive and at most {DENSITY_MAX:g} kg/m^3 (osmium), "
                             f"got {density:g} kg/m^3")
-    hulls = _decomposition(path, s, timeout=timeout)
+    hulls = _decomposition(path, scale, timeout=timeout, hint_size=hint_size)
     hulls = [h * s for h in hulls]
-    _check_size(path, np.concatenate(hulls), scale)
+    _check_size(path, np.concatenate(hulls), scale, hint_size)
     volume = sum(_hull_volume(h) for h in hulls)
     if not (math.isfinite(volume) and volume > 0):
         raise VglbError(f"mesh {path} has no volume after decomposition ({volume:g} m^3): repair the mesh")
@@ -136,23 +159,47 @@ def _scale(scale) -> np.ndarray:
     return s
 
 
-def _check_size(path: Path, scaled_vertices: np.ndarray, scale) -> None:
-    """Refuse a scaled mesh whose largest side is outside EXTENT_RANGE."""
+# The units mesh files are commonly in, as the scale that makes metres of them: the size hint
+# tries them in this order for one that brings a mesh into EXTENT_RANGE (a mesh in millimetres
+# read as metres is the usual mistake).
+UNITS = (("metres", 1.0), ("millimetres", 0.001), ("centimetres", 0.01), ("inches", 0.0254))
+# The largest side the hint proposes when no unit above brings the mesh into range.
+HINT_SIZE = 0.1  # m
+
+
+def _check_size(path: Path, scaled_vertices: np.ndarray, scale, hint_size: bool = False) -> None:
+    """Refuse a scaled mesh whose largest side is outside EXTENT_RANGE, saying its measured extent
+    and the --scale (and, with `hint_size`, the --size) that would bring it into range."""
     ext = scaled_vertices.max(0) - scaled_vertices.min(0)
     big = float(ext.max())
     lo, hi = EXTENT_RANGE
     if lo <= big <= hi:
         return
-    hint = "choose a scale that brings it into range"
-    if np.ndim(scale) == 0 and big > 0:
-        s = float(scale)
-        hint = f"use a scale within {s * lo / big:.3g} .. {s * hi / big:.3g}"
-    raise VglbError(f"mesh {path} scaled by {_fmt(scale)} is {big:.3g} m across, outside the allowed "
-                    f"{_range(EXTENT_RANGE, 'm')} for a table-top object: {hint}")
+    s = np.broadcast_to(np.asarray(scale, float), (3,))
+    own = ext / s  # the file's own extent, in its units
+    said = (f"mesh {path} is {own[0]:.3g} x {own[1]:.3g} x {own[2]:.3g} in its file's units; scaled by "
+            f"{_fmt(scale)} it is {big:.3g} m across, outside the allowed {_range(EXTENT_RANGE, 'm')} for a "
+            f"table-top object")
+    if not (big > 0 and math.isfinite(big)):
+        raise VglbError(f"{said}: repair the mesh")
+    if np.ndim(scale) != 0:  # per axis (the Python API only): say the factor to multiply it by
+        f = HINT_SIZE / big
+        raise VglbError(f"{said}: multiply the scale by {f:.3g} (scale {_fmt(s * f)}) to make it {HINT_SIZE:g} m "
+                        f"across, or by any factor within {lo / big:.3g} .. {hi / big:.3g}")
+    side = big / float(scale)  # the file's largest side, in its units
+    unit = next(((name, u) for name, u in UNITS if lo <= side * u <= hi), None)
+    if unit is not None:
+        want, hint = side * unit[1], f"if its units are {unit[0]}, use --scale {unit[1]:g}"
+    else:
+        want = HINT_SIZE
+        hint = f"--scale {want / side:.3g}"
+    hint += (f" (it is then {want:.3g} m across), or any --scale within {lo / side:.3g} .. {hi / side:.3g}"
+             + (f"; or --size {want:.3g} to set its largest side directly" if hint_size else ""))
+    raise VglbError(f"{said}: {hint}")
 
 
 def _decomposition(path: Path, scale=None, target=COACD_TARGET,
-                   timeout: float = COACD_TIMEOUT_S) -> list[np.ndarray]:
+                   timeout: float = COACD_TIMEOUT_S, hint_size: bool = False) -> list[np.ndarray]:
     """The mesh's convex pieces (unscaled), from the cache or a fresh CoACD run in a child.
 
     `scale`, if given, is checked against the mesh's size before a fresh decomposition, so an
@@ -185,7 +232,11 @@ def _decomposition(path: Path, scale=None, target=COACD_TARGET,
             raise DecompositionTooLong(f"{said} (remembered from an earlier run: remove {over} to try again)")
     verts, faces = load_mesh(path)
     if scale is not None:
-        _check_size(path, verts * np.broadcast_to(np.asarray(scale, float), (3,)), scale)
+        _check_size(path, verts * np.broadcast_to(np.asarray(scale, float), (3,)), scale, hint_size)
+    # Said on stderr, as CoACD takes seconds to minutes and prints nothing (a cached mesh: silent).
+    print(f"vglb: decomposing {path.name} ({len(faces):,} faces) into convex parts with CoACD; this can take "
+          f"minutes (the result is cached)", file=sys.stderr, flush=True)
+    start = time.monotonic()
     try:
         hulls = _run_isolated(path, verts, faces, target, timeout)
     except DecompositionTooLong as err:
@@ -195,6 +246,8 @@ def _decomposition(path: Path, scale=None, target=COACD_TARGET,
     hulls = [np.asarray(h, float) for h in hulls if len(h) >= 4]
     if not hulls:
         raise VglbError(f"convex decomposition of {path} produced no solid piece")
+    print(f"vglb: decomposed {path.name} into {len(hulls)} convex part{'s' * (len(hulls) != 1)} in "
+          f"{time.monotonic() - start:.1f} s", file=sys.stderr, flush=True)
     with atomic_path(cached) as tmp:  # a killed process never leaves a truncated cache entry
         np.savez(tmp, **{f"h{i}": h for i, h in enumerate(hulls)})
     return hulls
@@ -288,6 +341,9 @@ def load_mesh(path: Path):
     """(vertices, faces) of a mesh file, as trimesh reads it; a VglbError for what is not a mesh."""
     import trimesh
 
+    # Too many faces is refused from the file's own header or face lines first: trimesh takes
+    # ~20 s to read a 1.6M-face OBJ (twice, as below), the count under 0.1 s.
+    _check_faces(path, _declared_faces(path))
     # Read twice: unprocessed, to see the file's own vertices (processing silently drops NaN and
     # inf ones, leaving a torn mesh), then processed exactly as before, so CoACD gets the same
     # input as it always has and the cached decompositions stay valid.
@@ -303,6 +359,7 @@ def load_mesh(path: Path):
             bad = int(np.sum(~np.all(np.isfinite(raw_verts), axis=1)))
             raise VglbError(f"mesh {path} has {bad} of {len(raw_verts)} vertices that are not finite "
                             f"(NaN or inf): repair the mesh")
+        _check_faces(path, sum(len(g.faces) for g in parts if hasattr(g, "faces")))
         mesh = trimesh.load(path, force="mesh")
     except VglbError:
         raise
@@ -315,10 +372,77 @@ def load_mesh(path: Path):
     verts = np.asarray(mesh.vertices, float)
     if not np.all(np.isfinite(verts)):
         raise VglbError(f"mesh {path} has vertices that are not finite (NaN or inf): repair the mesh")
-    ext = verts.max(0) - verts.min(0)
-    if np.min(ext) <= 0:
-        raise VglbError(f"mesh {path} is flat (extents {ext.tolist()} m): it has no volume")
-    return verts, np.asarray(mesh.faces, np.int64)
+    faces = np.asarray(mesh.faces, np.int64)
+    _check_solid(path, verts, faces)
+    return verts, faces
+
+
+def _check_faces(path: Path, n: int | None) -> None:
+    """Refuse a mesh of more than MAX_FACES faces (n None: not known yet)."""
+    if n is not None and n > MAX_FACES:
+        raise VglbError(f"mesh {path} has {n:,} faces, over the limit of {MAX_FACES:,} that CoACD decomposes "
+                        f"within its {COACD_TIMEOUT_S:g} CPU-s limit: simplify it first, to {MAX_FACES:,} faces "
+                        f"or fewer (e.g. Blender's Decimate modifier, or fast_simplification.simplify)")
+
+
+def _declared_faces(path: Path) -> int | None:
+    """The number of faces a mesh file says it has, read cheaply from its bytes: an OBJ's face
+    lines, an STL's triangle count, a PLY's or OFF's header; None for other formats or when the
+    file does not say (trimesh's reading then decides)."""
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None  # trimesh's reading reports it
+    suffix = path.suffix.lower()
+    if suffix == ".obj":  # each face line is a face (a polygon is one or more triangles)
+        return sum(data.count(b"\n" + tag) for tag in (b"f ", b"f\t")) + (data[:2] in (b"f ", b"f\t"))
+    if suffix == ".stl":
+        if data[:4096].lstrip()[:5].lower() == b"solid" and b"endfacet" in data[:4096]:
+            return data.count(b"endfacet")
+        if len(data) >= 84 and len(data) == 84 + 50 * int.from_bytes(data[80:84], "little"):
+            return int.from_bytes(data[80:84], "little")
+        return None
+    if suffix == ".ply":
+        end = data.find(b"end_header", 0, 65536)
+        for line in data[:max(end, 0)].decode("ascii", "replace").split("\n"):
+            words = line.split()
+            if len(words) == 3 and words[:2] == ["element", "face"] and words[2].isdigit():
+                return int(words[2])
+        return None
+    if suffix == ".off":
+        words = [w for ln in data[:4096].decode("ascii", "replace").splitlines()
+                 for w in ln.split("#")[0].split()]
+        if words and words[0].upper().endswith("OFF") and len(words) >= 3 and words[2].isdigit():
+            return int(words[2])
+        return None
+    return None
+
+
+def _check_solid(path: Path, verts: np.ndarray, faces: np.ndarray) -> None:
+    """Refuse a mesh that is flat (along any direction, not only x, y or z) or whose faces are
+    mostly degenerate: CoACD would spend minutes on it and give no solid to grasp or push."""
+    sides, where = verts.max(0) - verts.min(0), "in x, y and z"
+    if sides.max() > 0 and sides.min() >= FLAT_RATIO * sides.max():  # not flat along x, y or z: tilted?
+        centred = verts - verts.mean(0)
+        try:
+            axes = np.linalg.svd(centred, full_matrices=False)[2]
+        except np.linalg.LinAlgError:
+            axes = np.eye(3)
+        along = centred @ axes.T
+        sides = np.sort(np.pad(along.max(0) - along.min(0), (0, 3 - len(axes))))[::-1]  # < 3 vertices: flat
+        where = "along its principal axes"
+    if not sides.max() > 0 or sides.min() < FLAT_RATIO * sides.max():
+        raise VglbError(f"mesh {path} is flat ({sides[0]:.3g} x {sides[1]:.3g} x {sides[2]:.3g} {where}, the "
+                        f"thinnest under 1/{1 / FLAT_RATIO:g} of the largest), so it has no volume: give a solid "
+                        f"mesh (a sheet needs a thickness)")
+    diag2 = float(np.sum((verts.max(0) - verts.min(0)) ** 2))
+    tri = verts[faces]
+    area2 = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)  # twice the area
+    zero = int(np.count_nonzero(area2 <= 2 * ZERO_AREA * diag2))
+    if zero > DEGENERATE_SHARE * len(faces):
+        raise VglbError(f"mesh {path} has {zero:,} of its {len(faces):,} faces ({zero / len(faces):.0%}) with zero "
+                        f"area, over the {DEGENERATE_SHARE:.0%} a usable mesh may have: its vertices have "
+                        f"collapsed together; repair or re-export the mesh")
 
 
 def _hull_volume(vertices: np.ndarray) -> float:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vglb.errors import VglbError, check_int
+from vglb.errors import VglbError, check_float, check_int
 from vglb.objects.catalogue import (CATALOGUE_SEED, FLIPS, START_RANGE, TASKS, Config, random_colour,
                                     resting_height, sample_goal)
 from vglb.objects.materials import MATERIALS
@@ -114,7 +114,14 @@ def mesh_configs(task: str, spec, split: str = "test", size: float | None = None
     if material not in MATERIALS:
         raise VglbError(f"unknown material {material!r}; choose one of: {', '.join(MATERIALS)}")
     check_int("--poses", poses, 1, MAX_POSES)
-    check_int("--seed", seed, 0, 2**32 - 1)
+    check_int("--mesh-seed", seed, 0, 2**32 - 1)
+    # each value once, here, rather than once per mesh as a reason to skip it
+    if scale is not None:
+        check_float("--scale", scale, 0.0, lo_open=True)
+    if mass is not None:
+        check_float("--mass", mass, 0.0, lo_open=True)
+    if density is not None:
+        check_float("--density", density, 0.0, lo_open=True)
     files = mesh_files(spec) if isinstance(spec, (str, Path)) else [Path(p) for p in spec]
     configs, skipped, seen = [], [], {}
     for path in files:
@@ -127,7 +134,8 @@ def mesh_configs(task: str, spec, split: str = "test", size: float | None = None
                 verts, _ = load_mesh(path)
                 want = np.random.default_rng([CATALOGUE_SEED, int(seed), int(digest[:8], 16)]).uniform(*sizes)
                 s = float(want) / float((verts.max(0) - verts.min(0)).max())
-            shape = import_mesh(path, scale=s, mass=mass, density=density, material=material, timeout=timeout)
+            shape = import_mesh(path, scale=s, mass=mass, density=density, material=material, timeout=timeout,
+                                hint_size=True)
         except VglbError as err:
             skipped.append((str(path), str(err)))
             continue

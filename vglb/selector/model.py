@@ -25,6 +25,7 @@ from vglb.errors import ObjectNotSeen, VglbError
 from vglb.labels.dataset import VIEW_ARRAYS
 from vglb.perception.geometry import MASK_OBJECT, estimate_object_box, unproject
 from vglb.perception.lift import SCENE_HI, SCENE_LO, Grid, crop, lift
+from vglb.settings import ENCODERS, PRESETS
 
 
 @dataclass
@@ -57,13 +58,6 @@ class SelectorConfig:
 
     def to_dict(self) -> dict:
         return asdict(self)
-
-
-ENCODERS = ("3d", "2d")
-
-# Named configurations: ours (trains on this CPU) and the original code's sizes (its
-# 64^3 scene grid, 32^3 object crop).
-PRESETS = {"default": {}, "original": {"scene_grid": 64, "grid": 32}}
 
 
 def preset(name: str, n_behaviors: int, task: str = "grasp", **overrides) -> SelectorConfig:

@@ -28,6 +28,7 @@ from vglb.labels.dataset import LabelDataset, open_labels, read_manifest
 from vglb.objects.user_meshes import EXTERNAL_TEST_SET, is_external_test_mesh
 from vglb.selector.calibration import apply_isotonic, expected_calibration_error, fit_isotonic, fit_temperature, sigmoid
 from vglb.selector.checkpoint import load_checkpoint, save_checkpoint
+from vglb.settings import TrainSettings
 from vglb.selector.model import (VIEW_ARRAYS, SelectorBase, SelectorConfig, build_selector, preset, sample_box,
                                  turn_views)
 from vglb.tasks import task_spec
@@ -72,36 +73,15 @@ def split_by_mesh(configs: list[dict], fraction: float, rng: np.random.Generator
 
 
 @dataclass(frozen=True)
-class TrainJob:
+class TrainJob(TrainSettings):
     """What `vglb train` does. `behaviors`: the library's behaviors to score ("all", "top": the
     grasp library's top grasps, or a list of names); `views`: how many of a config's observed
     views a sample draws (min, max); `view_pool`: which of them it may draw from (default all);
     `turn_augment`: the fraction of samples seen with the world turned by a multiple of 30
     degrees about the vertical, their labels turned with it (see yaw_relabelling); `limit`:
     only the first N configs of the labels (a learning curve's point: train-xl's prefixes span
-    the categories evenly). `data`: one label directory, or several trained on as one."""
-
-    data: str | tuple
-    out: str
-    task: str = "grasp"
-    epochs: int = 30
-    batch: int = 8
-    lr: float = 1e-3
-    seed: int = 0
-    views: tuple = (2, 5)
-    val_fraction: float = 0.1
-    soft_labels: bool = False
-    max_steps: int | None = None
-    config: str = "default"
-    encoder: str = "3d"
-    aux_occupancy: float = 0.0
-    goal_frame: bool = False
-    behaviors: tuple | str = "all"
-    view_pool: tuple | None = None
-    turn_augment: float = 0.0
-    test_data: str | None = None
-    device: str = "auto"
-    limit: int | None = None
+    the categories evenly). `data`: one label directory, or several trained on as one. Its fields
+    and their defaults: vglb.settings.TrainSettings."""
 
     def __post_init__(self):
         task_spec(self.task)
