@@ -58,6 +58,8 @@ def world(tmp_path_factory):
     (root / "junk.pt").write_bytes(b"not a checkpoint")
     shutil.copy(Path(pretrained_selector("grasp")).parent / "bc_push.pt", root / "policy.pt")
     (root / "other.json").write_text(json.dumps({"some": "other json"}))
+    (root / "old_demos").mkdir()
+    (root / "old_demos" / "demos.json").write_text(json.dumps({"format": "vglb-demos", "noise": 0.02}))
     return root
 
 
@@ -190,6 +192,17 @@ CASES = [
     (["train-behavior", "--task", "push", "--subset", "can", "--out", "other.json"], "not a push library file"),
     (["train-behavior", "--task", "push", "--subset", "can", "--out", "labels/lib.json"], "inside"),
     (["render", "--out", "labels/x.png"], "inside"),
+    # found by results/bad_input_battery: each refused before anything is made
+    (["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--out", "c_new", "--reuse", F], "note.txt"),
+    (["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--out", ""], "must name a directory"),
+    (["collect", "--task", "grasp", "--meshes", "box.stl", "--scale", "0", "--out", "cm"], "--scale"),
+    (["demos", "--task", "push", "--limit", "1", "--out", ""], "must name a directory"),
+    (["demos", "--task", "push", "--limit", "1", "--out", "old_demos"], "other settings"),
+    (["demo", "--task", "grasp", "--out", "dm", "--selector", ""], "must name a checkpoint"),
+    (EV[:-2] + ["--selector-2d", S, "--out", "e2"], "--encoder 2d"),
+    (PL + ["--splits", "train-xl:5,train-xl:5"], "twice"),
+    (PL + ["--splits", "train-xl:100000000"], "--splits train-xl"),
+    (PL[:-2] + ["--data", ""], "--data must name a directory"),
 ]
 
 

@@ -2,7 +2,6 @@
 every flag says what it does and its default, and a flag that would have no effect is refused."""
 import argparse
 import json
-import os
 import subprocess
 import sys
 
@@ -202,15 +201,15 @@ class _Stop(Exception):
     pass
 
 
-def _ray_init_kwargs(monkeypatch, address=None, workers=None) -> tuple[dict, str | None]:
-    """The keyword arguments the runner passes to ray.init, and RAY_AUTH_MODE then (ray.init stubbed)."""
+def _ray_init_kwargs(monkeypatch, address=None, workers=None) -> dict:
+    """The keyword arguments the runner passes to ray.init (ray.init stubbed)."""
     ray = pytest.importorskip("ray")
     import vglb.jobs as jobs
 
     seen = {}
 
     def init(**kwargs):
-        seen.update(kwargs, auth_mode=os.environ.get("RAY_AUTH_MODE"))
+        seen.update(kwargs)
         raise _Stop
 
     monkeypatch.setattr(ray, "is_initialized", lambda: False)
@@ -218,25 +217,14 @@ def _ray_init_kwargs(monkeypatch, address=None, workers=None) -> tuple[dict, str
     monkeypatch.setattr(jobs, "_check_address", lambda address: None)
     with pytest.raises(_Stop):
         list(jobs.Runner(backend="ray", workers=workers, address=address).map(abs, [1]))
-    return seen, seen.pop("auth_mode")
+    return seen
 
 
-def test_a_local_ray_has_no_dashboard_and_needs_its_token(monkeypatch):
-    monkeypatch.setenv("RAY_AUTH_MODE", "unset by the test")
-    monkeypatch.delenv("RAY_AUTH_MODE")  # restored (unset) after the test
-    kwargs, auth = _ray_init_kwargs(monkeypatch, workers=3)
+def test_a_local_ray_has_no_dashboard(monkeypatch):
+    kwargs = _ray_init_kwargs(monkeypatch, workers=3)
     assert kwargs["include_dashboard"] is False and kwargs["num_cpus"] == 3 and "address" not in kwargs
-    assert auth == "token"
-
-
-def test_a_local_ray_keeps_an_auth_mode_the_user_chose(monkeypatch):
-    monkeypatch.setenv("RAY_AUTH_MODE", "disabled")
-    _, auth = _ray_init_kwargs(monkeypatch)
-    assert auth == "disabled"
 
 
 def test_a_ray_cluster_is_joined_at_its_address(monkeypatch):
-    monkeypatch.setenv("RAY_AUTH_MODE", "unset by the test")
-    monkeypatch.delenv("RAY_AUTH_MODE")
-    kwargs, auth = _ray_init_kwargs(monkeypatch, address="10.0.0.5:6379")
-    assert kwargs["address"] == "10.0.0.5:6379" and "num_cpus" not in kwargs and auth is None
+    kwargs = _ray_init_kwargs(monkeypatch, address="127.0.0.1:6379")
+    assert kwargs["address"] == "127.0.0.1:6379" and "num_cpus" not in kwargs

@@ -39,6 +39,8 @@ def setup(tmp_path_factory):
     collect(CollectJob("grasp", "test", str(root / "test"), repeats=2, limit=2, behaviors=BEHAVIORS, runner=one),
             progress=False)
     train(TrainJob(root / "train", root / "sel.pt", epochs=2, batch=4, seed=0), log=lambda _: None)
+    train(TrainJob(root / "train", root / "top.pt", epochs=2, batch=4, seed=0, behaviors=tuple(BEHAVIORS[:2])),
+          log=lambda _: None)  # the top grasps only
     return root
 
 
@@ -55,7 +57,7 @@ def test_evaluate_executes_every_method_and_resumes(setup, tmp_path):
     root = setup
     out = tmp_path / "ev"
     kwargs = dict(labels=root / "test", protocols=("random", "front"), n_views=2, limit=2, videos=1)
-    res = run(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"}, **kwargs)
+    res = run(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "top.pt"}, **kwargs)
     assert set(res["methods"]) == {"selector_3d", "top_grasps_only", "oracle", "best_fixed", "random"}
     for name, m in res["methods"].items():
         assert m["n_configs"] == 2 and m["ci95"][0] <= m["success_rate"] <= m["ci95"][1]
@@ -74,13 +76,17 @@ def test_evaluate_executes_every_method_and_resumes(setup, tmp_path):
     assert all(v["same_as_evaluated"] for v in res["videos"])  # the videos are the evaluated episodes
     lines = (out / RECORDS).read_text().splitlines()
     assert len(lines) == 4  # 2 configs x 2 protocols
-    again = run(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"},
+    again = run(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "top.pt"},
                      **{**kwargs, "videos": 0})
     assert len((out / RECORDS).read_text().splitlines()) == 4 and again["methods"] == res["methods"]
     with pytest.raises(VglbError, match="another evaluation"):
         run(out, {"selector_3d": root / "sel.pt"}, **kwargs)
     with pytest.raises(VglbError, match="3D selector"):
         run(tmp_path / "x", {"selector_2d": root / "sel.pt"}, **kwargs)
+    with pytest.raises(VglbError, match="scores more than the top grasps"):
+        run(tmp_path / "x", {"selector_3d": root / "sel.pt", "top_grasps_only": root / "sel.pt"}, **kwargs)
+    with pytest.raises(VglbError, match="--encoder 2d"):
+        run(tmp_path / "x", {"selector_3d": root / "sel.pt", "selector_2d": root / "sel.pt"}, **kwargs)
 
 
 def test_evaluate_resumes_after_an_interruption_with_the_same_records(setup, tmp_path):

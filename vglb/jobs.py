@@ -150,12 +150,10 @@ def _run_ray(fn, jobs: list, workers: int | None, address: str | None):
             _check_address(address)
             kwargs = {"address": address}
         else:
-            # A local Ray serves no dashboard (below). Its servers listen on every interface: Ray
-            # 2.60 cannot bind them to 127.0.0.1 (ray.init's _node_ip_address="127.0.0.1" is replaced
-            # by the machine's address), so they require Ray's token authentication (the token in
-            # ~/.ray/auth_token): Ray's default for a new cluster, made explicit here;
-            # RAY_AUTH_MODE=disabled in the environment opts out.
-            os.environ.setdefault("RAY_AUTH_MODE", "token")
+            # A local Ray serves no dashboard (below). Its other servers listen on every interface:
+            # Ray 2.60 cannot bind them to 127.0.0.1 (with _node_ip_address="127.0.0.1" its GCS and
+            # raylet still listen on *, checked with `ss -ltnp`), and its token authentication cannot
+            # be switched on from here (its config is read when ray is imported). README says so.
             kwargs = {"num_cpus": workers or available_cpus()}
         ray.init(include_dashboard=False, logging_level="ERROR", log_to_driver=False, **kwargs)
     try:

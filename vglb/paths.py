@@ -80,27 +80,27 @@ def owned_ancestor(path) -> tuple[Path, str] | None:
     return None
 
 
-def check_output_dir(out, kind: str, nested_ok: bool = False) -> Path:
+def check_output_dir(out, kind: str, nested_ok: bool = False, flag: str = "--out") -> Path:
     """Refuse `out` as KIND's output directory unless it is new, empty, or already KIND's, and
     (unless `nested_ok`: a command placing its own parts) inside no other output. Only looks:
     nothing is created, so a command calls this (with every other check) before it makes anything."""
     if str(out).strip() == "":  # before Path(): Path("") is the current directory
-        raise VglbError("--out must name a directory")
+        raise VglbError(f"{flag} must name a directory")
     out = Path(out)
     if out.exists() and not out.is_dir():
-        raise VglbError(f"--out {out} exists and is not a directory")
+        raise VglbError(f"{flag} {out} exists and is not a directory")
     inside = None if nested_ok else owned_ancestor(out)
     if inside is not None:
-        raise VglbError(f"--out {out} is inside {inside[0]}, {_called(inside[1])}; use a directory outside it")
+        raise VglbError(f"{flag} {out} is inside {inside[0]}, {_called(inside[1])}; use a directory outside it")
     owner = dir_owner(out)
     if owner is not None and owner != kind:
-        raise VglbError(f"--out {out} holds {_called(owner)}, not {_called(kind)}; use a new or empty directory")
+        raise VglbError(f"{flag} {out} holds {_called(owner)}, not {_called(kind)}; use a new or empty directory")
     if owner is None and out.is_dir():
         foreign = sorted(p.name for p in out.iterdir() if p.name not in (OWNER, LOCK) and not p.name.startswith("."))
         if foreign:
-            raise VglbError(f"--out {out} holds files that are not {_called(kind)} (e.g. {foreign[0]}); "
+            raise VglbError(f"{flag} {out} holds files that are not {_called(kind)} (e.g. {foreign[0]}); "
                             "use a new or empty directory")
-    check_writable(out, out)
+    check_writable(out, out, flag)
     return out
 
 
@@ -139,13 +139,13 @@ def output_lock(out, what: str, name: str = LOCK):
         f.close()
 
 
-def check_writable(out: Path, start: Path) -> None:
+def check_writable(out: Path, start: Path, flag: str = "--out") -> None:
     """The nearest existing directory at or above `start` must be one this process can write in."""
     start = Path(start)
     while not start.exists():
         start = start.parent
     if not start.is_dir() or not os.access(start, os.W_OK):
-        raise VglbError(f"--out {out}: {start} is not a writable directory")
+        raise VglbError(f"{flag} {out}: {start} is not a writable directory")
 
 
 def check_output_checkpoint(path, fmt: str, what: str, suffixes: tuple = (".pt",)) -> Path:

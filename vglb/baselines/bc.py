@@ -29,7 +29,7 @@ from vglb.behaviors.rollout import rollout_seed
 from vglb.errors import VglbError, check_float, check_int
 from vglb.jobs import torch_device
 from vglb.objects.catalogue import SPLITS, Config, catalogue
-from vglb.paths import atomic_path, claim_output_dir, output_lock
+from vglb.paths import KIND_NAMES, atomic_path, claim_output_dir, dir_owner, output_lock
 from vglb.perception.views import TRAINING_RANGES, paper_views, sample_views
 from vglb.settings import VIEW_KINDS, DemosSettings
 from vglb.tasks import cached_env, task_spec
@@ -247,6 +247,12 @@ def load_demos(directory, view: str, pick=None, cache: bool = False):
 def demo_files(directory) -> tuple[list[Path], dict]:
     """(the demonstrations in `directory` in name order, its manifest), once the manifest says
     this vglb made them."""
+    owner = dir_owner(directory)
+    if owner not in (None, "demonstrations"):
+        held = KIND_NAMES.get(owner, "another command's output")
+        raise VglbError(f"--demos {directory} is not a demonstrations directory (it holds {held})")
+    if not Path(directory).is_dir():
+        raise VglbError(f"--demos {directory} is not a directory of demonstrations (vglb demos writes one)")
     files = sorted(Path(directory).glob("*.npz"))
     if not files:
         raise VglbError(f"no demonstrations in {directory}; collect them with 'vglb demos --task push --out {directory}'")

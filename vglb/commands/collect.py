@@ -1,3 +1,5 @@
+import dataclasses
+
 from vglb.commands.common import add_meshes, add_runner, add_task, mesh_configs_of, runner
 from vglb.errors import VglbError
 from vglb.settings import SPLITS, STATE_SOURCES, CollectSettings
@@ -74,18 +76,19 @@ def run(args) -> None:
     check_output_dir(args.out, "label dataset")
     if args.heuristics and args.task != "transport":
         raise VglbError("--heuristics are supplement F.3's, for --task transport only")
-    configs = mesh_configs_of(args, args.task, split)
-    if args.spread is not None:
-        if configs is not None or args.limit is not None:
-            raise VglbError("--spread spaces configs through the catalogue's split; not with --meshes or --limit")
-        every = catalogue(args.task, split)
-        configs = tuple(every[i] for i in spread_indices(args.task, split, args.spread))
-    job = CollectJob(task=args.task, split=split, configs=configs,
-                     out=str(args.out), repeats=args.repeats,
+    if args.spread is not None and (args.meshes is not None or args.limit is not None):
+        raise VglbError("--spread spaces configs through the catalogue's split; not with --meshes or --limit")
+    job = CollectJob(task=args.task, split=split, out=str(args.out), repeats=args.repeats,
                      limit=args.limit, source=args.source, extra_views=args.extra_views,
                      early_end=not args.full_length, reuse=args.reuse,
                      behaviors=behaviors_of(args.task, args.behaviors), runner=runner(args),
-                     heuristics=args.heuristics)
+                     heuristics=args.heuristics)  # every check before the meshes' minutes of decomposition
+    configs = mesh_configs_of(args, args.task, split)
+    if args.spread is not None:
+        every = catalogue(args.task, split)
+        configs = tuple(every[i] for i in spread_indices(args.task, split, args.spread))
+    if configs is not None:
+        job = dataclasses.replace(job, configs=configs)
     summary = collect(job)
     c = summary["counts"]
     print(f"{args.out}: {c['configs_done']}/{c['configs']} configs, {c['pairs_done']} pairs, "

@@ -50,7 +50,7 @@ def run(args) -> None:
         refuse_given(args, ("--finetune-configs",), "is for fine-tuning on executed grasps; --finetune-epochs 0 does none")
 
     out = check_output_checkpoint(args.out, PLANNER_FORMAT, "grasp planner")
-    check_output_dir(args.data, "planner data")
+    check_output_dir(args.data, "planner data", flag="--data")
     job = PlannerJob(out=str(out), data=args.data, kind=args.kind, splits=_splits(args.splits), epochs=args.epochs,
                      steps=args.steps, finetune_configs=args.finetune_configs, finetune_epochs=args.finetune_epochs, max_examples=args.max_examples,
                      executed=args.finetune_epochs > 0, seed=args.seed, runner=runner(args))

@@ -231,6 +231,8 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
     if (out / ds.MANIFEST).is_file() and ds.read_manifest(out).get("heuristics", False) != job.heuristics:
         raise VglbError(f"{out} was collected {'with' if not job.heuristics else 'without'} --heuristics; "
                         "give the same option or another directory")
+    if job.reuse is not None:
+        reuse_source(Path(job.reuse), manifest)  # a bad --reuse before anything is made
     ds.prepare_dir(out, manifest, configs)
     if ds.is_finalised(out) and ds.intact(out):  # intact verified every observation's checksum
         return ds.info(out, verify=False)
@@ -276,15 +278,21 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
 _REUSE_IDENTITY = ("world", "task", "split", "repeats", "early_stop_failures", "state_source")
 
 
-def reuse_pairs(journal: Journal, obs_dir: Path, src: Path, manifest: dict) -> tuple[int, int]:
-    """Copy into `journal` the pairs in `src` of the behaviors whose name and parameters are
-    unchanged, for configs of `manifest` not done yet, and (when the image size and views agree)
-    the observations of configs not yet observed. Returns (pairs, observations) copied."""
+def reuse_source(src: Path, manifest: dict) -> tuple[dict, list]:
+    """The manifest and rows of the collection at `src`, if its labels are the ones this one would get."""
     old, rows = ds.load_labels(src)
     diff = [k for k in _REUSE_IDENTITY if old.get(k) != manifest.get(k)]
     if diff or old["schema_version"] < 2:
         raise VglbError(f"--reuse {src}: its labels are not the ones this collection would get (differs in: "
                         f"{', '.join(diff) or 'schema_version, no per-rollout physics'})")
+    return old, rows
+
+
+def reuse_pairs(journal: Journal, obs_dir: Path, src: Path, manifest: dict) -> tuple[int, int]:
+    """Copy into `journal` the pairs in `src` of the behaviors whose name and parameters are
+    unchanged, for configs of `manifest` not done yet, and (when the image size and views agree)
+    the observations of configs not yet observed. Returns (pairs, observations) copied."""
+    old, rows = reuse_source(src, manifest)
     params = {b["name"]: b.get("params") for b in old["behaviors"]}
     same = {b["name"] for b in json.loads(json.dumps(manifest["behaviors"])) if params.get(b["name"], ()) == b["params"]}
     wanted = set(manifest["config_ids"])
