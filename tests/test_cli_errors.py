@@ -203,6 +203,8 @@ CASES = [
     (PL + ["--splits", "train-xl:5,train-xl:5"], "twice"),
     (PL + ["--splits", "train-xl:100000000"], "--splits train-xl"),
     (PL[:-2] + ["--data", ""], "--data must name a directory"),
+    (["demo", "--task", "grasp", "--out", "", "--objects", "1"], "must name a directory"),
+    (["train-behavior", "--task", "push", "--subset", "can", "--learner", "rl", "--out", "foreign"], "not a directory"),
 ]
 
 

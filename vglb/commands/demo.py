@@ -39,6 +39,8 @@ def run(args) -> None:
     from vglb.evaluation.demo import run_demo
     from vglb.selector.checkpoint import PRETRAINED_DIR, load_checkpoint, pretrained_selector
 
+    if not args.out.strip():  # Path("") would be the current directory
+        raise VglbError("--out must name a directory")
     root = Path(args.out)
     check_int("--seed", args.seed, 0, 2**32 - 1)
     shipped = [t for t in task_names() if (PRETRAINED_DIR / f"selector_{t}.pt").is_file()]

@@ -59,6 +59,8 @@ def run(args) -> None:
             raise VglbError("an RL behavior is not added to the library: give --out PATH (PATH.pt and PATH.json)")
         from vglb.baselines.rl import RL_FORMAT
 
+        if not args.out.strip() or Path(args.out).is_dir():
+            raise VglbError(f"--out {args.out!r} must be a file path PATH (for PATH.pt and PATH.json), not a directory")
         check_output_checkpoint(Path(args.out).with_suffix(".pt"), RL_FORMAT, "RL push policy")
         if Path(args.out).with_suffix(".json").is_file() and not Path(args.out).with_suffix(".pt").is_file():
             raise VglbError(f"{Path(args.out).with_suffix('.json')} exists without its policy; give another --out")
