@@ -79,6 +79,12 @@ def test_evaluate_executes_every_method_and_resumes(setup, tmp_path):
     again = run(out, {"selector_3d": root / "sel.pt", "top_grasps_only": root / "top.pt"},
                      **{**kwargs, "videos": 0})
     assert len((out / RECORDS).read_text().splitlines()) == 4 and again["methods"] == res["methods"]
+    import shutil  # the same checkpoint moved elsewhere resumes the same evaluation (known by content)
+
+    shutil.copy(root / "sel.pt", tmp_path / "moved.pt")
+    moved = run(out, {"selector_3d": tmp_path / "moved.pt", "top_grasps_only": root / "top.pt"},
+                **{**kwargs, "videos": 0})
+    assert len((out / RECORDS).read_text().splitlines()) == 4 and moved["methods"] == res["methods"]
     with pytest.raises(VglbError, match="another evaluation"):
         run(out, {"selector_3d": root / "sel.pt"}, **kwargs)
     with pytest.raises(VglbError, match="3D selector"):

@@ -68,8 +68,44 @@ def _box_stl(path: Path, size=(0.05, 0.05, 0.05)):
     trimesh.creation.box(size).export(path)
 
 
-def build_sandbox(root: Path, markers: Path) -> dict:
-    """Make every input under root (the pristine sandbox); return notes on what was made."""
+def _demos_dir(path: Path, version=None, npz_bytes=None, evil_marker=None, edit=None):
+    """A demonstrations directory in the format vglb.baselines.bc writes (one short demo).
+    `version`: the manifest's (default the current one); `npz_bytes`: truncate the demo to this
+    many bytes; `evil_marker`: its inputs a pickled object that creates this marker; `edit`:
+    a function given (manifest, arrays) that may change them before they are written."""
+    import numpy as np
+
+    from vglb.baselines import bc
+    from vglb.world import WORLD_VERSION
+
+    version = bc.DEMOS_VERSION if version is None else version
+    manifest = {"format": bc.DEMOS_FORMAT, "version": bc.DEMOS_VERSION, "world": WORLD_VERSION, "split": "train",
+                "tries": 3, "memoryless": False, "noise": 0.0}
+    path.mkdir()
+    (path / ".vglb-owner").write_text('{"kind": "demonstrations"}\n')
+    T, F = 2 * bc.IMAGE_EVERY, 2
+    meta = json.dumps({"config_id": "0123456789abcdef", "repeat": 0, "expert": "p24_general", "seed": 1,
+                       "tries": 1, "views": []})
+    arrays = dict(inputs=np.zeros((T, 21), np.float32), labels=np.zeros((T, 5), np.float32),
+                  objects=np.zeros((F, 3), np.float32), rgb=np.zeros((F, 2, bc.IMAGE_SIZE, bc.IMAGE_SIZE, 3), np.uint8),
+                  depth_mm=np.zeros((F, 2, bc.IMAGE_SIZE, bc.IMAGE_SIZE), np.uint16),
+                  phases=np.zeros((T,), np.int8), meta=meta)
+    if evil_marker is not None:
+        arrays["inputs"] = np.array([_Evil(evil_marker)], dtype=object)
+    manifest = {**manifest, "version": version}
+    if edit is not None:
+        edit(manifest, arrays)
+    (path / bc.MANIFEST).write_text(json.dumps(manifest))
+    with open(path / "0123456789abcdef.npz", "wb") as f:
+        np.savez_compressed(f, **arrays)
+    if npz_bytes is not None:
+        raw = (path / "0123456789abcdef.npz").read_bytes()
+        (path / "0123456789abcdef.npz").write_bytes(raw[:npz_bytes])
+
+
+def build_sandbox(root: Path, markers: Path, fresh: bool = False) -> dict:
+    """Make every input under root (the pristine sandbox); return notes on what was made.
+    `fresh`: also the inputs of the fresh case set (build_fresh_inputs)."""
     import pickle
     import zipfile
 
@@ -133,34 +169,9 @@ def build_sandbox(root: Path, markers: Path) -> dict:
     (d / "grasp" / "evaluation_seed0" / "evaluation.json").write_text(json.dumps({"protocols": ["random"]}))
     (d / "grasp" / "evaluation_seed0" / "report.md").write_text("an earlier demo's report\n")
     # a demonstrations directory in the format vglb.baselines.bc writes (one short demo)
-    from vglb.baselines import bc
-    from vglb.world import WORLD_VERSION
-
-    manifest = {"format": bc.DEMOS_FORMAT, "version": bc.DEMOS_VERSION, "world": WORLD_VERSION, "split": "train",
-                "tries": 3, "memoryless": False, "noise": 0.0}
-
-    def demos_dir(path: Path, version=bc.DEMOS_VERSION, npz_bytes=None, evil_marker=None):
-        path.mkdir()
-        (path / ".vglb-owner").write_text('{"kind": "demonstrations"}\n')
-        (path / bc.MANIFEST).write_text(json.dumps({**manifest, "version": version}))
-        T, F = 2 * bc.IMAGE_EVERY, 2
-        meta = json.dumps({"config_id": "0123456789abcdef", "repeat": 0, "expert": "p24_general", "seed": 1,
-                           "tries": 1, "views": []})
-        arrays = dict(inputs=np.zeros((T, 21), np.float32), labels=np.zeros((T, 5), np.float32),
-                      objects=np.zeros((F, 3), np.float32), rgb=np.zeros((F, 2, bc.IMAGE_SIZE, bc.IMAGE_SIZE, 3), np.uint8),
-                      depth_mm=np.zeros((F, 2, bc.IMAGE_SIZE, bc.IMAGE_SIZE), np.uint16),
-                      phases=np.zeros((T,), np.int8), meta=meta)
-        if evil_marker is not None:
-            arrays["inputs"] = np.array([_Evil(evil_marker)], dtype=object)
-        with open(path / "0123456789abcdef.npz", "wb") as f:
-            np.savez_compressed(f, **arrays)
-        if npz_bytes is not None:
-            raw = (path / "0123456789abcdef.npz").read_bytes()
-            (path / "0123456789abcdef.npz").write_bytes(raw[:npz_bytes])
-
-    demos_dir(root / "demos")
-    demos_dir(root / "demos_v3", version=3)
-    demos_dir(root / "demos_trunc", npz_bytes=200)
+    _demos_dir(root / "demos")
+    _demos_dir(root / "demos_v3", version=3)
+    _demos_dir(root / "demos_trunc", npz_bytes=200)
     # planner data (the legacy mark: an analytic/ folder) and a foreign directory
     (root / "planner_data" / "analytic").mkdir(parents=True)
     (root / "planner_data" / ".vglb-owner").write_text('{"kind": "planner data"}\n')
@@ -204,7 +215,7 @@ def build_sandbox(root: Path, markers: Path) -> dict:
                                                             ":serialized:": "gAWVAAAAAAAAAAA="}}))
             z.writestr("policy.pth", pth.getvalue())
             z.writestr("_stable_baselines3_version", "2.3.0")
-    demos_dir(c / "evil_demos", evil_marker=m("npz"))
+    _demos_dir(c / "evil_demos", evil_marker=m("npz"))
     # the proof that each crafted file is live: loading it unsafely creates its marker
     live = {}
     loads = {"torch_pt": lambda: torch.load(c / "evil_torch.pt", weights_only=False),
@@ -223,6 +234,8 @@ def build_sandbox(root: Path, markers: Path) -> dict:
         if (markers / name).exists():
             (markers / name).unlink()
     notes["crafted_files_live"] = live
+    if fresh:
+        notes.update(build_fresh_inputs(root, markers))
     os.chmod(root / RO, 0o555)
     return notes
 

@@ -442,10 +442,18 @@ def _check_settings(out: Path, settings: dict) -> bool:
         raise VglbError(f"{f} is corrupted ({err}); use a new --out or remove {out}") from err
     if not isinstance(old, dict):
         raise VglbError(f"{f} is not an evaluation's settings file; use a new --out")
-    diff = [k for k in settings if old.get(k) != settings[k]]
+    diff = [k for k in settings if _same_content(old.get(k)) != _same_content(settings[k])]
     if diff:
         raise VglbError(f"{out} holds another evaluation (differs in: {', '.join(diff)}); use a new --out")
     return True
+
+
+def _same_content(value):
+    """A settings value with its checkpoints known by content: a checkpoint moved or copied
+    elsewhere (same sha1, another path) resumes the same evaluation."""
+    if isinstance(value, dict) and value and all(isinstance(v, dict) and "sha1" in v for v in value.values()):
+        return {k: v["sha1"] for k, v in value.items()}
+    return value
 
 
 @contextmanager
