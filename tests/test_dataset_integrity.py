@@ -12,7 +12,7 @@ import h5py
 import numpy as np
 import pytest
 
-from test_labels import BEHAVIORS, _copy, _same_as_reference, run_collect
+from test_labels import BEHAVIORS, _copy, _same_as_reference, reference, run_collect, unfinished  # noqa: F401 (fixtures)
 from vglb.cli import main
 from vglb.labels import collect as lc
 from vglb.labels import dataset as ds
@@ -20,24 +20,6 @@ from vglb.labels.dataset import LabelDataset, info
 
 CLI = ["collect", "--task", "grasp", "--split", "test", "--repeats", "2", "--limit", "3", "--behaviors",
        ",".join(BEHAVIORS), "--workers", "1"]  # run_collect's job (test_labels.SMALL) on the command line
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ref") / "ds"
-    run_collect(out)
-    return out
-
-
-@pytest.fixture(scope="module")
-def unfinished(tmp_path_factory):
-    """The reference collection with every config done but not finalised (as if killed just before)."""
-    out = tmp_path_factory.mktemp("unfinished") / "ds"
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(ds, "finalise", lambda out: False)
-        run_collect(out)
-    assert len(list((out / "shards").glob("*.npz"))) == 3
-    return out
 
 
 def _ids(out):

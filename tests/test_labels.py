@@ -273,7 +273,7 @@ def test_second_collection_into_the_same_directory_is_refused(tmp_path):
     try:
         assert holder.stdout.readline() == "held\n"
         tiny = dict(limit=1, repeats=1, behaviors=BEHAVIORS[:1])
-        with pytest.raises(VglbError, match="is being collected by another process; wait for it or use another --out"):
+        with pytest.raises(VglbError, match="is in use by another vglb collection; wait for it or use another --out"):
             run_collect(out, **tiny)
         assert not (out / "journal.sqlite").exists()
     finally:

@@ -51,7 +51,7 @@ import numpy as np
 
 from vglb.errors import VglbError
 from vglb.objects.catalogue import catalogue
-from vglb.paths import atomic_path
+from vglb.paths import atomic_path, output_lock
 from vglb.world import WORLD_VERSION
 
 FORMAT = "vglb-labels"
@@ -173,27 +173,9 @@ def read_configs(out: Path, manifest: dict) -> list[dict]:
     return configs
 
 
-@contextmanager
 def collection_lock(out: Path):
-    """Hold `out`'s lock for the duration of a collection: a second one is refused. flock: the
-    lock goes when this process ends, however it ends. The lock file stays (removing it would
-    let two processes lock two different files)."""
-    import fcntl
-
-    try:
-        f = open(out / LOCK, "a")
-    except OSError as err:
-        raise VglbError(f"cannot write in {out} ({err}); use another --out") from err
-    try:
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise VglbError(f"{out} is being collected by another process; wait for it or use another --out") from None
-        except OSError as err:
-            raise VglbError(f"cannot lock {out / LOCK} ({err}); use another --out on a local disk") from err
-        yield
-    finally:
-        f.close()
+    """Hold `out`'s lock for the duration of a collection: a second one is refused (vglb.paths.output_lock)."""
+    return output_lock(out, "collection", name=LOCK)
 
 
 def remove_temps(out: Path) -> list[Path]:
