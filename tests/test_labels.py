@@ -261,14 +261,14 @@ def test_garbage_journal_is_reported_untouched(unfinished, tmp_path):
     assert (out / "journal.sqlite").read_bytes() == b"not a database at all " * 100
 
 
-HOLD_LOCK = ("import fcntl, sys, time; f = open(sys.argv[1], 'a'); fcntl.flock(f, fcntl.LOCK_EX); "
+HOLD_LOCK = ("import fcntl, os, sys, time; fd = os.open(sys.argv[1], os.O_RDONLY); fcntl.flock(fd, fcntl.LOCK_EX); "
              "print('held', flush=True); time.sleep(120)")
 
 
 def test_second_collection_into_the_same_directory_is_refused(tmp_path):
     out = tmp_path / "ds"
     out.mkdir()
-    holder = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(out / "collect.lock")],
+    holder = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(out)],
                               stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline() == "held\n"

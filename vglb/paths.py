@@ -23,7 +23,6 @@ def cache_dir(*parts: str) -> Path:
 # -- output directories: one mechanism decides "this directory is ours" for every command --------
 
 OWNER = ".vglb-owner"  # {"kind": KIND}: the first file a command writes into an output directory it makes
-LOCK = ".vglb.lock"    # flock'ed while a command writes in the directory
 # Directories made before OWNER existed are known by the file their command wrote first, and a
 # key that file always has (so another program's manifest.json is not taken for ours).
 # key None: the mark's existence is enough (a folder of that name). A mark that is not JSON is
@@ -96,7 +95,7 @@ def check_output_dir(out, kind: str, nested_ok: bool = False, flag: str = "--out
     if owner is not None and owner != kind:
         raise VglbError(f"{flag} {out} holds {_called(owner)}, not {_called(kind)}; use a new or empty directory")
     if owner is None and out.is_dir():
-        foreign = sorted(p.name for p in out.iterdir() if p.name not in (OWNER, LOCK) and not p.name.startswith("."))
+        foreign = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
         if foreign:
             raise VglbError(f"{flag} {out} holds files that are not {_called(kind)} (e.g. {foreign[0]}); "
                             "use a new or empty directory")
@@ -116,27 +115,28 @@ def claim_output_dir(out, kind: str) -> Path:
 
 
 @contextmanager
-def output_lock(out, what: str, name: str = LOCK):
+def output_lock(out, what: str):
     """Hold `out`'s lock while a command writes in it: a second command on the same directory is
-    refused at once. flock: the lock goes when the process ends, however it ends; the lock file
-    stays (removing it would let two processes lock two different files)."""
+    refused at once. An flock on the directory itself, so no lock file is made (a refused or
+    failed run leaves the folder as it was) and the lock goes when the process ends, however it
+    ends."""
     import fcntl
 
     out = Path(out)
     try:
-        f = open(out / name, "a")
+        fd = os.open(out, os.O_RDONLY | os.O_DIRECTORY)
     except OSError as err:
-        raise VglbError(f"cannot write in {out} ({err.strerror or err}); use another --out") from err
+        raise VglbError(f"cannot open {out} ({err.strerror or err}); use another --out") from err
     try:
         try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise VglbError(f"{out} is in use by another vglb {what}; wait for it or use another --out") from None
         except OSError as err:
-            raise VglbError(f"cannot lock {out / name} ({err.strerror or err}); use another --out on a local disk") from err
+            raise VglbError(f"cannot lock {out} ({err.strerror or err}); use another --out on a local disk") from err
         yield
     finally:
-        f.close()
+        os.close(fd)
 
 
 def check_writable(out: Path, start: Path, flag: str = "--out") -> None:

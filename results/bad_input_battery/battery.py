@@ -2,7 +2,16 @@
 """A reproducible battery of bad `vglb` command lines, measured from the outside.
 
     .venv/bin/python results/bad_input_battery/battery.py [--json results/bad_input_battery/results.json]
-        [--only SUBSTRING] [--timeout S] [--keep DIR]
+        [--only SUBSTRING] [--timeout S] [--keep DIR] [--set default|fresh] [--list]
+
+Two case sets share the sandbox, the runner and the pass rule. default: the cases issue 44's
+findings were found and mended by (results.json, run.log). fresh: new bad inputs written after
+those fixes, differing from every default case and from the cases of tests/test_cli_errors.py,
+test_cli_flags.py and test_untrusted_files.py, the honest figure (its sandbox adds the inputs of
+build_fresh_inputs):
+
+    .venv/bin/python results/bad_input_battery/battery.py --set fresh \
+        --json results/bad_input_battery/results_fresh.json | tee results/bad_input_battery/run_fresh.log
 
 It builds a sandbox of real inputs in a temporary directory (a tiny label dataset made by
 vglb.labels.collect, copies of the shipped checkpoints, a corrupted, a truncated and an empty
@@ -241,6 +250,202 @@ def build_sandbox(root: Path, markers: Path, fresh: bool = False) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------
+# The fresh set's own inputs (built only for --set fresh, beside the ones above)
+# ---------------------------------------------------------------------------------------------
+
+class _EvilOpen:
+    """Unpickling it calls open(marker, 'w'): the marker is created, no exec needed."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+class _EvilSystem:
+    """Unpickling it runs a shell command that creates the marker."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        import shlex
+
+        return (os.system, (f"touch {shlex.quote(self.marker)}",))
+
+
+class _EvilEval:
+    """Unpickling it evaluates an expression that writes the marker."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (eval, (f"__import__('pathlib').Path({self.marker!r}).write_text('pwned')",))
+
+
+FRESH_MARKERS = ("open_p2", "open_p2_pt", "system_legacy", "sum_pt", "policy_pt", "planner_pt", "rl_pt", "pth",
+                 "stl", "sb3_data", "demo_raw", "demo_meta", "pd_raw", "pd_obj", "ckpt_eval")
+PLANNER_CONFIG_SPLIT = "train-xl"  # the fresh planner-data dirs hold the first config of this split
+
+
+def build_fresh_inputs(root: Path, markers: Path) -> dict:
+    """The fresh set's inputs under root: symlinks, more broken checkpoints, damaged label datasets,
+    evaluations and demonstrations, more bad meshes, directories named like files, and crafted files
+    of other kinds (other pickle protocols and callables, vglb-looking payloads with a checksum key,
+    an SB3 zip whose JSON carries a live pickle, pickles named .npz/.stl/.pth, object arrays in a
+    demo's meta and in planner data). Returns notes: which crafted files are live."""
+    import base64
+    import gzip
+    import pickle
+    import zipfile
+
+    import numpy as np
+    import torch
+
+    from vglb.baselines.gqcnn import PLANNER_FORMAT
+    from vglb.baselines.policies import POLICY_FORMAT
+    from vglb.baselines.rl import RL_FORMAT
+    from vglb.objects.catalogue import catalogue
+    from vglb.paths import CHECKSUM, write_checkpoint
+    from vglb.selector.checkpoint import CHECKPOINT_FORMAT
+
+    notes = {}
+    m = lambda name: str(markers / name)  # noqa: E731
+    # symlinks: to other commands' outputs, to itself, to nowhere
+    os.symlink(EVD, root / "sym_eval")
+    os.symlink(DEMOS, root / "sym_demos")
+    os.symlink("sym_loop", root / "sym_loop")
+    os.symlink("nowhere/at/all", root / "sym_dangling")
+    # broken checkpoints of new kinds
+    sel = (root / SG).read_bytes()
+    (root / "zeros.pt").write_bytes(bytes(4096))
+    (root / "tailcut.pt").write_bytes(sel[:-64])  # the zip's central directory gone
+    (root / "headbad.pt").write_bytes(b"PK\x00\x00" + sel[4:])  # the zip's first signature broken
+    payload = torch.load(root / SG, map_location="cpu", weights_only=True)
+    tensor_key = next(k for k, v in payload["state_dict"].items() if isinstance(v, torch.Tensor) and v.numel())
+    payload["state_dict"][tensor_key] = payload["state_dict"][tensor_key] + 1.0  # checksum kept: it no longer matches
+    torch.save(payload, root / "tampered.pt")
+    (root / "gz.pt").write_bytes(gzip.compress(sel))
+    (root / "png.pt").write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(200))
+    shutil.copy(root / LIB, root / "json.pt")
+    bcb = (root / BC).read_bytes()
+    (root / "bc_trunc.pt").write_bytes(bcb[: len(bcb) * 3 // 5])
+    write_checkpoint(root / "planner_v0.pt", {"format": PLANNER_FORMAT, "kind": "dexnet", "version": 0,
+                                              "state_dict": {}, "info": {}})
+    # directories named like files
+    for name in ("sel_dir.pt", "pic_dir.png", "lib_dir.json", "mesh_dir.obj"):
+        (root / name).mkdir()
+    # damaged label datasets (copies of the good one)
+    for name in ("labels_noobs", "labels_emptyman", "labels_badconfigs", "labels_pushclaim", "labels_nojournal"):
+        shutil.copytree(root / L, root / name)
+    (root / "labels_noobs" / "observations.h5").unlink()
+    (root / "labels_emptyman" / "manifest.json").write_bytes(b"")
+    cfg = (root / "labels_badconfigs" / "configs.jsonl").read_bytes()
+    (root / "labels_badconfigs" / "configs.jsonl").write_bytes(cfg[: len(cfg) // 2])
+    man = json.loads((root / L / "manifest.json").read_text())
+    (root / "labels_pushclaim" / "manifest.json").write_text(json.dumps({**man, "task": "push"}, indent=1))
+    for name in ("journal.sqlite", "journal.sqlite-wal", "journal.sqlite-shm", "labels.parquet"):
+        with contextlib.suppress(FileNotFoundError):
+            (root / "labels_nojournal" / name).unlink()
+    # an evaluation whose mark is damaged
+    (root / "eval_badjson").mkdir()
+    (root / "eval_badjson" / "evaluation.json").write_text('{"protocols": [')
+    (root / "eval_badjson" / "report.md").write_text("an earlier report\n")
+    # damaged demonstrations
+    _demos_dir(root / "demos_badmeta", edit=lambda man, arr: arr.update(meta="not json {"))
+    _demos_dir(root / "demos_zero", npz_bytes=0)
+    _demos_dir(root / "demos_none")
+    (root / "demos_none" / "0123456789abcdef.npz").unlink()
+    _demos_dir(root / "demos_badman")
+    (root / "demos_badman" / "demos.json").write_text("{not json")
+    _demos_dir(root / "demos_world0", edit=lambda man, arr: man.update(world=0))
+    _demos_dir(root / "demos_short", edit=lambda man, arr: arr.update(inputs=arr["inputs"][:3]))
+    # more bad meshes
+    b = root / "meshes_bad2"
+    b.mkdir()
+    (b / "badidx.obj").write_text("v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nf 1 2 9\nf 1 9 3\n")
+    (b / "flat.obj").write_text("v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nf 1 2 3\nf 1 3 4\n")
+    (b / "coincident.obj").write_text("v 0 0 0\nv 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 3\nf 1 3 4\nf 1 2 4\nf 2 3 4\n")
+    (b / "inf.off").write_text("OFF\n4 4 0\n0 0 0\ninf 0 0\n0 1 0\n0 0 1\n3 0 1 2\n3 0 2 3\n3 0 1 3\n3 1 2 3\n")
+    (b / "header.ply").write_text("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                                  "property float z\nend_header\n")
+    (b / "zero.glb").write_bytes(b"")
+    box = (root / BOX).read_bytes()
+    (b / "cut.stl").write_bytes(box[: len(box) // 2])
+    # crafted files of new kinds: each would create its marker if unpickled
+    c = root / "crafted2"
+    c.mkdir()
+    (c / "open_p2.pkl").write_bytes(pickle.dumps(_EvilOpen(m("open_p2")), protocol=2))
+    (c / "open_p2.pt").write_bytes(pickle.dumps(_EvilOpen(m("open_p2_pt")), protocol=2))
+    torch.save({"format": CHECKPOINT_FORMAT, "x": _EvilSystem(m("system_legacy"))}, c / "system_legacy.pt",
+               _use_new_zipfile_serialization=False)
+    torch.save({"format": CHECKPOINT_FORMAT, "version": 1, "state_dict": _EvilEval(m("sum_pt")), CHECKSUM: "0" * 64},
+               c / "evil_sum.pt")
+    torch.save({"format": POLICY_FORMAT, "kind": "bc", "state_dict": _EvilEval(m("policy_pt")), CHECKSUM: "0" * 64},
+               c / "evil_policy.pt")
+    torch.save({"format": PLANNER_FORMAT, "kind": "dexnet", "state_dict": _EvilEval(m("planner_pt")),
+                CHECKSUM: "0" * 64}, c / "evil_planner.pt")
+    torch.save({"format": RL_FORMAT, "actor": _EvilEval(m("rl_pt")), CHECKSUM: "0" * 64}, c / "evil_rl.pt")
+    (c / "evil_rl.json").write_text(json.dumps({"learner": "rl", "algo": "td3", "subset": "can"}))
+    torch.save({"x": _EvilEval(m("pth"))}, c / "evil.pth")
+    torch.save({"x": _EvilEval(m("ckpt_eval"))}, c / "evil.ckpt")
+    (c / "evil.stl").write_bytes(pickle.dumps(_EvilEval(m("stl"))))
+    served = base64.b64encode(pickle.dumps(_EvilEval(m("sb3_data")))).decode()
+    pth = io.BytesIO()
+    torch.save({"mlp_extractor.policy_net.0.weight": torch.zeros(2, 2)}, pth)
+    for name in ("evil_data.zip", "evil_data_as.pt"):
+        with zipfile.ZipFile(c / name, "w") as z:
+            z.writestr("data", json.dumps({"policy_class": {":type:": "<class 'abc.ABCMeta'>", ":serialized:": served},
+                                           "observation_space": {":type:": "<class 'gym.spaces.Dict'>",
+                                                                 ":serialized:": served}}))
+            z.writestr("policy.pth", pth.getvalue())
+            z.writestr("_stable_baselines3_version", "2.3.0")
+    _demos_dir(c / "demos_raw")
+    (c / "demos_raw" / "0123456789abcdef.npz").write_bytes(pickle.dumps(_EvilEval(m("demo_raw"))))
+    _demos_dir(c / "demos_meta", edit=lambda man, arr: arr.update(meta=np.array([_EvilEval(m("demo_meta"))], object)))
+    cid = catalogue("grasp", PLANNER_CONFIG_SPLIT)[0].id
+    for name in ("pd_raw", "pd_obj"):
+        (c / name / "analytic").mkdir(parents=True)
+        (c / name / ".vglb-owner").write_text('{"kind": "planner data"}\n')
+    (c / "pd_raw" / "analytic" / f"{cid}.npz").write_bytes(pickle.dumps(_EvilEval(m("pd_raw"))))
+    with open(c / "pd_obj" / "analytic" / f"{cid}.npz", "wb") as f:
+        np.savez(f, grasps=np.array([_EvilEval(m("pd_obj"))], object), crops=np.zeros((1, 2)), tips=np.zeros(1),
+                 quality=np.zeros(1))
+    notes["planner_config"] = cid
+    # the proof that each is live: loading it unsafely creates its marker
+    unsafe_np = lambda p, key=None: (np.load(p, allow_pickle=True)[key] if key else np.load(p, allow_pickle=True))  # noqa: E731
+    loads = {"open_p2": lambda: pickle.loads((c / "open_p2.pkl").read_bytes()),
+             "open_p2_pt": lambda: torch.load(c / "open_p2.pt", weights_only=False),
+             "system_legacy": lambda: torch.load(c / "system_legacy.pt", weights_only=False),
+             "sum_pt": lambda: torch.load(c / "evil_sum.pt", weights_only=False),
+             "policy_pt": lambda: torch.load(c / "evil_policy.pt", weights_only=False),
+             "planner_pt": lambda: torch.load(c / "evil_planner.pt", weights_only=False),
+             "rl_pt": lambda: torch.load(c / "evil_rl.pt", weights_only=False),
+             "pth": lambda: torch.load(c / "evil.pth", weights_only=False),
+             "ckpt_eval": lambda: torch.load(c / "evil.ckpt", weights_only=False),
+             "stl": lambda: pickle.loads((c / "evil.stl").read_bytes()),
+             "sb3_data": lambda: pickle.loads(base64.b64decode(
+                 json.loads(zipfile.ZipFile(c / "evil_data.zip").read("data"))["policy_class"][":serialized:"])),
+             "demo_raw": lambda: unsafe_np(c / "demos_raw" / "0123456789abcdef.npz"),
+             "demo_meta": lambda: unsafe_np(c / "demos_meta" / "0123456789abcdef.npz", "meta"),
+             "pd_raw": lambda: unsafe_np(c / "pd_raw" / "analytic" / f"{cid}.npz"),
+             "pd_obj": lambda: unsafe_np(c / "pd_obj" / "analytic" / f"{cid}.npz", "grasps")}
+    live = {}
+    for name, load in loads.items():
+        try:
+            load()
+        except Exception:
+            pass
+        live[name] = (markers / name).exists()
+        if (markers / name).exists():
+            (markers / name).unlink()
+    notes["fresh_crafted_files_live"] = live
+    return notes
+
+
+# ---------------------------------------------------------------------------------------------
 # The cases: (category, args, what the mistake is); crafted cases name the markers they watch
 # ---------------------------------------------------------------------------------------------
 
@@ -264,11 +469,19 @@ def _opt(command: str, *names: str) -> str:
     return next((n for n in names if n in have), names[0])
 
 
-def cases() -> list[dict]:
+def _case_list() -> tuple:
+    """(cases, add): add(category, args, why, markers=(), cwd="") appends one case."""
     out = []
 
     def add(cat, args, why, markers=(), cwd=""):
         out.append({"category": cat, "args": list(args), "why": why, "markers": list(markers), "cwd": cwd})
+
+    return out, add
+
+
+def cases() -> list[dict]:
+    """The default set (the one the findings of issue 44 were mended by)."""
+    out, add = _case_list()
 
     PX = _opt("render", "--pixels", "--size")  # the picture's size flag (was --size)
 
@@ -890,6 +1103,667 @@ def cases() -> list[dict]:
 
 
 # ---------------------------------------------------------------------------------------------
+# The fresh set (--set fresh): new bad inputs, written after the default set's findings were
+# mended, so that they measure the code as it is. Every case differs from the default set's and
+# from tests/test_cli_errors.py, test_cli_flags.py and test_untrusted_files.py.
+# Withdrawn after the first run, as not bad inputs: a finalised dataset with a garbage
+# journal.sqlite (train --data, evaluate --train-labels, dataset info): a finalised dataset is
+# read from labels.parquet and observations.h5; its journal only resumes a collection or rebuilds
+# a damaged labels.parquet, so those commands are right to accept it.
+# ---------------------------------------------------------------------------------------------
+
+SYM_EVAL, SYM_DEMOS, LOOP, DANGLING = "sym_eval", "sym_demos", "sym_loop", "sym_dangling"
+K2 = "crafted2/"
+BAD2 = "meshes_bad2/"
+
+
+def cases_fresh() -> list[dict]:
+    out, add = _case_list()
+    ALL = MARKERS + FRESH_MARKERS
+
+    def crafted(args, why):
+        add("crafted", args, why, ALL)
+
+    # -- global ---------------------------------------------------------------------------------
+    add("usage", ["Objects", "--task", "grasp", "--split", "test"], "command in capitals")
+    add("usage", ["train-polcy", "--task", "push", "--kind", "bc", "--out", "p2.pt"], "misspelt train-policy")
+    add("usage", ["dataset-info", L], "dataset and info joined by a dash")
+    add("unknown-flag", ["--json", "physics-facts"], "a command's flag given before the command")
+
+    # -- objects --------------------------------------------------------------------------------
+    O2 = ["objects", "--task", "push", "--split", "train"]
+    add("wrong-value", O2 + ["--category", "cans"], "category in the plural")
+    add("wrong-value", O2 + ["--category", "can "], "category with a trailing space")
+    add("wrong-value", O2 + ["--category", "\t"], "a tab as category")
+    add("empty", ["objects", "--task", "", "--split", "test"], "empty task")
+    add("wrong-value", ["objects", "--task", "grasp", "--split", "test,train"], "two splits in one")
+    add("unknown-flag", ["objects", "-task", "grasp", "--split", "test"], "long flag with one dash")
+    add("unknown-flag", ["objects", "\u2014task", "grasp", "--split", "test"], "an em dash for --")
+    add("unknown-flag", O2 + ["--limit", "3"], "another command's --limit")
+    add("unknown-flag", O2 + ["--Json"], "flag in capitals")
+    add("abbreviation", ["objects", "--task", "grasp", "--spl", "test"], "--spl for --split")
+    add("missing-arg", ["objects", "--split", "test"], "no --task")
+    add("missing-arg", ["objects", "--task"], "--task without a value, no --split")
+
+    # -- render ---------------------------------------------------------------------------------
+    R2 = ["render", "--out", "pic.png"]
+    add("out-of-range", R2 + ["--pixels", "15"], "one pixel below the floor")
+    add("out-of-range", R2 + ["--pixels", "1025"], "one pixel above the cap")
+    add("out-of-range", R2 + ["--index", "220"], "index = the split's size (off by one)")
+    add("out-of-range", ["render", "--task", "transport", "--index", "45", "--out", "pic.png"], "transport index off by one")
+    add("wrong-type", R2 + ["--index", "0x10"], "hex index")
+    add("wrong-type", R2 + ["--pixels", "64px"], "pixels with a unit")
+    add("out-of-range", R2 + ["--views", "random", "--seed", "\uff14\uff12\uff19\uff14\uff19\uff16\uff17\uff12\uff19\uff16"],
+        "seed 2**32 in full-width digits")
+    add("out-of-range", R2 + ["--views", "random", "--seed", "-4294967296"], "seed -2**32")
+    add("no-effect", R2 + ["--views", "original", "--seed", "1"], "--seed with --views original")
+    add("no-effect", R2 + ["--category", "can", "--scale", "1"], "--scale (its default) without --mesh")
+    add("no-effect", R2 + ["--mesh", f"{SPACE}/box copy ü.stl", "--index", "0"], "--index 0 with a unicode --mesh")
+    add("out-of-range", R2 + ["--mesh", BOX, "--scale", "1e-400"], "scale that underflows to 0")
+    add("out-of-range", R2 + ["--mesh", BOX, "--scale", "-inf"], "scale -inf")
+    add("out-of-range", R2 + ["--mesh", BOX, "--mass", "-0.0"], "mass -0.0")
+    add("out-of-range", R2 + ["--mesh", BOX, "--mass", "+inf"], "mass +inf")
+    add("empty", R2 + ["--mesh", ""], "empty --mesh")
+    add("missing-file", R2 + ["--mesh", "meshes/box.STL"], "mesh named in the wrong case")
+    add("missing-file", R2 + ["--mesh", "~/box.stl"], "a quoted ~ (not expanded)")
+    add("missing-file", R2 + ["--mesh", "no\nsuch.stl"], "missing mesh with a newline in its name")
+    add("dir-for-file", R2 + ["--mesh", "mesh_dir.obj"], "a directory named .obj")
+    add("wrong-kind", R2 + ["--mesh", SG], "a checkpoint as mesh")
+    add("wrong-kind", R2 + ["--mesh", f"{L}/observations.h5"], "an HDF5 file as mesh")
+    add("bad-mesh", R2 + ["--mesh", BAD2 + "badidx.obj"], "OBJ faces naming missing vertices")
+    add("bad-mesh", R2 + ["--mesh", BAD2 + "flat.obj"], "a flat quad (no volume)")
+    add("bad-mesh", R2 + ["--mesh", BAD2 + "coincident.obj"], "every vertex at one point")
+    add("bad-mesh", R2 + ["--mesh", BAD2 + "inf.off"], "OFF with an infinite vertex")
+    add("bad-mesh", R2 + ["--mesh", BAD2 + "header.ply"], "PLY with a header only")
+    add("bad-mesh", R2 + ["--mesh", BAD2 + "zero.glb"], "zero-byte GLB")
+    add("bad-mesh", R2 + ["--mesh", BAD2 + "cut.stl"], "STL cut in half")
+    crafted(R2 + ["--mesh", K2 + "evil.stl"], "render --mesh: a pickle named .stl")
+    add("out-bad", ["render", "--out", "pic.webp"], "picture suffix it does not write")
+    add("file-for-dir", ["render", "--out", "pic_dir.png"], "a directory named .png as --out")
+    add("empty", ["render", "--out", " "], "a space as --out")
+    add("out-inside", ["render", "--out", f"{SYM_EVAL}/pic.png"], "--out inside an evaluation, through a symlink")
+    add("out-inside", ["render", "--out", f"{EVD}/../{EVD}/sub/pic.png"], "--out inside an evaluation, via ..")
+    add("out-inside", ["render", "--out", "eval_badjson/pic.png"], "--out inside a damaged evaluation")
+    add("out-inside", ["render", "--out", f"{DEMO}/grasp/evaluation_seed0/deep/pic.jpg"], "--out deep inside a demo")
+    add("out-bad", ["render", "--out", "new_r/deep/pic.png", "--pixels", "2000"], "bad size, new nested --out")
+    add("out-bad", ["render", "--out", "ünï cödé/新しい.png", "--index", "-2"], "bad index, new unicode --out")
+    add("wrong-value", R2 + ["--split", "Train"], "split in capitals")
+    add("wrong-value", R2 + ["--views", "paper,random"], "two view sets")
+    add("abbreviation", R2 + ["--pix", "64"], "--pix for --pixels")
+    add("abbreviation", R2 + ["--vi", "random"], "--vi for --views")
+    add("unknown-flag", R2 + ["--width", "64"], "--width does not exist")
+    add("unknown-flag", R2 + ["--mesh-file", BOX], "--mesh-file does not exist")
+
+    # -- demo -----------------------------------------------------------------------------------
+    DM2 = ["demo", "--task", "grasp", "--out", "dm2"]
+    add("out-of-range", DM2 + ["--objects", "221"], "objects = the test split + 1")
+    add("out-of-range", ["demo", "--task", "push", "--out", "dm2", "--objects", "201"], "push objects past its split")
+    add("out-of-range", ["demo", "--out", "dm2", "--objects", "46"], "every task: more objects than transport has")
+    add("wrong-type", DM2 + ["--objects", "six"], "objects in words")
+    add("wrong-type", DM2 + ["--seed", "0.5"], "fractional seed")
+    add("out-of-range", DM2 + ["--seed", "99999999999999999999"], "a 20-digit seed")
+    add("wrong-kind", DM2 + ["--selector", RLP], "an RL policy as selector")
+    add("wrong-kind", ["demo", "--task", "transport", "--out", "dm2", "--selector", SG], "grasp selector for transport")
+    add("wrong-kind", ["demo", "--task", "push", "--out", "dm2", "--selector", ST], "transport selector for push")
+    add("corrupt-file", DM2 + ["--selector", "tampered.pt"], "a selector whose weights no longer match its checksum")
+    add("corrupt-file", DM2 + ["--selector", "gz.pt"], "a gzipped selector")
+    add("dir-for-file", DM2 + ["--selector", "sel_dir.pt"], "a directory named .pt as selector")
+    add("empty", DM2 + ["--selector", "   "], "spaces as --selector")
+    add("conflict", ["demo", "--task", "all", "--out", "dm2", "--selector", SG], "--task all given, with --selector")
+    add("out-other", ["demo", "--task", "grasp", "--out", "labels_badobs", "--objects", "1"], "--out a damaged label dataset")
+    add("out-other", ["demo", "--task", "grasp", "--out", SYM_DEMOS, "--objects", "1"], "--out a symlink to demonstrations")
+    add("out-inside", ["demo", "--task", "grasp", "--out", f"{DEMO}/grasp/evaluation_seed0", "--objects", "1"],
+        "--out a demo's own evaluation")
+    add("file-for-dir", ["demo", "--task", "grasp", "--out", SG, "--objects", "1"], "--out a checkpoint")
+    add("out-other", ["demo", "--task", "grasp", "--out", DEMO, "--objects", "221"], "existing demo, objects past the split")
+    add("out-other", ["demo", "--task", "grasp", "--out", DEMO, "--selector", "tailcut.pt"], "existing demo, a cut selector")
+    add("out-bad", ["demo", "--task", "grasp", "--out", "new_dm/sub", "--selector", SP], "push selector, new nested --out")
+    crafted(DM2 + ["--selector", K2 + "evil_sum.pt"], "demo --selector: a checksum key beside a pickled callable")
+    crafted(["demo", "--task", "push", "--out", "dm2", "--selector", K2 + "system_legacy.pt"],
+            "demo push --selector: legacy torch file calling os.system")
+    add("abbreviation", ["demo", "--out", "dm2", "--ta", "grasp"], "--ta for --task")
+
+    # -- behaviors ------------------------------------------------------------------------------
+    add("wrong-value", ["behaviors", "--task", "Push"], "task capitalised")
+    add("wrong-value", ["behaviors", "--task", "grasp\npush"], "a newline inside the task")
+    add("missing-arg", ["behaviors", "--task"], "--task without a value")
+    add("unknown-flag", ["behaviors", "--task", "grasp", "--out", "b.json"], "an --out it does not have")
+    add("abbreviation", ["behaviors", "--task", "push", "--j"], "--j for --json")
+    add("unknown-flag", ["behaviors", "--task", "transport", "--json", "1"], "a value after a switch")
+    add("empty", ["behaviors", "--task="], "--task= with nothing")
+
+    # -- train-behavior -------------------------------------------------------------------------
+    TB2 = ["train-behavior", "--task", "push", "--subset", "cup", "--out", "lib2.json", "--workers", "1"]
+    RL2 = ["train-behavior", "--task", "push", "--subset", "bowl", "--learner", "rl", "--out", "rl2"]
+    TBO = ["train-behavior", "--task", "push", "--subset", "cup", "--out"]
+    add("wrong-value", ["train-behavior", "--task", "push", "--subset", "keyboard_30", "--out", "lib2.json"],
+        "an angle the subsets do not have")
+    add("wrong-value", ["train-behavior", "--task", "push", "--subset", "knife_180", "--out", "lib2.json"], "knife_180")
+    add("wrong-value", ["train-behavior", "--task", "transport", "--subset", "can", "--out", "lib2.json"], "transport")
+    add("wrong-value", TB2 + ["--learner", "ppo"], "unknown learner")
+    add("wrong-value", RL2 + ["--algo", "ddpg"], "unknown algo")
+    add("out-of-range", RL2 + ["--minutes", "10081"], "a minute over a week")
+    add("out-of-range", RL2 + ["--minutes", "-0.0"], "minutes -0.0")
+    add("out-of-range", RL2 + ["--envs", "257"], "envs one over the cap")
+    add("out-of-range", RL2 + ["--grad-ratio", "4.5"], "grad ratio over the cap")
+    add("out-of-range", RL2 + ["--grad-ratio", "0"], "zero grad ratio")
+    add("out-of-range", RL2 + ["--near-start", "-inf"], "near-start -inf")
+    add("out-of-range", RL2 + ["--expert-episodes", "nan"], "NaN expert fraction")
+    add("out-of-range", RL2 + ["--expert-episodes", "0.5", "--demo-weight", "1001"], "demo weight over the cap")
+    add("out-of-range", RL2 + ["--expert-episodes", "0.5", "--demo-weight", "inf"], "infinite demo weight")
+    add("out-of-range", RL2 + ["--patience", "0"], "zero patience")
+    add("out-of-range", RL2 + ["--seed", "-1"], "rl: negative seed")
+    add("wrong-type", RL2 + ["--minutes", "1:30"], "minutes as m:ss")
+    add("wrong-type", RL2 + ["--envs", "8.0"], "envs in float notation")
+    add("out-of-range", TB2 + ["--configs", "-2"], "negative configs")
+    add("out-of-range", TB2 + ["--population", "-12"], "negative population")
+    add("wrong-type", TB2 + ["--population", "1e1"], "population in float notation")
+    add("no-effect", RL2 + ["--workers", "2"], "--workers with --learner rl")
+    add("no-effect", RL2 + ["--address", "127.0.0.1:6379"], "--address with --learner rl")
+    add("no-effect", TB2 + ["--expert-episodes", "0"], "RL's --expert-episodes (its default) with the default cem")
+    add("conflict", RL2 + ["--demo-weight", "4"], "--demo-weight (its default) without --expert-episodes")
+    add("conflict", TB2 + ["--backend", "local", "--address", "10.1.1.1:6379"], "--address with --backend local")
+    add("file-for-dir", TBO + ["lib_dir.json"], "a directory named .json as library")
+    add("out-bad", TBO + ["rl_push.json"], "an RL policy's summary JSON as library")
+    add("out-bad", TBO + ["lib2.json5"], "library suffix .json5")
+    add("out-inside", TBO + [f"{EVD}/results.json"], "an evaluation's results.json as library")
+    add("out-inside", TBO + [f"{PD}/lib.json"], "--out inside planner data")
+    add("out-inside", TBO + [f"{SYM_DEMOS}/lib.json"], "--out inside demonstrations, through a symlink")
+    add("empty", TBO + [""], "empty --out")
+    add("out-bad", TBO + [LIB, "--iterations", "0", "--workers", "1"], "existing library, zero iterations")
+    add("out-bad", TBO + ["new_tb/lib.json", "--population", "1"], "population 1, new nested --out")
+    add("out-bad", RL2[:-2] + ["--out", "rl_push", "--grad-ratio", "nan"], "existing RL policy, NaN grad ratio")
+    add("out-bad", RL2[:-2] + ["--out", "bc_push"], "rl PATH whose PATH.pt is a BC policy")
+    add("out-inside", RL2[:-2] + ["--out", f"{SYM_EVAL}/rl"], "rl PATH inside an evaluation, through a symlink")
+    crafted(RL2[:-2] + ["--out", K2 + "evil_rl"], "train-behavior rl --out PATH: PATH.pt crafted (it is read)")
+    add("abbreviation", TB2 + ["--pop", "6"], "--pop for --population")
+    add("abbreviation", RL2 + ["--grad", "0.5"], "--grad for --grad-ratio")
+    add("unknown-flag", RL2 + ["--grad_ratio", "0.5"], "underscore for dash in a flag")
+    add("missing-arg", ["train-behavior", "--task", "push", "--out", "lib2.json"], "no --subset")
+
+    # -- demos ----------------------------------------------------------------------------------
+    DS2 = ["demos", "--task", "push", "--out", "d2", "--limit", "1", "--workers", "1"]
+    DSO = ["demos", "--task", "push", "--limit", "1", "--out"]
+    add("out-of-range", DS2 + ["--tries", "-20"], "tries -20")
+    add("wrong-type", DS2 + ["--tries", "1e1"], "tries in float notation")
+    add("out-of-range", DS2 + ["--repeats", "-1"], "negative repeats")
+    add("out-of-range", DS2 + ["--noise", "0.0500001"], "noise just past the cap")
+    add("out-of-range", DS2 + ["--noise", "-inf"], "noise -inf")
+    add("wrong-type", DS2 + ["--noise", "1/100"], "noise as a fraction")
+    add("wrong-type", DS2 + ["--noise", "0,01"], "decimal comma")
+    add("wrong-type", ["demos", "--task", "push", "--out", "d2", "--limit", "0x1"], "hex limit")
+    add("out-of-range", ["demos", "--task", "push", "--out", "d2", "--limit", "-0"], "limit -0")
+    add("wrong-value", DS2 + ["--split", "test-xl"], "a split that does not exist")
+    add("wrong-value", ["demos", "--task", "transport", "--out", "d2"], "transport demonstrations")
+    add("conflict", DS2[:-2] + ["--backend", "ray", "--address", "127.0.0.1:1", "--workers", "2"],
+        "--workers with a Ray cluster's --address")
+    add("empty", DS2[:-2] + ["--workers", ""], "empty --workers")
+    add("out-other", DSO + ["labels_badman"], "--out a damaged label dataset")
+    add("out-other", DSO + ["eval_badjson"], "--out a damaged evaluation")
+    add("out-other", DSO + [SYM_EVAL], "--out a symlink to an evaluation")
+    add("out-inside", DSO + [f"{DEMO}/grasp/d"], "--out inside a demo")
+    add("out-inside", DSO + [f"{L}/manifest.json"], "--out a label dataset's manifest")
+    add("file-for-dir", DSO + [BOX], "--out a mesh file")
+    add("out-other", DSO + ["demos_badman"], "--out demonstrations whose manifest is damaged")
+    add("out-other", DSO + ["demos_world0"], "--out demonstrations of another world")
+    add("out-bad", DSO + [LOOP], "--out a symlink to itself")
+    add("out-bad", DSO + [DANGLING], "--out a dangling symlink")
+    add("out-other", ["demos", "--task", "push", "--limit", "1", "--workers", "1", "--out", DEMOS, "--tries", "21"],
+        "existing demonstrations, tries past the cap")
+    add("out-bad", ["demos", "--task", "push", "--out", "new_d/sub", "--limit", "1", "--noise", "nan"],
+        "NaN noise, new nested --out")
+    crafted(DSO + [K2 + "demos_raw", "--workers", "1", "--tries", "0"], "demos --out crafted demonstrations, zero tries")
+    crafted(DSO + [K2 + "demos_meta", "--workers", "1", "--noise", "0.02"],
+            "demos --out crafted demonstrations, other settings")
+    add("abbreviation", DS2 + ["--mem"], "--mem for --memoryless")
+    add("abbreviation", ["demos", "--task", "push", "--out", "d2", "--noi", "0.01"], "--noi for --noise")
+    add("unknown-flag", DS2 + ["--seed", "1"], "--seed it does not have")
+
+    # -- train-policy ---------------------------------------------------------------------------
+    BC2 = ["train-policy", "--task", "push", "--kind", "bc", "--demos", DEMOS, "--out", "p2.pt"]
+    DG2 = ["train-policy", "--task", "push", "--kind", "dagger", "--selector", SP, "--out", "p2.pt"]
+    BCK2 = ["train-policy", "--task", "push", "--kind", "bc", "--out", "p2.pt", "--demos"]
+    DGK2 = ["train-policy", "--task", "push", "--kind", "dagger", "--out", "p2.pt", "--selector"]
+    add("no-effect", BC2 + ["--selector", ""], "an empty dagger --selector with bc")
+    add("no-effect", BC2 + ["--hidden", "64,32"], "dagger's --hidden (its default) with bc")
+    add("no-effect", DG2 + ["--device", "auto"], "bc's --device (its default) with dagger")
+    add("no-effect", DG2 + ["--state", "full"], "bc's --state (its default) with dagger")
+    add("no-effect", DG2 + ["--view", "front"], "bc's --view front with dagger")
+    add("wrong-type", BC2 + ["--shift", "1e3"], "shift in float notation")
+    add("out-of-range", BC2 + ["--epochs", "0"], "zero epochs")
+    add("out-of-range", BC2 + ["--seed", "4294967296"], "seed 2**32")
+    add("out-of-range", BC2 + ["--seed", "-1"], "negative seed")
+    add("out-of-range", DG2 + ["--mix", "1.01"], "mix over 1")
+    add("out-of-range", DG2 + ["--mix", "-inf"], "mix -inf")
+    add("wrong-type", DG2 + ["--mix", "50%"], "mix as a percentage")
+    add("out-of-range", DG2 + ["--hidden", "0,0"], "zero widths")
+    add("wrong-type", DG2 + ["--hidden", "64;32"], "widths separated by ;")
+    add("wrong-value", DG2 + ["--hidden", "64,32,"], "a trailing comma in the widths")
+    add("out-of-range", DG2 + ["--episodes", "-1"], "negative episodes")
+    add("out-of-range", DG2 + ["--iterations", "0"], "zero iterations")
+    add("wrong-value", BC2 + ["--head", "Paper"], "head in capitals")
+    add("wrong-value", BC2 + ["--state", "none"], "unknown state")
+    add("wrong-value", BC2 + ["--view", "multi"], "unknown view")
+    add("wrong-value", ["train-policy", "--task", "grasp", "--kind", "bc", "--demos", DEMOS, "--out", "p2.pt"], "grasp")
+    add("missing-arg", ["train-policy", "--task", "push", "--kind", "bc", "--out", "p2.pt"], "bc without --demos")
+    add("missing-arg", ["train-policy", "--task", "push", "--kind", "dagger", "--out", "p2.pt"], "dagger without --selector")
+    add("wrong-kind", BCK2 + [DEMO], "a demo as demonstrations")
+    add("wrong-kind", BCK2 + [PD], "planner data as demonstrations")
+    add("wrong-kind", BCK2 + ["labels_badman"], "a damaged label dataset as demonstrations")
+    add("file-for-dir", BCK2 + [f"{DEMOS}/0123456789abcdef.npz"], "one demo file instead of its directory")
+    add("corrupt-file", BCK2 + ["demos_badmeta"], "a demo whose meta is not JSON")
+    add("corrupt-file", BCK2 + ["demos_zero"], "a zero-byte demo")
+    add("wrong-kind", BCK2 + ["demos_none"], "demonstrations with no demo")
+    add("corrupt-file", BCK2 + ["demos_badman"], "demonstrations whose manifest is damaged")
+    add("wrong-kind", BCK2 + ["demos_world0"], "demonstrations of another world")
+    add("corrupt-file", BCK2 + ["demos_short"], "a demo whose arrays disagree in length")
+    add("missing-file", BCK2 + [LOOP], "a symlink to itself as demonstrations")
+    add("missing-file", BCK2 + ["demos "], "demonstrations named with a trailing space")
+    add("wrong-kind", DGK2 + [RLP], "an RL policy as dagger's selector")
+    add("wrong-kind", DGK2 + ["nochecksum.pt"], "a torch file without checksum as selector")
+    add("corrupt-file", DGK2 + ["tampered.pt"], "a selector whose weights no longer match its checksum")
+    add("corrupt-file", DGK2 + ["zeros.pt"], "4 KiB of zeros as selector")
+    add("dir-for-file", DGK2 + ["sel_dir.pt"], "a directory named .pt as selector")
+    add("wrong-kind", DGK2 + [DG], "a DAgger policy as its own selector")
+    add("empty", DGK2 + [""], "empty --selector")
+    add("out-bad", BC2[:-2] + ["--out", "tailcut.pt"], "--out an existing cut selector")
+    add("out-bad", BC2[:-2] + ["--out", "bc_trunc.pt"], "--out an existing truncated push policy")
+    add("out-bad", BC2[:-2] + ["--out", "planner_v0.pt"], "--out a grasp planner checkpoint")
+    add("file-for-dir", BC2[:-2] + ["--out", "sel_dir.pt"], "--out a directory named .pt")
+    add("out-bad", BC2[:-2] + ["--out", "p2.pt.bak"], "--out .pt.bak")
+    add("out-inside", BC2[:-2] + ["--out", f"{SYM_DEMOS}/p.pt"], "--out inside its demos, through a symlink")
+    add("out-inside", BC2[:-2] + ["--out", "labels_noobs/p.pt"], "--out inside a damaged label dataset")
+    add("out-inside", BC2[:-2] + ["--out", f"{PD}/analytic/p.pt"], "--out deep inside planner data")
+    add("empty", BC2[:-2] + ["--out", ""], "empty --out")
+    add("out-bad", BC2[:-2] + ["--out", BC, "--epochs", "0"], "existing push policy, zero epochs")
+    add("out-bad", DG2[:-2] + ["--out", DG, "--mix", "2"], "existing DAgger policy, mix 2")
+    add("out-bad", BC2[:-2] + ["--out", "new_tp/sub/p.pt", "--shift", "-2"], "negative shift, new nested --out")
+    crafted(BCK2 + [K2 + "demos_raw"], "train-policy --demos: a pickle named .npz")
+    crafted(BCK2 + [K2 + "demos_meta"], "train-policy --demos: a pickled object as the demo's meta")
+    crafted(DGK2 + [K2 + "open_p2.pt"], "train-policy --selector: protocol-2 pickle calling open")
+    crafted(DGK2 + [K2 + "evil.ckpt"], "train-policy --selector: torch file named .ckpt")
+    crafted(BC2[:-2] + ["--out", K2 + "evil_policy.pt"], "train-policy --out: a push-policy-looking crafted file")
+    add("abbreviation", ["train-policy", "--task", "push", "--ki", "bc", "--demos", DEMOS, "--out", "p2.pt"], "--ki")
+    add("abbreviation", BC2 + ["--epo", "2"], "--epo for --epochs")
+    add("unknown-flag", BC2 + ["--lr", "0.001"], "train's --lr")
+
+    # -- collect --------------------------------------------------------------------------------
+    C2 = ["collect", "--task", "grasp", "--split", "test", "--out", "c2", "--limit", "1", "--workers", "1", "--repeats", "1"]
+    CM2 = ["collect", "--task", "grasp", "--out", "c2", "--workers", "1", "--repeats", "1", "--meshes", BOX]
+    CR = ["collect", "--task", "grasp", "--split", "train", "--out", "c2", "--limit", "1", "--repeats", "1",
+          "--workers", "1", "--reuse"]
+    CO = ["collect", "--task", "grasp", "--split", "train", "--limit", "1", "--repeats", "1", "--workers", "1", "--out"]
+    add("out-of-range", C2[:-2] + ["--repeats", "21"], "repeats one past the cap")
+    add("out-of-range", C2 + ["--extra-views", "31"], "extra views one past the cap")
+    add("wrong-type", C2 + ["--extra-views", "1.5"], "fractional extra views")
+    add("out-of-range", ["collect", "--task", "push", "--split", "train", "--out", "c2", "--spread", "616"],
+        "spread one past the split")
+    add("wrong-type", ["collect", "--task", "grasp", "--split", "test", "--out", "c2", "--spread", "ten"], "spread in words")
+    add("no-effect", C2 + ["--scale", "1"], "--scale without --meshes")
+    add("no-effect", C2 + ["--mass", "0.5"], "--mass without --meshes")
+    add("conflict", ["collect", "--task", "push", "--split", "test", "--out", "c2", "--limit", "1", "--heuristics"],
+        "--heuristics for push")
+    for value, cat, why in (("0.1:", "wrong-type", "size range without HI"), ("0:0.1", "out-of-range", "size range from 0"),
+                            ("0.05:0.08:0.1", "wrong-type", "three-part size"), ("inf", "out-of-range", "infinite size"),
+                            ("0.1:inf", "out-of-range", "range to inf"), ("nan:0.2", "out-of-range", "range from NaN"),
+                            ("-0.1:0.2", "out-of-range", "range from a negative"), ("0.1 m", "wrong-type", "size with a unit")):
+        add(cat, CM2 + ["--size", value], why)
+    add("out-of-range", CM2 + ["--density", "0"], "zero density")
+    add("out-of-range", CM2 + ["--density", "nan"], "NaN density")
+    add("out-of-range", CM2 + ["--mass", "-inf"], "mass -inf")
+    add("out-of-range", CM2 + ["--scale", "-0.5"], "negative scale")
+    add("out-of-range", CM2 + ["--poses", "101"], "poses one past the cap")
+    add("out-of-range", CM2 + ["--mesh-seed", "4294967296"], "mesh seed 2**32")
+    add("empty", CM2 + ["--material", ""], "empty material")
+    add("wrong-value", CM2 + ["--material", "Rubber"], "material in capitals")
+    add("bad-mesh", CM2[:-1] + [BAD2[:-1]], "a folder of other bad meshes")
+    add("bad-mesh", CM2[:-1] + [BAD2 + "*.obj"], "a glob of only bad OBJs")
+    add("wrong-kind", CM2[:-1] + [SG], "a checkpoint as --meshes")
+    add("wrong-kind", CM2[:-1] + [L], "a label dataset as the mesh folder")
+    add("missing-file", CM2[:-1] + ["meshes/*.STL"], "a glob in the wrong case")
+    add("missing-file", CM2[:-1] + ["pybullet"], "near the pybullet_data keyword")
+    crafted(CM2[:-1] + [K2 + "evil.stl"], "collect --meshes: a pickle named .stl")
+    add("wrong-type", C2 + ["--behaviors", "first:3.5"], "first:3.5")
+    add("wrong-value", C2 + ["--behaviors", "first:"], "first: without N")
+    add("wrong-value", C2 + ["--behaviors", "FIRST:3"], "FIRST:3")
+    add("wrong-value", C2 + ["--behaviors", "table2,first:3"], "table2 and first:3 in one")
+    add("conflict", C2 + ["--behaviors", f"{BEHAVIOR},{BEHAVIOR}"], "one behavior twice")
+    add("wrong-value", C2 + ["--behaviors", "table3"], "table3 does not exist")
+    add("wrong-value", ["collect", "--task", "transport", "--split", "test", "--out", "c2", "--limit", "1",
+                        "--behaviors", "table2"], "table2 for transport")
+    add("corrupt-file", CR + ["labels_badobs"], "--reuse a dataset with a truncated observations.h5")
+    add("corrupt-file", CR + ["labels_badman"], "--reuse a dataset with a broken manifest")
+    add("wrong-kind", CR + [DEMOS], "--reuse demonstrations")
+    add("wrong-kind", CR + [PD], "--reuse planner data")
+    add("file-for-dir", CR + [SG], "--reuse a checkpoint")
+    add("empty", CR + [""], "empty --reuse")
+    add("missing-file", CR + ["labels "], "--reuse with a trailing space")
+    add("corrupt-file", CR + ["labels_noobs"], "--reuse a dataset without observations.h5")
+    add("missing-file", CR + [LOOP], "--reuse a symlink to itself")
+    add("wrong-kind", ["collect", "--task", "grasp", "--split", "test", "--out", "c2", "--limit", "1", "--reuse", L],
+        "grasp/train labels reused for grasp/test")
+    add("out-other", CO + ["eval_badjson"], "--out a damaged evaluation")
+    add("out-other", CO + [SYM_DEMOS], "--out a symlink to demonstrations")
+    add("out-other", CO + ["demos_none"], "--out demonstrations without a demo")
+    add("out-inside", CO + [f"{EVD}/report.md"], "--out an evaluation's report")
+    add("out-bad", CO + [f"{LOOP}/c"], "--out under a symlink to itself")
+    add("out-bad", CO + [DANGLING], "--out a dangling symlink")
+    add("out-other", CO + [L, "--extra-views", "31"], "existing labels, extra views past the cap")
+    add("out-other", CO + [L, "--behaviors", "first:0"], "existing labels, first:0")
+    add("out-other", CO + [L, "--source", "multiview"], "existing labels, another state source")
+    add("out-bad", CO + ["new_c/sub", "--reuse", "labels_badman"], "a broken --reuse, new nested --out")
+    add("out-bad", ["collect", "--task", "grasp", "--out", "new_c2", "--meshes", BAD2[:-1], "--workers", "1"],
+        "only bad meshes, new --out")
+    add("abbreviation", C2 + ["--heur"], "--heur for --heuristics")
+    add("abbreviation", C2 + ["--beh", "table2"], "--beh for --behaviors")
+    add("abbreviation", ["collect", "--task", "grasp", "--split", "test", "--out", "c2", "--extra", "1"],
+        "--extra for --extra-views")
+    add("unknown-flag", C2 + ["--seed", "1"], "--seed it does not have")
+    add("wrong-value", C2 + ["--source", "Multiview"], "source in capitals")
+    add("missing-arg", ["collect", "--task", "grasp", "--split", "test"], "no --out")
+
+    # -- train ----------------------------------------------------------------------------------
+    T2 = ["train", "--task", "grasp", "--data", L, "--out", "new2.pt"]
+    TD2 = ["train", "--task", "grasp", "--out", "new2.pt", "--data"]
+    for flag, value, why in (("--batch", "4097", "batch one past the cap"), ("--lr", "10.5", "lr past the cap"),
+                             ("--lr", "-0.0", "lr -0.0"), ("--lr", "1e-400", "lr that underflows to 0"),
+                             ("--min-views", "31", "min views past the cap"), ("--max-views", "0", "zero max views"),
+                             ("--aux-occupancy", "100.5", "aux weight past the cap"),
+                             ("--turn-augment", "1.0001", "turn fraction just over 1"),
+                             ("--turn-augment", "-inf", "turn fraction -inf"), ("--limit", "0", "zero limit"),
+                             ("--epochs", "-0", "epochs -0"), ("--seed", "-4294967296", "seed -2**32")):
+        add("out-of-range", T2 + [flag, value], why)
+    for flag, value, why in (("--lr", "0,001", "decimal comma"), ("--batch", "8.0", "batch in float notation"),
+                             ("--epochs", "1e1", "epochs in float notation"), ("--seed", "True", "seed True")):
+        add("wrong-type", T2 + [flag, value], why)
+    for flag, value, why in (("--encoder", "3D", "encoder in capitals"), ("--config", "Original", "config capitalised"),
+                             ("--train-views", "back", "unknown train views"), ("--behaviors", "bottom", "unknown behaviors"),
+                             ("--device", "cuda:0", "device with an index")):
+        add("wrong-value", T2 + [flag, value], why)
+    add("no-effect", T2 + ["--add-to", SG, "--soft-labels"], "--soft-labels with --add-to")
+    add("no-effect", T2 + ["--add-to", SG, "--goal-frame"], "--goal-frame with --add-to")
+    add("no-effect", T2 + ["--add-to", SG, "--config", "original"], "--config with --add-to")
+    add("no-effect", T2 + ["--add-to", SG, "--train-views", "front"], "--train-views with --add-to")
+    add("no-effect", T2 + ["--calibrate", SG, "--turn-augment", "0.5"], "--turn-augment with --calibrate")
+    add("no-effect", T2 + ["--calibrate", SG, "--limit", "1"], "--limit with --calibrate")
+    add("no-effect", T2 + ["--calibrate", SG, "--behaviors", "top"], "--behaviors with --calibrate")
+    add("no-effect", T2 + ["--calibrate", SG, "--device", "cpu"], "--device with --calibrate")
+    add("no-effect", T2 + ["--train-views", "front", "--min-views", "1", "--max-views", "1"],
+        "--min/max-views 1 with --train-views front")
+    add("empty", T2 + ["--add-to", ""], "empty --add-to")
+    add("empty", T2 + ["--calibrate", ""], "empty --calibrate")
+    add("empty", T2[:-2] + ["--out", ""], "empty --out")
+    add("empty", T2 + ["--test-data", "   "], "spaces as --test-data")
+    add("conflict", ["train", "--task", "grasp", "--data", L, L, "--out", "new2.pt"], "one dataset twice")
+    add("conflict", ["train", "--task", "grasp", "--data", L, f"./{L}/", "--out", "new2.pt"], "one dataset spelt two ways")
+    add("wrong-kind", TD2 + [PD], "planner data as --data")
+    add("wrong-kind", TD2 + [DEMO], "a demo as --data")
+    add("file-for-dir", TD2 + [f"{L}/observations.h5"], "a dataset's observations.h5 as --data")
+    add("corrupt-file", TD2 + ["labels_noobs"], "a dataset without observations.h5")
+    add("corrupt-file", TD2 + ["labels_emptyman"], "a dataset with an empty manifest")
+    add("corrupt-file", TD2 + ["labels_badconfigs"], "a dataset with a cut configs.jsonl")
+    add("corrupt-file", TD2 + ["labels_nojournal"], "a dataset without its journal and labels")
+    add("corrupt-file", TD2 + [L, "labels_badobs"], "a good dataset and a damaged one")
+    add("missing-file", TD2 + [LOOP], "a symlink to itself as --data")
+    add("missing-file", TD2 + ["labels "], "--data with a trailing space")
+    add("wrong-kind", ["train", "--task", "push", "--data", "labels_pushclaim", "--out", "new2.pt"],
+        "a dataset claiming push but labelling grasp behaviors")
+    add("corrupt-file", T2 + ["--test-data", "labels_badobs"], "a damaged --test-data")
+    add("wrong-kind", T2 + ["--test-data", DEMOS], "demonstrations as --test-data")
+    add("wrong-kind", T2 + ["--test-data", "labels_pushclaim"], "push-claiming --test-data for grasp")
+    add("wrong-kind", T2 + ["--add-to", ST], "a transport selector to grow on grasp data")
+    add("wrong-kind", T2 + ["--add-to", RLP], "an RL policy to grow")
+    add("corrupt-file", T2 + ["--add-to", "tampered.pt"], "a tampered selector to grow")
+    add("dir-for-file", T2 + ["--add-to", "sel_dir.pt"], "a directory named .pt to grow")
+    add("wrong-kind", T2 + ["--calibrate", "nochecksum.pt"], "a torch file without checksum to calibrate")
+    add("wrong-kind", T2 + ["--calibrate", ST], "a transport selector to calibrate on grasp data")
+    add("corrupt-file", T2 + ["--calibrate", "headbad.pt"], "a selector with a broken zip signature")
+    add("wrong-kind", T2 + ["--calibrate", "json.pt"], "JSON named .pt to calibrate")
+    add("dir-for-file", T2 + ["--add-to", "meshes"], "a mesh folder to grow")
+    add("out-bad", T2[:-2] + ["--out", "zeros.pt"], "--out an existing file of zeros")
+    add("file-for-dir", T2[:-2] + ["--out", "sel_dir.pt"], "--out a directory named .pt")
+    add("out-inside", T2[:-2] + ["--out", f"{SYM_EVAL}/x.pt"], "--out inside an evaluation, through a symlink")
+    add("out-inside", T2[:-2] + ["--out", "labels_badman/x.pt"], "--out inside a damaged label dataset")
+    add("out-inside", T2[:-2] + ["--out", "demos_v3/x.pt"], "--out inside old demonstrations")
+    add("out-bad", T2[:-2] + ["--out", "new2.ckpt"], "--out .ckpt")
+    add("out-bad", T2[:-2] + ["--out", RLP], "--out an RL policy")
+    add("out-bad", T2[:-2] + ["--out", SG, "--epochs", "0"], "existing selector, zero epochs")
+    add("out-bad", T2[:-2] + ["--out", SG, "--min-views", "9", "--max-views", "3"], "existing selector, min > max views")
+    add("out-bad", T2[:-2] + ["--out", "new_t/sub/x.pt", "--turn-augment", "2.5"], "bad turn fraction, new nested --out")
+    add("corrupt-file", T2 + ["--add-to", SG, "--test-data", "labels_badobs"], "--add-to with a damaged --test-data")
+    crafted(T2 + ["--add-to", K2 + "evil_sum.pt"], "train --add-to: a checksum key beside a pickled callable")
+    crafted(T2 + ["--calibrate", K2 + "system_legacy.pt"], "train --calibrate: legacy torch file calling os.system")
+    crafted(T2[:-2] + ["--out", K2 + "open_p2.pt"], "train --out: an existing protocol-2 pickle (it is read)")
+    crafted(T2 + ["--add-to", K2 + "evil_data_as.pt"], "train --add-to: an SB3 zip with a live pickle, named .pt")
+    add("abbreviation", T2 + ["--soft"], "--soft for --soft-labels")
+    add("abbreviation", T2 + ["--enc", "2d"], "--enc for --encoder")
+    add("abbreviation", T2 + ["--turn", "0.5"], "--turn for --turn-augment")
+    add("abbreviation", T2 + ["--min", "2"], "--min for --min-views")
+    add("unknown-flag", T2 + ["--aux_occupancy", "0.1"], "underscore for dash in a flag")
+    add("unknown-flag", T2 + ["--views", "3"], "evaluate's --views")
+
+    # -- train-planner --------------------------------------------------------------------------
+    P2 = ["train-planner", "--kind", "dexnet", "--out", "planner2.pt", "--data", "pdata2", "--workers", "1",
+          "--splits", "train-xl:1"]
+    PG2 = ["train-planner", "--kind", "graspnet_6dof", "--out", "planner2.pt", "--data", "pdata2", "--workers", "1",
+           "--splits", "train-xl:1"]
+    P3 = P2[:-2]
+    for value, why in (("train-xl:5;train-everyday:5", "pairs separated by ;"), ("train-xl=5", "= for :"),
+                       ("train-xl:0x5", "hex count"), ("train-xl:1.0", "count in float notation")):
+        add("wrong-type", P3 + ["--splits", value], why)
+    for value, why in (("train-xl:-0", "count -0"), ("train-everyday:801", "count one past the split"),
+                       ("train-xl:2601", "count one past train-xl")):
+        add("out-of-range", P3 + ["--splits", value], why)
+    add("empty", P3 + ["--splits", ",,,"], "only separators")
+    add("wrong-value", P3 + ["--splits", "Train-XL:5"], "split in capitals")
+    add("conflict", P3 + ["--splits", "train-xl:5,train-everyday:5,train-xl:1"], "a split twice, apart")
+    add("wrong-type", P2 + ["--epochs", "1.5"], "fractional epochs")
+    add("out-of-range", P2 + ["--max-examples", "0"], "zero examples")
+    add("wrong-type", P2 + ["--finetune-epochs", "1e2"], "finetune epochs in float notation")
+    add("out-of-range", P2 + ["--finetune-configs", "-0"], "finetune configs -0")
+    add("wrong-type", P2 + ["--seed", "1e9"], "seed in float notation")
+    add("wrong-type", PG2 + ["--steps", "1.5"], "fractional steps")
+    add("wrong-type", PG2 + ["--steps", "nan"], "NaN steps")
+    add("no-effect", PG2 + ["--epochs", "3"], "dexnet's --epochs with graspnet")
+    add("no-effect", PG2 + ["--finetune-epochs", "0"], "dexnet's --finetune-epochs 0 with graspnet")
+    add("no-effect", P2 + ["--steps", "1"], "graspnet's --steps 1 with dexnet")
+    add("no-effect", P2 + ["--finetune-epochs", "0", "--finetune-configs", "1"], "finetune configs 1 without finetuning")
+    add("conflict", P2 + ["--backend", "ray", "--address", "127.0.0.1:1"], "--workers with a Ray cluster's --address")
+    PO = ["train-planner", "--kind", "dexnet", "--data", "pdata2", "--workers", "1", "--out"]
+    PD2 = ["train-planner", "--kind", "dexnet", "--out", "planner2.pt", "--workers", "1", "--splits", "train-xl:1",
+           "--data"]
+    add("out-bad", PO + ["bc_trunc.pt"], "--out a truncated push policy")
+    add("file-for-dir", PO + ["sel_dir.pt"], "--out a directory named .pt")
+    add("out-bad", PO + ["tampered.pt"], "--out a tampered selector")
+    add("out-inside", PO + [f"{SYM_DEMOS}/p.pt"], "--out inside demonstrations, through a symlink")
+    add("out-inside", PO + ["labels_noobs/p.pt"], "--out inside a damaged label dataset")
+    add("empty", PO + [""], "empty --out")
+    add("out-bad", PO + ["planner2.onnx"], "--out .onnx")
+    add("out-other", PD2 + ["labels_badman"], "--data a damaged label dataset")
+    add("out-other", PD2 + ["demos_v3"], "--data old demonstrations")
+    add("out-other", PD2 + [SYM_EVAL], "--data a symlink to an evaluation")
+    add("out-bad", PD2 + [LOOP], "--data a symlink to itself")
+    add("out-other", PD2 + [f"{DEMO}/grasp"], "--data a demo's task folder")
+    add("file-for-dir", PD2 + [BOX], "--data a mesh file")
+    add("out-other", PD2 + ["eval_badjson"], "--data a damaged evaluation")
+    crafted(PD2 + [K2 + "pd_raw"], "train-planner --data: a pickle named as its analytic .npz")
+    crafted(PD2 + [K2 + "pd_obj"], "train-planner --data: an analytic .npz holding an object array")
+    crafted(PO + [K2 + "evil_planner.pt"], "train-planner --out: a planner-looking crafted file (it is read)")
+    add("out-other", ["train-planner", "--kind", "dexnet", "--out", "planner2.pt", "--data", PD, "--workers", "1",
+                      "--finetune-configs", "0"], "existing planner data, zero finetune configs")
+    add("out-bad", ["train-planner", "--kind", "dexnet", "--out", "new_p/sub/planner.pt", "--data", "new_pd/sub",
+                    "--splits", "train-xl:0"], "zero count, new nested --out and --data")
+    add("abbreviation", P2 + ["--max", "10"], "--max for --max-examples")
+    add("abbreviation", P2 + ["--finetune-e", "0"], "--finetune-e for --finetune-epochs")
+    add("unknown-flag", P2 + ["--finetune_epochs", "0"], "underscore for dash in a flag")
+    add("missing-arg", ["train-planner", "--kind", "dexnet", "--out", "planner2.pt"], "no --data")
+
+    # -- evaluate -------------------------------------------------------------------------------
+    E2 = ["evaluate", "--task", "grasp", "--out", "e2", "--limit", "1", "--workers", "1", "--videos", "0"]
+    EG2 = E2 + ["--selector", SG]
+    EP2 = ["evaluate", "--task", "push", "--out", "e2", "--limit", "1", "--workers", "1", "--videos", "0", "--selector", SP]
+    EPO = ["evaluate", "--task", "push", "--out", "e2", "--limit", "1", "--workers", "1", "--videos", "0",
+           "--policies-only", "--policy", f"bc={BC}"]
+    for value, cat, why in ((RLP, "wrong-kind", "an RL policy"), ("tampered.pt", "corrupt-file", "a tampered selector"),
+                            ("zeros.pt", "corrupt-file", "4 KiB of zeros"), ("gz.pt", "corrupt-file", "a gzipped selector"),
+                            ("png.pt", "wrong-kind", "a PNG named .pt"), ("sel_dir.pt", "dir-for-file", "a directory named .pt"),
+                            (f"{L}/labels.parquet", "wrong-kind", "a parquet file"),
+                            (DANGLING, "missing-file", "a dangling symlink"), ("   ", "empty", "spaces")):
+        add(cat, E2 + ["--selector", value], f"{why} as --selector")
+    add("empty", EG2 + ["--selector-2d", ""], "empty --selector-2d")
+    add("empty", EG2 + ["--selector-top", ""], "empty --selector-top")
+    add("corrupt-file", EG2 + ["--selector-2d", "tailcut.pt"], "a cut 2d selector")
+    add("wrong-kind", EG2 + ["--selector-top", ST], "a transport selector as the top one")
+    add("wrong-kind", EG2 + ["--selector-2d", RLP], "an RL policy as the 2d selector")
+    add("wrong-value", EG2 + ["--extra", ""], "empty --extra")
+    add("wrong-kind", EG2 + ["--extra", f"x={RLP}"], "an RL policy as --extra")
+    add("dir-for-file", EG2 + ["--extra", "x=sel_dir.pt"], "a directory as --extra")
+    add("conflict", EG2 + ["--extra", f"top_grasps_only={SG}"], "--extra named like the top selector")
+    add("corrupt-file", EG2 + ["--extra", "x=headbad.pt"], "a broken zip as --extra")
+    add("wrong-kind", EG2 + ["--policy", f"dexnet={RLP}"], "an RL policy as grasp planner")
+    add("wrong-kind", EG2 + ["--policy", "dexnet=planner_v0.pt"], "a planner of an old version")
+    add("wrong-kind", EG2 + ["--policy", f"graspnet_6dof={BC}"], "a push policy as graspnet")
+    add("corrupt-file", EG2 + ["--policy", "x=zeros.pt"], "zeros as a planner")
+    add("wrong-value", EG2 + ["--policy", ""], "empty --policy")
+    add("conflict", EG2 + ["--policy", f"selector_3d={BC}"], "--policy named like the selector")
+    add("wrong-kind", EP2 + ["--policy", "rl=rl_push.json"], "an RL policy's summary JSON as the policy")
+    add("corrupt-file", EP2 + ["--policy", "bc=bc_trunc.pt"], "a truncated push policy")
+    add("dir-for-file", EP2 + ["--policy", f"bc={DEMOS}"], "a directory as push policy")
+    add("no-effect", EPO + ["--abstain-below", "0.5"], "--abstain-below with --policies-only")
+    add("no-effect", EPO + ["--extra", f"x={SP}"], "--extra with --policies-only")
+    add("no-effect", EPO + ["--selector-top", SP], "--selector-top with --policies-only")
+    add("empty", EG2 + ["--labels", ""], "empty --labels")
+    add("corrupt-file", EG2 + ["--labels", "labels_badobs"], "labels with a truncated observations.h5")
+    add("corrupt-file", EG2 + ["--labels", "labels_noobs"], "labels without observations.h5")
+    add("wrong-kind", EG2 + ["--labels", PD], "planner data as --labels")
+    add("missing-file", EG2 + ["--labels", LOOP], "a symlink to itself as --labels")
+    add("empty", EG2 + ["--train-labels", ""], "empty --train-labels")
+    add("wrong-kind", EG2 + ["--train-labels", "labels_pushclaim"], "push-claiming train labels for grasp")
+    add("wrong-kind", EP2 + ["--labels", "labels_pushclaim"], "push-claiming train labels as push test labels")
+    add("wrong-type", EG2 + ["--views", "30.0"], "views in float notation")
+    add("wrong-type", EG2 + ["--views", "0x3"], "hex views")
+    add("out-of-range", EG2 + ["--tries", "-1"], "negative tries")
+    add("wrong-type", EG2 + ["--tries", "5.5"], "fractional tries")
+    add("out-of-range", EG2 + ["--abstain-below", "1.0000001"], "threshold just over 1")
+    add("out-of-range", EG2 + ["--abstain-below", "-inf"], "threshold -inf")
+    add("wrong-type", EG2 + ["--abstain-below", "50%"], "threshold as a percentage")
+    add("wrong-type", E2[:-2] + ["--videos", "1e2", "--selector", SG], "videos in float notation")
+    add("wrong-type", E2[:5] + ["--workers", "1", "--videos", "0", "--selector", SG, "--limit", "0x1"], "hex limit")
+    add("wrong-type", E2[:5] + ["--workers", "1", "--videos", "0", "--selector", SG, "--spread", "1.5"], "fractional spread")
+    add("out-of-range", E2[:5] + ["--workers", "1", "--videos", "0", "--selector", SG, "--spread", "221"],
+        "spread one past the split")
+    add("wrong-value", EG2 + ["--protocols", "random unseen"], "protocols separated by a space")
+    add("empty", EG2 + ["--protocols", ","], "only a separator")
+    add("wrong-value", EG2 + ["--protocols", "all"], "protocols all")
+    add("no-effect", EG2 + ["--protocols", "front", "--views", "3"], "--views (its default) with --protocols front")
+    add("no-effect", EG2 + ["--size", "0.1"], "--size without --meshes")
+    add("no-effect", EG2 + ["--mass", "0.3"], "--mass without --meshes")
+    add("no-effect", EG2 + ["--scale", "2"], "--scale without --meshes")
+    add("empty", EG2 + ["--backend", "local", "--address", ""], "empty --address")
+    add("out-of-range", EG2 + ["--meshes", BOX, "--mass", "0"], "zero mesh mass")
+    add("out-of-range", EG2 + ["--meshes", BOX, "--density", "inf"], "infinite density")
+    add("out-of-range", EG2 + ["--meshes", BOX, "--poses", "0"], "zero poses")
+    add("out-of-range", EG2 + ["--meshes", BOX, "--mesh-seed", "-1"], "negative mesh seed")
+    add("wrong-value", EG2 + ["--meshes", BOX, "--material", "Plastic"], "material capitalised")
+    add("empty", EG2 + ["--meshes", ""], "empty --meshes")
+    add("bad-mesh", EG2 + ["--meshes", BAD2[:-1]], "a folder of other bad meshes")
+    add("out-of-range", EG2 + ["--meshes", BOX, "--size", "0:0"], "size range 0:0")
+    add("wrong-value", EP2 + ["--source", "Ground_truth"], "source capitalised")
+    EO = ["evaluate", "--task", "grasp", "--selector", SG, "--limit", "1", "--workers", "1", "--videos", "0", "--out"]
+    add("out-other", EO + ["eval_badjson"], "--out an evaluation whose mark is cut")
+    add("out-other", EO + [SYM_DEMOS], "--out a symlink to demonstrations")
+    add("out-other", EO + ["demos_none"], "--out demonstrations without a demo")
+    add("out-other", EO + ["labels_noobs"], "--out a damaged label dataset")
+    add("out-inside", EO + [f"{EVD}/report.md"], "--out an evaluation's report")
+    add("out-bad", EO + [DANGLING], "--out a dangling symlink")
+    add("file-for-dir", EO + [BOX], "--out a mesh file")
+    add("out-bad", EO + [LOOP], "--out a symlink to itself")
+    EV_OLD = ["evaluate", "--task", "push", "--out", EVD, "--selector", SP, "--limit", "1", "--workers", "1", "--videos", "0"]
+    add("out-other", EV_OLD + ["--tries", "0"], "existing evaluation, zero tries")
+    add("out-other", EV_OLD + ["--abstain-below", "2"], "existing evaluation, threshold 2")
+    add("out-other", EV_OLD + ["--policy", "bc=bc_trunc.pt"], "existing evaluation, a truncated policy")
+    add("out-other", EV_OLD + ["--labels", L], "existing evaluation, grasp labels for push")
+    add("out-other", EV_OLD + ["--protocols", "random,random"], "existing evaluation, a protocol twice")
+    add("out-bad", ["evaluate", "--task", "grasp", "--selector", SG, "--out", "new_e/sub", "--limit", "1", "--workers", "1",
+                    "--labels", "labels_badobs"], "damaged labels, new nested --out")
+    add("out-bad", ["evaluate", "--task", "grasp", "--selector", SG, "--out", "new_e3", "--limit", "1", "--workers", "1",
+                    "--meshes", BOX, "--mass", "-1"], "negative mesh mass, new --out")
+    crafted(E2 + ["--selector", K2 + "evil_sum.pt"], "evaluate --selector: a checksum key beside a pickled callable")
+    crafted(EG2 + ["--selector-2d", K2 + "open_p2.pt"], "evaluate --selector-2d: protocol-2 pickle calling open")
+    crafted(EG2 + ["--selector-top", K2 + "system_legacy.pt"], "evaluate --selector-top: legacy torch, os.system")
+    crafted(EG2 + ["--extra", f"x={K2}evil.pth"], "evaluate --extra: a torch file named .pth")
+    crafted(EG2 + ["--extra", f"x={K2}evil.ckpt"], "evaluate --extra: a torch file named .ckpt")
+    crafted(EG2 + ["--policy", f"dexnet={K2}evil_planner.pt"], "evaluate grasp --policy: a planner-looking crafted file")
+    crafted(EG2 + ["--policy", f"graspnet_6dof={K2}evil_data_as.pt"], "evaluate --policy graspnet: SB3 zip, live data")
+    crafted(EP2 + ["--policy", f"bc={K2}evil_policy.pt"], "evaluate push --policy: a policy-looking crafted file")
+    crafted(EP2 + ["--policy", f"rl={K2}evil_data.zip"], "evaluate push --policy: SB3 zip whose data JSON pickles")
+    crafted(EP2 + ["--policy", f"rl={K2}evil_rl.pt"], "evaluate push --policy: an RL-looking crafted file")
+    crafted(EP2 + ["--policy", f"x={K2}open_p2.pkl"], "evaluate push --policy: protocol-2 .pkl calling open")
+    crafted(EG2 + ["--meshes", K2 + "evil.stl"], "evaluate --meshes: a pickle named .stl")
+    crafted(EG2 + ["--labels", K2 + "pd_raw"], "evaluate --labels: crafted planner data")
+    add("abbreviation", EG2 + ["--abstain", "0.5"], "--abstain for --abstain-below")
+    add("abbreviation", EG2 + ["--proto", "front"], "--proto for --protocols")
+    add("abbreviation", EG2 + ["--policies"], "--policies for --policies-only")
+    add("abbreviation", EG2 + ["--train", L], "--train for --train-labels")
+    add("abbreviation", EG2[:-6] + ["--video", "0", "--selector", SG], "--video for --videos")
+    add("unknown-flag", EG2 + ["--selector_2d", SG], "underscore for dash in a flag")
+    add("unknown-flag", EG2 + ["--epochs", "3"], "train's --epochs")
+
+    # -- dataset --------------------------------------------------------------------------------
+    for d, cat, why in (("labels_noobs", "corrupt-file", "no observations.h5"),
+                        ("labels_emptyman", "corrupt-file", "an empty manifest"),
+                        ("labels_badconfigs", "corrupt-file", "a cut configs.jsonl"),
+                        ("labels_nojournal", "corrupt-file", "no journal and no labels"),
+                        (LOOP, "missing-file", "a symlink to itself"), (DANGLING, "missing-file", "a dangling symlink"),
+                        (SYM_EVAL, "wrong-kind", "a symlink to an evaluation"), ("meshes", "wrong-kind", "a mesh folder"),
+                        (f"{L}/observations.h5", "file-for-dir", "a dataset's observations.h5"),
+                        ("labels ", "missing-file", "a trailing space")):
+        add(cat, ["dataset", "info", d], why)
+    crafted(["dataset", "info", K2 + "demos_raw"], "dataset info: crafted demonstrations")
+    crafted(["dataset", "info", K2 + "pd_obj"], "dataset info: crafted planner data")
+    add("unknown-flag", ["dataset", "info", L, "labels_noobs"], "two directories")
+    add("abbreviation", ["dataset", "inf", L], "inf for info")
+    add("unknown-flag", ["dataset", "--json", "info", L], "--json before the action")
+    add("missing-arg", ["dataset", "info", "--json"], "--json and no directory")
+
+    # -- physics-facts --------------------------------------------------------------------------
+    add("unknown-flag", ["physics-facts", "--out", "facts.json"], "an --out it does not have")
+    add("abbreviation", ["physics-facts", "--j"], "--j for --json")
+    add("unknown-flag", ["physics-facts", "--JSON"], "--JSON in capitals")
+    add("unknown-flag", ["physics-facts", "json"], "json without dashes")
+    add("unknown-flag", ["physics-facts", "--task", "grasp"], "a --task it does not have")
+
+    # -- bench ----------------------------------------------------------------------------------
+    add("out-of-range", ["bench", "sim", "--steps", "10000001"], "steps one past the cap")
+    add("wrong-type", ["bench", "sim", "--steps", "150.0"], "steps in float notation")
+    add("empty", ["bench", "sim", "--steps", ""], "empty steps")
+    add("no-effect", ["bench", "transport", "--steps", "300"], "--steps for transport")
+    add("no-effect", ["bench", "selector", "--steps", "3000"], "--steps (its default) for selector")
+    add("unknown-flag", ["bench", "sim", "collect"], "two benchmarks")
+    add("wrong-value", ["bench", "simulation"], "simulation for sim")
+    add("missing-arg", ["bench", "--steps", "500"], "--steps and no benchmark")
+    add("abbreviation", ["bench", "sim", "--step", "200"], "--step for --steps")
+
+    # -- '.' and '..' as paths, from inside other directories (cwd) -------------------------------
+    add("out-other", ["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--out", "."],
+        "--out . in a foreign unicode dir", cwd=SPACE)
+    add("out-other", ["demos", "--task", "push", "--limit", "1", "--out", "."], "--out . in an evaluation", cwd=EVD)
+    add("out-other", ["train-planner", "--kind", "dexnet", "--out", "../p.pt", "--data", "."],
+        "--data . in a foreign dir", cwd="foreign")
+    add("out-other", ["evaluate", "--task", "grasp", "--selector", f"../{SG}", "--limit", "1", "--out", "."],
+        "--out . in a label dataset", cwd=L)
+    add("out-other", ["demo", "--task", "grasp", "--out", "..", "--objects", "1"], "--out .. (the sandbox)", cwd="empty ü dir")
+    add("out-inside", ["render", "--out", "./x.png"], "--out ./x.png in demonstrations", cwd=DEMOS)
+    add("out-inside", ["train", "--task", "grasp", "--data", ".", "--out", "./x.pt"], "--out in its own --data", cwd=L)
+    add("wrong-kind", ["evaluate", "--task", "grasp", "--selector", "box copy ü.stl", "--limit", "1", "--out", "../e2"],
+        "a unicode mesh as --selector", cwd=SPACE)
+    add("out-bad", ["render", "--out", "a file.txt"], "--out an existing foreign .txt", cwd=SPACE)
+    return out
+
+
+CASE_SETS = {"default": cases, "fresh": cases_fresh}
+
+# ---------------------------------------------------------------------------------------------
 # Running a case
 # ---------------------------------------------------------------------------------------------
 
@@ -1050,15 +1924,21 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=20.0, help="seconds per case (default 20)")
     ap.add_argument("--keep", help="build the sandbox here and keep it (default: a temp dir, removed)")
     ap.add_argument("--list", action="store_true", help="list the cases and exit")
+    ap.add_argument("--set", choices=tuple(CASE_SETS), default="default",
+                    help="which cases: default (the set issue 44's findings were mended by) or fresh (new bad inputs "
+                         "written afterwards, the honest figure; its sandbox adds build_fresh_inputs)")
     opts = ap.parse_args()
+    fresh = opts.set != "default"
     if opts.list:
-        for i, c in enumerate(cases()):
+        for i, c in enumerate(CASE_SETS[opts.set]()):
             print(f"{i:3d} {c['category']:13s} {' '.join(c['args'])}  # {c['why']}" + (f" (cwd {c['cwd']})" if c["cwd"] else ""))
         return 0
 
     base = Path(opts.keep).resolve() if opts.keep else Path(tempfile.mkdtemp(prefix="vglb-battery-"))
     base.mkdir(parents=True, exist_ok=True)
-    pristine, box, markers, scratch, cache = (base / n for n in ("pristine", "box", "markers", "scratch", "cache"))
+    pristine, box, markers, scratch, cache = (base / n for n in ("pristine_fresh" if fresh else "pristine", "box",
+                                                                 "markers", "scratch", "cache"))
+    notes_file = base / ("build_notes_fresh.json" if fresh else "build_notes.json")
     for d in (markers, scratch):
         d.mkdir(exist_ok=True)
     if not cache.exists():  # a cache of its own, seeded with the robot's built assets (not judged)
@@ -1076,8 +1956,8 @@ def main() -> int:
         if pid == 0:
             code = 0
             try:
-                notes_child = build_sandbox(pristine, markers)
-                (base / "build_notes.json").write_text(json.dumps(notes_child))
+                notes_child = build_sandbox(pristine, markers, fresh=fresh)
+                notes_file.write_text(json.dumps(notes_child))
             except BaseException:
                 traceback.print_exc()
                 code = 1
@@ -1086,10 +1966,10 @@ def main() -> int:
         if os.waitstatus_to_exitcode(status) != 0:
             print("battery: building the sandbox failed", file=sys.stderr)
             return 1
-    if (base / "build_notes.json").exists():
-        notes = json.loads((base / "build_notes.json").read_text())
-    print(f"sandbox {base} ready in {time.time() - t_start:.0f} s; crafted files live: {notes.get('crafted_files_live')}",
-          flush=True)
+    if notes_file.exists():
+        notes = json.loads(notes_file.read_text())
+    print(f"sandbox {base} ready in {time.time() - t_start:.0f} s; crafted files live: {notes.get('crafted_files_live')}"
+          + (f"; fresh crafted files live: {notes.get('fresh_crafted_files_live')}" if fresh else ""), flush=True)
 
     # import vglb once, and warm what most cases read, before forking the cases
     import importlib
@@ -1102,7 +1982,7 @@ def main() -> int:
                  "vglb.selector.checkpoint", "vglb.baselines.bc", "vglb.baselines.imitation", "vglb.baselines.rl",
                  "vglb.baselines.planner_train", "vglb.baselines.planners", "vglb.baselines.policies",
                  "vglb.labels.dataset", "vglb.labels.collect", "vglb.objects.user_meshes", "vglb.objects.mesh_import",
-                 "vglb.evaluation.bench", "vglb.sim.physics", "vglb.behaviors.push_train"):
+                 "vglb.evaluation.bench", "vglb.sim.physics", "vglb.behaviors.push_train", "vglb.baselines.gqcnn"):
         try:
             importlib.import_module(name)
         except Exception as err:  # a module being edited right now: the cases will show it
@@ -1111,7 +1991,7 @@ def main() -> int:
     for task, split in (("grasp", "test"), ("grasp", "train"), ("push", "test"), ("push", "train"),
                         ("transport", "test"), ("transport", "train")):
         catalogue(task, split)
-    all_cases = cases()  # after the import: a few flag names are looked up in the parser
+    all_cases = CASE_SETS[opts.set]()  # after the import: a few flag names are looked up in the parser
     if opts.only:
         all_cases = [c for c in all_cases if opts.only in " ".join(c["args"])]
     models = REPO / "vglb" / "models"
@@ -1136,7 +2016,7 @@ def main() -> int:
         r = run_case(case, box, scratch, opts.timeout)
         after = tree(box)
         changes = diff(before, after)
-        found = [m for m in MARKERS if (markers / m).exists()]
+        found = [m for m in MARKERS + FRESH_MARKERS if (markers / m).exists()]
         models_now = stat_tree(models)
         models_changed = models_now != models_before
         rec = {"id": i, "category": case["category"], "command": (case["args"] or ["(none)"])[0], "args": case["args"],
@@ -1185,11 +2065,15 @@ def main() -> int:
             print(f"    stderr: {r['stderr'][:300]!r}")
     if opts.json:
         Path(opts.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(opts.json).write_text(json.dumps({
-            "passed": passed, "failed": failed, "cases": len(records),
-            "pass_rate": round(passed / max(len(records), 1), 4), "per_command": by_cmd, "per_category": by_cat,
-            "sandbox_notes": notes, "timeout_s": opts.timeout, "python": sys.version.split()[0],
-            "records": records}, indent=1, ensure_ascii=False))
+        summary = {"passed": passed, "failed": failed, "cases": len(records),
+                   "pass_rate": round(passed / max(len(records), 1), 4), "per_command": by_cmd, "per_category": by_cat,
+                   "sandbox_notes": notes, "timeout_s": opts.timeout, "python": sys.version.split()[0]}
+        if fresh:
+            summary = {"set": opts.set, **summary}
+        text = json.dumps({**summary, "records": records}, indent=1, ensure_ascii=False)
+        if fresh and len(text) > 300_000:  # compact past ~300 KB
+            text = json.dumps({**summary, "records": records}, ensure_ascii=False)
+        Path(opts.json).write_text(text)
         print(f"\nwrote {opts.json}")
     if not opts.keep:
         restore_perm = [os.path.join(dp, d) for dp, ds, _ in os.walk(base) for d in ds]

@@ -185,10 +185,14 @@ def _read_demo(f: Path, view_index: int, images: bool) -> dict:
             d["config_id"] = json.loads(str(z["meta"]))["config_id"]
             if images:
                 d["rgb"], d["depth_mm"] = z["rgb"][:, view_index], z["depth_mm"][:, view_index]
-            return d
     except Exception as err:  # truncated, or not one of ours: name the file
         raise VglbError(f"{f} is not a readable demonstration ({type(err).__name__}: {err}); delete it and run "
                         "'vglb demos' again to redo it") from err
+    steps = {k: len(d[k]) for k in ("inputs", "labels", "phases", "objects")}  # one row per control step
+    if len(set(steps.values())) != 1:
+        raise VglbError(f"{f} is not a demonstration: its arrays have different lengths ({steps}); delete it and "
+                        "run 'vglb demos' again to redo it")
+    return d
 
 
 def _image_cache(directory: Path, files: list[Path], view: str) -> tuple:

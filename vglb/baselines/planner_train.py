@@ -137,10 +137,20 @@ def _collect(fn, stage: Path, configs: list[Config], extra: dict, runner: Runner
     bar.close()
 
 
+def _read_stage(path: Path) -> dict:
+    """One config's labelled grasps (an .npz that _collect wrote), or a VglbError naming the file."""
+    try:
+        with np.load(path) as z:  # allow_pickle stays False: a pickled array is refused, never run
+            return {k: z[k] for k in z.files}
+    except Exception as err:
+        raise VglbError(f"{path} is not readable planner data ({type(err).__name__}); delete it and run the same "
+                        "command again to redo it") from err
+
+
 def _load(stage: Path, configs: list[Config], label: str) -> tuple:
     crops, tips, y, group = [], [], [], []
     for i, c in enumerate(configs):
-        d = np.load(stage / f"{c.id}.npz")
+        d = _read_stage(stage / f"{c.id}.npz")
         if len(d["grasps"]):
             crops.append(d["crops"]), tips.append(d["tips"]), y.append(d[label]), group.append(np.full(len(d["tips"]), i))
     return (np.concatenate(crops).astype(np.float32), np.concatenate(tips).astype(np.float32),
@@ -310,7 +320,7 @@ def _train_graspnet(job: PlannerJob) -> dict:
     clouds, owner, rows = [], [], []  # rows: (cloud index, R, t, robust); each round's poses with its own views' cloud
     for k, c in enumerate(configs):
         for stage in stages:
-            d = np.load(stage / f"{c.id}.npz")
+            d = _read_stage(stage / f"{c.id}.npz")
             if len(d["q"]):
                 rows += [(len(clouds), R, t, q >= N.ROBUST) for R, t, q in zip(d["R"], d["t"], d["q"])]
                 clouds.append(d["cloud"])

@@ -62,6 +62,9 @@ def behaviors_of(task: str, spec: str | None) -> tuple | None:
     names = tuple(n.strip() for n in spec.split(",") if n.strip())
     if not names:
         raise VglbError("--behaviors names no behavior")
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise VglbError(f"--behaviors names {twice[0]} twice")
     return names
 
 

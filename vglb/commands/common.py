@@ -46,9 +46,13 @@ def refuse_given(args, flags, why: str) -> None:
 
 
 def check_shared_flags(args) -> None:
-    """Refuse the flags of add_meshes and add_runner that would have no effect (vglb.cli runs this
-    before any command): a mesh flag without --meshes; --workers with --address, or --address
+    """Refuse (vglb.cli runs this before any command) an option given an empty value, and the
+    flags of add_meshes and add_runner that would have no effect: a mesh flag without --meshes; --workers with --address, or --address
     without --backend ray (vglb.jobs.Runner)."""
+    for flag in sorted(args.given_flags):  # an empty path or name would pass for "not given"
+        value = getattr(args, flag[2:].replace("-", "_"), None)
+        if any(isinstance(v, str) and not v.strip() for v in (value if isinstance(value, list) else [value])):
+            raise VglbError(f"{flag} must not be empty")
     if getattr(args, "meshes", "") is None:
         refuse_given(args, MESH_FLAGS, "is for --meshes")
     if hasattr(args, "backend"):

@@ -212,7 +212,11 @@ class CollectJob(CollectSettings):
         check_int("image size", self.image_size, 16, 1024)
         if self.behaviors is not None:
             object.__setattr__(self, "behaviors", tuple(self.behaviors))
-        if self.reuse is not None and Path(self.reuse).resolve() == Path(self.out).resolve():
+        try:
+            same = self.reuse is not None and Path(self.reuse).resolve() == Path(self.out).resolve()
+        except (OSError, RuntimeError) as err:  # a symlink loop
+            raise VglbError(f"--reuse {self.reuse} or --out {self.out} cannot be resolved ({err})") from None
+        if same:
             raise VglbError(f"--reuse {self.reuse} is the collection itself; give the earlier collection's directory")
 
 

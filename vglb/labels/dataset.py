@@ -25,7 +25,8 @@ columns, is still read):
                        each of the A datasets its attribute "of" lists (all of the above; a file
                        written before it has none and is still read, `info` saying so)
     journal.sqlite     the collection's journal (resume and audit); shards/ while collecting
-    collect.lock       held (flock) by the collection running in the directory, if any
+    (the directory itself is flock'ed by the collection running in it, if any; a collect.lock
+    file beside these is an older vglb's lock, ignored)
 
 success_rate = successes / repeats: with the early stop (no rollout after the second failure)
 the rollouts not run count as failures, as in the paper. A success label is success_rate >=
@@ -60,7 +61,7 @@ READABLE_VERSIONS = (1, 2)  # 1: before the per-rollout physics (no physics, art
 COLUMNS = ("config_id", "behavior", "successes", "rollouts", "success_rate", "reasons", "seeds", "steps", "physics",
            "artefacts")
 MANIFEST, CONFIGS, LABELS, OBSERVATIONS = "manifest.json", "configs.jsonl", "labels.parquet", "observations.h5"
-JOURNAL, SHARDS, LOCK = "journal.sqlite", "shards", "collect.lock"
+JOURNAL, SHARDS, OLD_LOCK = "journal.sqlite", "shards", "collect.lock"
 SUCCESS_THRESHOLD = 0.8
 # Fields that must agree for a second run to continue a collection.
 _IDENTITY = ("format", "schema_version", "world", "task", "split", "repeats", "early_stop_failures",
@@ -124,7 +125,7 @@ def prepare_dir(out: Path, manifest: dict, configs: list | None = None) -> None:
     if out.exists() and not out.is_dir():
         raise VglbError(f"{out} exists and is not a directory")
     entries = {p.name for p in out.iterdir()} if out.is_dir() else set()
-    entries = {n for n in entries if n != LOCK and not _TEMP.fullmatch(n)}  # a killed start's leftovers
+    entries = {n for n in entries if n != OLD_LOCK and not _TEMP.fullmatch(n)}  # a killed start's leftovers
     # A start killed between configs.jsonl and manifest.json left only the configs it wrote.
     if entries and not (entries == {CONFIGS} and _read_text(out / CONFIGS) == _configs_text(manifest, configs)):
         old = read_manifest(out)  # refuses foreign or corrupted directories
@@ -175,7 +176,7 @@ def read_configs(out: Path, manifest: dict) -> list[dict]:
 
 def collection_lock(out: Path):
     """Hold `out`'s lock for the duration of a collection: a second one is refused (vglb.paths.output_lock)."""
-    return output_lock(out, "collection", name=LOCK)
+    return output_lock(out, "collection")
 
 
 def remove_temps(out: Path) -> list[Path]:

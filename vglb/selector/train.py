@@ -115,6 +115,8 @@ class TrainJob(TrainSettings):
         for name, path in [("--data", d) for d in data] + [("--test-data", self.test_data)]:
             if path is not None:
                 read_manifest(path)  # a clear error now, not after training
+        if self.test_data is not None:
+            check_test_data(self.test_data, self.task)
 
     def behavior_names(self) -> list[str]:
         names = behavior_names(self.task)
@@ -226,6 +228,19 @@ def train(job: TrainJob, log=print) -> dict:
         save_checkpoint(out, model, names, history, args, state_dict=best_state)
     return {"history": history, "train_configs": len(train_idx), "val_configs": len(val_idx), "model": model,
             "behaviors": names, "best_fixed": best_fixed}
+
+
+def check_test_data(data_dir, task: str) -> None:
+    """--test-data as offline_test will read it, checked before any training: finalised labels
+    of `task` whose observations can be read."""
+    data = LabelDataset(data_dir)
+    if data.manifest["task"] != task:
+        raise VglbError(f"--test-data {data_dir} labels {data.manifest['task']}, not {task}")
+    unknown = [n for n in data.behaviors if n not in behavior_names(task)]
+    if unknown:
+        raise VglbError(f"--test-data {data_dir} labels behaviors the {task} library does not have: {unknown[:3]}")
+    if len(data):
+        data[0]  # its observations open and read (a damaged file names itself)
 
 
 def offline_test(model: SelectorBase, behaviors: list[str], data_dir, seed: int = 0, views: tuple = (2, 5)) -> dict:
