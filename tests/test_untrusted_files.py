@@ -383,3 +383,22 @@ def test_the_converter_refuses_what_is_not_an_sb3_zip(tmp_path, capsys):
     assert "not a stable-baselines3 model zip" in capsys.readouterr().err
     assert convert([str(tmp_path / "missing.zip")]) == 2
     assert "not found" in capsys.readouterr().err
+
+
+def test_planted_planner_data_is_refused_and_runs_nothing(crafted, capsys):
+    """train-planner --data: a stage file that is a pickle (named as the config's .npz) is
+    refused with one line naming it, nothing run, and the folder left as it was."""
+    from vglb.objects.catalogue import catalogue
+
+    marker, files = crafted
+    data = Path("pdata")
+    (data / "analytic").mkdir(parents=True)
+    planted = data / "analytic" / f"{catalogue('grasp', 'train-xl')[0].id}.npz"
+    planted.write_bytes(files["pkl"].read_bytes())
+    before = sorted(p.name for p in data.rglob("*"))
+    code = main(["train-planner", "--kind", "dexnet", "--out", "planner.pt", "--data", str(data), "--workers", "1",
+                 "--splits", "train-xl:1", "--epochs", "1", "--finetune-epochs", "0"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and str(planted) in err, err
+    assert not marker.exists() and not Path("planner.pt").exists()
+    assert sorted(p.name for p in data.rglob("*")) == before

@@ -128,7 +128,8 @@ def executed_config(job: dict) -> dict:
 def _collect(fn, stage: Path, configs: list[Config], extra: dict, runner: Runner, what: str) -> None:
     stage.mkdir(parents=True, exist_ok=True)
     jobs = [{"config": c.to_dict(), **extra} for c in configs if not (stage / f"{c.id}.npz").exists()]
-    bar = tqdm(total=len(configs), initial=len(configs) - len(jobs), unit="config", desc=what, dynamic_ncols=True)
+    bar = tqdm(total=len(configs), initial=len(configs) - len(jobs), unit="config", desc=what, dynamic_ncols=True,
+               disable=not jobs)  # nothing to run: no bar
     for result in runner.map(fn, jobs):
         with atomic_path(stage / f"{result['config_id']}.npz") as tmp:
             with open(tmp, "wb") as f:
