@@ -58,6 +58,12 @@ def world(tmp_path_factory):
     (root / "junk.pt").write_bytes(b"not a checkpoint")
     shutil.copy(Path(pretrained_selector("grasp")).parent / "bc_push.pt", root / "policy.pt")
     (root / "other.json").write_text(json.dumps({"some": "other json"}))
+    from vglb.paths import read_checkpoint, write_checkpoint
+    policy = read_checkpoint(root / "policy.pt", "vglb push policy")  # a policy relabelled as a selector, digest valid
+    write_checkpoint(root / "forged_sel.pt", {**policy, "format": "vglb-selector", "version": 1})
+    shutil.copytree(root / "labels", root / "labels_w9")
+    manifest = json.loads((root / "labels_w9" / "manifest.json").read_text())
+    (root / "labels_w9" / "manifest.json").write_text(json.dumps({**manifest, "world": 9}))
     (root / "old_demos").mkdir()
     (root / "old_demos" / "demos.json").write_text(json.dumps({"format": "vglb-demos", "noise": 0.02}))
     return root
@@ -206,8 +212,17 @@ CASES = [
     (["demo", "--task", "grasp", "--out", "", "--objects", "1"], "--out must not be empty"),
     (TR + ["--add-to", " "], "--add-to must not be empty"),
     (EV[:-2] + ["--out", "e2", "--extra", ""], "--extra must not be empty"),
-    (["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--out", "c2", "--behaviors", "g09_top_centre_el90_yaw0_d23,g09_top_centre_el90_yaw0_d23"], "twice"),
+    (["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--out", "c2", "--behaviors",
+      f"{BEHAVIOR},{BEHAVIOR}"], "twice"),
     (["train-behavior", "--task", "push", "--subset", "can", "--learner", "rl", "--out", "foreign"], "not a directory"),
+    # found by the battery's holdout set
+    (["objects", "--task", "grasp", "--split", "test", "--split", "train"], "--split is given 2 times"),
+    (TR[:-2] + ["--out", "a.pt", "--out", "b.pt"], "--out is given 2 times"),
+    (TR + ["--add-to", "forged_sel.pt"], "no selector config"),
+    (["train-policy", "--task", "push", "--kind", "dagger", "--selector", S, "--out", "p.pt", "--hidden", "99999,32"],
+     "--hidden"),
+    (["train", "--task", "grasp", "--data", "labels_w9", "--out", "new.pt"], "labels of world 9"),
+    (TR + ["--test-data", "labels_w9"], "labels of world 9"),
 ]
 
 

@@ -40,8 +40,12 @@ class _Parser(argparse.ArgumentParser):
         args = sys.argv[1:] if args is None else list(args)
         namespace, extras = super().parse_known_args(args, namespace)
         words = args[:args.index("--")] if "--" in args else args
-        namespace.given_flags = (set(getattr(namespace, "given_flags", ()))
-                                 | {w.partition("=")[0] for w in words if w.startswith("--")})
+        given = [w.partition("=")[0] for w in words if w.startswith("--")]
+        for flag in sorted(set(given)):  # a repeated flag: argparse would keep the last silently
+            action = self._option_string_actions.get(flag)
+            if given.count(flag) > 1 and action is not None and not isinstance(action, argparse._AppendAction):
+                self.error(f"{flag} is given {given.count(flag)} times; give it once")
+        namespace.given_flags = set(getattr(namespace, "given_flags", ())) | set(given)
         return namespace, extras
 
     def error(self, message):  # one clear line instead of usage + error

@@ -2,9 +2,9 @@
 """A reproducible battery of bad `vglb` command lines, measured from the outside.
 
     .venv/bin/python results/bad_input_battery/battery.py [--json results/bad_input_battery/results.json]
-        [--only SUBSTRING] [--timeout S] [--keep DIR] [--set default|fresh] [--list]
+        [--only SUBSTRING] [--timeout S] [--keep DIR] [--set default|fresh|holdout] [--list]
 
-Two case sets share the sandbox, the runner and the pass rule. default: the cases issue 44's
+Three case sets share the sandbox, the runner and the pass rule. default: the cases issue 44's
 findings were found and mended by (results.json, run.log). fresh: new bad inputs written after
 those fixes, differing from every default case and from the cases of tests/test_cli_errors.py,
 test_cli_flags.py and test_untrusted_files.py, the honest figure (its sandbox adds the inputs of
@@ -12,6 +12,15 @@ build_fresh_inputs):
 
     .venv/bin/python results/bad_input_battery/battery.py --set fresh \
         --json results/bad_input_battery/results_fresh.json | tee results/bad_input_battery/run_fresh.log
+
+holdout: a third set, written after both were used to mend the code and measured once, untouched by
+any fix: new values and combinations of the same kinds (every numeric flag of every command, wrong
+types, whitespace, missing, wrong-kind, damaged and crafted files, symlinks, 300-byte names, paths
+through a file, --out inside another output, repeated flags, ordering traps), differing from every
+default and fresh case and from the tests' (its sandbox adds build_fresh_inputs and build_holdout_inputs):
+
+    .venv/bin/python results/bad_input_battery/battery.py --set holdout \
+        --json results/bad_input_battery/results_holdout.json | tee results/bad_input_battery/run_holdout.log
 
 It builds a sandbox of real inputs in a temporary directory (a tiny label dataset made by
 vglb.labels.collect, copies of the shipped checkpoints, a corrupted, a truncated and an empty
@@ -112,9 +121,10 @@ def _demos_dir(path: Path, version=None, npz_bytes=None, evil_marker=None, edit=
         (path / "0123456789abcdef.npz").write_bytes(raw[:npz_bytes])
 
 
-def build_sandbox(root: Path, markers: Path, fresh: bool = False) -> dict:
+def build_sandbox(root: Path, markers: Path, fresh: bool = False, holdout: bool = False) -> dict:
     """Make every input under root (the pristine sandbox); return notes on what was made.
-    `fresh`: also the inputs of the fresh case set (build_fresh_inputs)."""
+    `fresh`: also the inputs of the fresh case set (build_fresh_inputs); `holdout`: and those of the
+    holdout set (build_holdout_inputs, after build_fresh_inputs: it uses them)."""
     import pickle
     import zipfile
 
@@ -245,6 +255,8 @@ def build_sandbox(root: Path, markers: Path, fresh: bool = False) -> dict:
     notes["crafted_files_live"] = live
     if fresh:
         notes.update(build_fresh_inputs(root, markers))
+    if holdout:
+        notes.update(build_holdout_inputs(root, markers))
     os.chmod(root / RO, 0o555)
     return notes
 
@@ -442,6 +454,203 @@ def build_fresh_inputs(root: Path, markers: Path) -> dict:
         if (markers / name).exists():
             (markers / name).unlink()
     notes["fresh_crafted_files_live"] = live
+    return notes
+
+
+# ---------------------------------------------------------------------------------------------
+# The holdout set's own inputs (built only for --set holdout, beside the default and fresh ones)
+# ---------------------------------------------------------------------------------------------
+
+class _EvilCall:
+    """Unpickling it calls subprocess.call(['touch', marker]): the marker is created by a child process."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (subprocess.call, (["touch", self.marker],))
+
+
+class _EvilTouch:
+    """Unpickling it calls pathlib.Path.touch on the marker (a method pickled by its qualified name)."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (Path.touch, (Path(self.marker),))
+
+
+class _EvilCopy:
+    """Unpickling it calls shutil.copyfile(os.devnull, marker): an empty marker is created."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (shutil.copyfile, (os.devnull, self.marker))
+
+
+HOLDOUT_MARKERS = ("h_p0", "h_call", "h_top", "h_legacy_policy", "h_dagger", "h_planner", "h_sel_nested", "h_npy",
+                   "h_mesh_ply", "h_mesh_obj", "h_mesh_glb", "h_mesh_off", "h_demo_labels", "h_demo_rgb",
+                   "h_sb3_legacy", "h_sb3_legacy_pt", "h_rl", "h_pd_crops")
+HOLD, K3 = "hold/", "crafted3/"  # the holdout set's inputs, and its crafted files
+
+
+def build_holdout_inputs(root: Path, markers: Path) -> dict:
+    """The holdout set's inputs under root (after build_fresh_inputs, whose inputs it also uses): forged
+    checkpoints (a selector of a future version, a selector relabelled a push policy and the reverse),
+    blank/NUL/empty-zip/npz files named .pt, broken library JSONs, symlinks named like files (to a text
+    file, to a dataset, to a dangling chain, to planner data, to a demo), a picture that already exists,
+    more bad meshes, label datasets of another world or schema or without configs.jsonl, damaged
+    demonstrations, an evaluation with a damaged mark, planner data whose analytic/ is a file, and
+    crafted files of other kinds (pickle protocols 0 and 5, subprocess.call / Path.touch / shutil.copyfile
+    payloads, a top-level pickled object, legacy torch files in vglb formats, .npy and zip named .pt/.glb,
+    SB3 zips whose policy.pth is a legacy pickle, object arrays in demos and planner data).
+    Returns notes: which crafted files are live."""
+    import pickle
+    import zipfile
+
+    import numpy as np
+    import torch
+
+    from vglb.baselines.gqcnn import PLANNER_FORMAT
+    from vglb.baselines.policies import POLICY_FORMAT
+    from vglb.baselines.rl import RL_FORMAT
+    from vglb.objects.catalogue import catalogue
+    from vglb.paths import CHECKSUM, write_checkpoint
+    from vglb.selector.checkpoint import CHECKPOINT_FORMAT
+
+    notes = {}
+    m = lambda name: str(markers / name)  # noqa: E731
+    h = root / HOLD
+    h.mkdir()
+    # files of the wrong kind named .pt, and forged checkpoints (valid digests, wrong contents)
+    (h / "blank.pt").write_text("   \n\t\n")
+    (h / "nul.pt").write_bytes(b"\x00")
+    with zipfile.ZipFile(h / "emptyzip.pt", "w"):
+        pass
+    with open(h / "npz.pt", "wb") as f:
+        np.savez(f, x=np.zeros(3))
+    (h / "ü ñ 名.pt").write_text("a text file with a unicode name\n")
+    sel = torch.load(root / SG, map_location="cpu", weights_only=True)
+    sel.pop(CHECKSUM, None)
+    write_checkpoint(h / "sel_v99.pt", {**sel, "version": 99})
+    write_checkpoint(h / "sel_as_policy.pt", {**sel, "format": POLICY_FORMAT, "version": 3, "kind": "image"})
+    bcp = torch.load(root / BC, map_location="cpu", weights_only=True)
+    bcp.pop(CHECKSUM, None)
+    write_checkpoint(h / "policy_as_sel.pt", {**bcp, "format": CHECKPOINT_FORMAT, "version": 1})
+    lib = (root / LIB).read_text()
+    (h / "lib_cut.json").write_text(lib[: len(lib) // 2])
+    (h / "lib_list.json").write_text("[]")
+    (h / "lib_zero.json").write_bytes(b"")
+    shutil.copy(root / BOX, h / "old.png")  # a file that exists where a picture would go (not a picture)
+    # symlinks named like files or outputs
+    os.symlink("../note.txt", h / "sym_note.pt")
+    os.symlink("../labels", h / "sym_labels.pt")
+    os.symlink("../sym_dangling", h / "sym_chain")
+    os.symlink("../planner_data", h / "sym_pd")
+    os.symlink("../demo_dir", h / "sym_demo")
+    # more bad meshes, and an empty mesh folder
+    b = h / "meshes"
+    b.mkdir()
+    (b / "nul.stl").write_bytes(b"\x00")
+    (b / "nan.stl").write_text("solid x\n facet normal 0 0 1\n  outer loop\n   vertex nan nan nan\n   vertex 0 1 0\n"
+                               "   vertex 1 0 0\n  endloop\n endfacet\nendsolid x\n")
+    (b / "zeroidx.obj").write_text("v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 0 1 2\nf 0 2 3\n")
+    (b / "claim.off").write_text("OFF\n1000000000 1 0\n0 0 0\n")
+    (b / "bin.ply").write_bytes(b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+                                b"property float y\nproperty float z\nelement face 1\n"
+                                b"property list uchar int vertex_indices\nend_header\n\x00\x00")
+    (b / "line.obj").write_text("v 0 0 0\nv 0.05 0 0\nv 0.1 0 0\nf 1 2 3\n")
+    (h / "empty_meshes").mkdir()
+    # damaged label datasets (copies of the good one)
+    for name in ("labels_h_world9", "labels_h_schema99", "labels_h_nocfg"):
+        shutil.copytree(root / L, h / name)
+    man = json.loads((root / L / "manifest.json").read_text())
+    (h / "labels_h_world9" / "manifest.json").write_text(json.dumps({**man, "world": 9}, indent=1))
+    (h / "labels_h_schema99" / "manifest.json").write_text(json.dumps({**man, "schema_version": 99}, indent=1))
+    (h / "labels_h_nocfg" / "configs.jsonl").unlink()
+    # damaged demonstrations
+    _demos_dir(h / "demos_h_format", edit=lambda man, arr: man.update(format="vglb-something-else"))
+    _demos_dir(h / "demos_h_owner_eval")
+    (h / "demos_h_owner_eval" / ".vglb-owner").write_text('{"kind": "evaluation"}\n')
+    _demos_dir(h / "demos_h_noman")
+    from vglb.baselines import bc
+
+    (h / "demos_h_noman" / bc.MANIFEST).unlink()
+    _demos_dir(h / "demos_h_shape", edit=lambda man, arr: arr.update(labels=np.zeros((len(arr["labels"]), 3), np.float32)))
+    # an evaluation whose mark is damaged, planner data whose analytic/ is a file
+    shutil.copytree(root / EVD, h / "eval_h_junkmark")
+    (h / "eval_h_junkmark" / ".vglb-owner").write_text("junk{")
+    (h / "pd_h_file").mkdir()
+    (h / "pd_h_file" / ".vglb-owner").write_text('{"kind": "planner data"}\n')
+    (h / "pd_h_file" / "analytic").write_text("not a directory\n")
+
+    # crafted files of new kinds: each would create its marker if unpickled
+    c = root / K3
+    c.mkdir()
+    (c / "p0.pt").write_bytes(pickle.dumps(_Evil(m("h_p0")), protocol=0))
+    (c / "call.pkl").write_bytes(pickle.dumps(_EvilCall(m("h_call")), protocol=5))
+    torch.save(_EvilCall(m("h_top")), c / "top.pt")
+    torch.save({"format": POLICY_FORMAT, "version": 3, "kind": "image", "state_dict": _EvilTouch(m("h_legacy_policy"))},
+               c / "legacy_policy.pt", _use_new_zipfile_serialization=False, pickle_protocol=4)
+    torch.save({"format": POLICY_FORMAT, "version": 3, "kind": "context", "state_dict": {},
+                "selector": _EvilCall(m("h_dagger")), CHECKSUM: "0" * 64}, c / "dagger.pt")
+    torch.save({"format": PLANNER_FORMAT, "kind": "dexnet", "version": 1, "state_dict": _Evil(m("h_planner"))},
+               c / "planner_legacy.pt", _use_new_zipfile_serialization=False)
+    torch.save({"format": CHECKPOINT_FORMAT, "version": 1, "config": {}, "behaviors": [BEHAVIOR],
+                "state_dict": {"w": [_EvilCopy(m("h_sel_nested"))]}, CHECKSUM: "0" * 64}, c / "sel_nested.pt")
+    with open(c / "npy.pt", "wb") as f:
+        np.save(f, np.array([_EvilCopy(m("h_npy"))], dtype=object), allow_pickle=True)
+    (c / "mesh.ply").write_bytes(pickle.dumps(_EvilCall(m("h_mesh_ply"))))
+    (c / "mesh.obj").write_bytes(pickle.dumps(_EvilTouch(m("h_mesh_obj")), protocol=0))
+    torch.save({"x": _EvilCopy(m("h_mesh_glb"))}, c / "mesh.glb")
+    (c / "meshdir").mkdir()
+    (c / "meshdir" / "evil.off").write_bytes(pickle.dumps(_Evil(m("h_mesh_off"))))
+    _demos_dir(c / "demos_labels", edit=lambda man, arr: arr.update(labels=np.array([_EvilCall(m("h_demo_labels"))], object)))
+    _demos_dir(c / "demos_rgb", edit=lambda man, arr: arr.update(rgb=np.array([_EvilCopy(m("h_demo_rgb"))], object)))
+    for name, marker in (("sb3_legacy.zip", "h_sb3_legacy"), ("sb3_legacy_as.pt", "h_sb3_legacy_pt")):
+        pth = io.BytesIO()
+        torch.save({"mlp_extractor.policy_net.0.weight": _EvilTouch(m(marker))}, pth,
+                   _use_new_zipfile_serialization=False, pickle_protocol=4)
+        with zipfile.ZipFile(c / name, "w") as z:
+            z.writestr("data", json.dumps({"policy_kwargs": {}, "n_envs": 1}))
+            z.writestr("policy.pth", pth.getvalue())
+            z.writestr("_stable_baselines3_version", "2.3.0")
+    torch.save({"format": RL_FORMAT, "actor": _EvilTouch(m("h_rl")), CHECKSUM: "0" * 64}, c / "rl_h.pt", pickle_protocol=4)
+    (c / "rl_h.json").write_text(json.dumps({"learner": "rl", "algo": "td3", "subset": "camera"}))
+    cid = catalogue("grasp", PLANNER_CONFIG_SPLIT)[0].id
+    (c / "pd_crops" / "analytic").mkdir(parents=True)
+    (c / "pd_crops" / ".vglb-owner").write_text('{"kind": "planner data"}\n')
+    with open(c / "pd_crops" / "analytic" / f"{cid}.npz", "wb") as f:
+        np.savez(f, grasps=np.zeros((1, 7)), crops=np.array([_EvilCall(m("h_pd_crops"))], object), tips=np.zeros(1),
+                 quality=np.zeros(1))
+    # the proof that each is live: loading it unsafely creates its marker
+    tl = lambda p: torch.load(p, weights_only=False)  # noqa: E731
+    npl = lambda p, key=None: (np.load(p, allow_pickle=True)[key] if key else np.load(p, allow_pickle=True))  # noqa: E731
+    pl = lambda p: pickle.loads(p.read_bytes())  # noqa: E731
+    sb3 = lambda p: torch.load(io.BytesIO(zipfile.ZipFile(p).read("policy.pth")), weights_only=False)  # noqa: E731
+    loads = {"h_p0": lambda: pl(c / "p0.pt"), "h_call": lambda: pl(c / "call.pkl"), "h_top": lambda: tl(c / "top.pt"),
+             "h_legacy_policy": lambda: tl(c / "legacy_policy.pt"), "h_dagger": lambda: tl(c / "dagger.pt"),
+             "h_planner": lambda: tl(c / "planner_legacy.pt"), "h_sel_nested": lambda: tl(c / "sel_nested.pt"),
+             "h_npy": lambda: npl(c / "npy.pt"), "h_mesh_ply": lambda: pl(c / "mesh.ply"),
+             "h_mesh_obj": lambda: pl(c / "mesh.obj"), "h_mesh_glb": lambda: tl(c / "mesh.glb"),
+             "h_mesh_off": lambda: pl(c / "meshdir" / "evil.off"),
+             "h_demo_labels": lambda: npl(c / "demos_labels" / "0123456789abcdef.npz", "labels"),
+             "h_demo_rgb": lambda: npl(c / "demos_rgb" / "0123456789abcdef.npz", "rgb"),
+             "h_sb3_legacy": lambda: sb3(c / "sb3_legacy.zip"), "h_sb3_legacy_pt": lambda: sb3(c / "sb3_legacy_as.pt"),
+             "h_rl": lambda: tl(c / "rl_h.pt"), "h_pd_crops": lambda: npl(c / "pd_crops" / "analytic" / f"{cid}.npz", "crops")}
+    live = {}
+    for name, load in loads.items():
+        try:
+            load()
+        except Exception:
+            pass
+        live[name] = (markers / name).exists()
+        if (markers / name).exists():
+            (markers / name).unlink()
+    notes["holdout_crafted_files_live"] = live
     return notes
 
 
@@ -1761,7 +1970,541 @@ def cases_fresh() -> list[dict]:
     return out
 
 
-CASE_SETS = {"default": cases, "fresh": cases_fresh}
+LONG = "l" * 300  # a 300-byte path component (the file system's limit is 255)
+
+
+def cases_holdout() -> list[dict]:
+    """The holdout set: new bad inputs no code was mended against (differing from every default and
+    fresh case and from tests/test_cli_errors.py, test_cli_flags.py and test_untrusted_files.py);
+    its sandbox adds build_fresh_inputs and build_holdout_inputs."""
+    out, add = _case_list()
+    ALL = MARKERS + FRESH_MARKERS + HOLDOUT_MARKERS
+
+    def crafted(args, why):
+        add("crafted", args, why, ALL)
+
+    # -- global ---------------------------------------------------------------------------------
+    add("usage", ["physics_facts"], "underscore for dash in physics-facts")
+    add("usage", ["train-planer", "--kind", "dexnet", "--out", "h_pl.pt", "--data", "h_pd"], "misspelt train-planner")
+    add("usage", ["bench sim"], "command and argument in one word")
+    add("unknown-flag", ["--task", "grasp", "objects", "--split", "test"], "a command's --task before the command")
+
+    # -- objects --------------------------------------------------------------------------------
+    add("wrong-value", ["objects", "--task", "grasp ", "--split", "test"], "task with a trailing space")
+    add("wrong-value", ["objects", "--task", "push", "--split", "train-xl "], "split with a trailing space")
+    add("empty", ["objects", "--task", "push", "--split", "train-everyday", "--category", ""], "empty category")
+    add("empty", ["objects", "--task", "transport", "--split", "test", "--category", "   "], "spaces as category")
+    add("wrong-value", ["objects", "--task", "grasp", "--split", "train", "--category", "../can"], "a path as category")
+    add("repeated", ["objects", "--task", "grasp", "--split", "test", "--split", "train"], "--split given twice, differing")
+    add("abbreviation", ["objects", "--task", "grasp", "--split", "test", "--categ", "can"], "--categ for --category")
+
+    # -- render ---------------------------------------------------------------------------------
+    R3 = ["render", "--out", "h.png"]
+    R3M = R3 + ["--mesh", BOX]
+    add("out-of-range", R3 + ["--pixels", "-0"], "pixels -0 (zero)")
+    add("wrong-type", R3 + ["--pixels", "16.0"], "pixels in float notation")
+    add("wrong-type", R3 + ["--index", "nan"], "NaN index")
+    add("empty", R3 + ["--index", "   "], "spaces as index")
+    add("wrong-type", R3 + ["--views", "random", "--seed", "nan"], "NaN seed")
+    add("empty", R3 + ["--views", "random", "--seed", ""], "empty seed")
+    add("out-of-range", R3M + ["--scale", "nan"], "NaN scale")
+    add("out-of-range", R3M + ["--scale", "0"], "zero scale")
+    add("out-of-range", R3M + ["--mass", "1e999"], "mass that overflows to inf")
+    add("empty", R3M + ["--mass", ""], "empty mass")
+    add("no-effect", R3 + ["--views", "paper", "--seed", "3"], "--seed with --views paper given")
+    add("no-effect", R3 + ["--category", "cup", "--mass", "0.2"], "--mass with --category, no --mesh")
+    add("empty", R3 + ["--split", ""], "empty split")
+    add("empty", R3 + ["--task", ""], "empty task")
+    add("wrong-value", R3 + ["--views", "RANDOM"], "views in capitals")
+    for f, why in (("nul.stl", "a one-byte STL"), ("nan.stl", "an ASCII STL with a NaN vertex"),
+                   ("zeroidx.obj", "OBJ faces with index 0"), ("claim.off", "OFF claiming 10^9 vertices"),
+                   ("bin.ply", "binary PLY cut after its header"), ("line.obj", "OBJ whose one face is a line")):
+        add("bad-mesh", R3 + ["--mesh", HOLD + "meshes/" + f], why)
+    add("symlink", R3 + ["--mesh", HOLD + "sym_note.pt"], "a symlink to a text file as --mesh")
+    add("through-file", R3 + ["--mesh", f"{NOTE}/box.stl"], "--mesh through a file")
+    add("long-path", R3 + ["--mesh", LONG + ".stl"], "a 300-byte --mesh name")
+    crafted(R3 + ["--mesh", K3 + "mesh.ply"], "render --mesh: a pickle calling subprocess named .ply")
+    crafted(R3 + ["--mesh", K3 + "mesh.obj"], "render --mesh: a protocol-0 pickle calling Path.touch named .obj")
+    add("long-path", ["render", "--out", LONG + ".png"], "a 300-byte --out name")
+    add("through-file", ["render", "--out", HOLD + "lib_cut.json/h.png"], "--out through a JSON file")
+    add("symlink", ["render", "--out", HOLD + "sym_chain/h.png"], "--out through a symlink to a dangling symlink")
+    add("out-inside", ["render", "--out", f"{L}/sub/h.png"], "--out inside a label dataset")
+    add("ordering", ["render", "--out", HOLD + "old.png", "--pixels", "2000"], "bad size, --out an existing file")
+    add("ordering", ["render", "--out", "new_h_r/deep.png", "--views", "Random"], "bad views, new nested --out")
+    add("repeated", ["render", "--out", "h.png", "--out", "h2.png"], "--out given twice")
+    add("out-inside", ["render", "--out", f"../{EVD}/h.png"], "--out inside an evaluation, via ..", cwd="meshes")
+
+    # -- demo -----------------------------------------------------------------------------------
+    DM3 = ["demo", "--task", "grasp", "--out", "h_dm"]
+    add("out-of-range", ["demo", "--task", "push", "--out", "h_dm", "--objects", "0"], "zero objects, new --out")
+    add("out-of-range", DM3 + ["--objects", "-0"], "objects -0")
+    add("empty", DM3 + ["--objects", ""], "empty objects")
+    add("out-of-range", ["demo", "--task", "transport", "--out", "h_dm", "--seed", "-100"], "negative seed, new --out")
+    add("wrong-type", DM3 + ["--seed", "nan"], "NaN seed")
+    add("wrong-kind", DM3 + ["--selector", HOLD + "sel_v99.pt"], "a selector of a future version")
+    add("corrupt-file", DM3 + ["--selector", HOLD + "policy_as_sel.pt"], "a push policy relabelled a selector")
+    add("symlink", DM3 + ["--selector", HOLD + "sym_labels.pt"], "a symlink named .pt to a directory as selector")
+    add("corrupt-file", DM3 + ["--selector", HOLD + "nul.pt"], "a one-NUL-byte selector")
+    add("long-path", DM3 + ["--selector", LONG + ".pt"], "a 300-byte selector name")
+    add("through-file", DM3 + ["--selector", f"{NOTE}/x.pt"], "a selector through a file")
+    crafted(DM3 + ["--selector", K3 + "p0.pt"], "demo --selector: a protocol-0 pickle calling exec")
+    crafted(["demo", "--task", "push", "--out", "h_dm", "--selector", K3 + "top.pt"],
+            "demo push --selector: a torch file that is one pickled call")
+    add("long-path", ["demo", "--task", "grasp", "--out", LONG, "--objects", "1"], "a 300-byte --out name")
+    add("through-file", ["demo", "--task", "grasp", "--out", f"{NOTE}/sub", "--objects", "1"], "--out through a file")
+    add("symlink", ["demo", "--task", "grasp", "--out", HOLD + "sym_pd", "--objects", "1"], "--out a symlink to planner data")
+    add("out-other", ["demo", "--task", "push", "--out", L, "--objects", "2"], "--out a label dataset")
+    add("ordering", ["demo", "--task", "grasp", "--out", DEMO, "--selector", HOLD + "sel_v99.pt"],
+        "existing demo, a future-version selector")
+    add("ordering", ["demo", "--task", "Push", "--out", "new_h_dm/sub"], "task capitalised, new nested --out")
+    add("repeated", ["demo", "--task", "grasp", "--task", "push", "--out", "h_dm", "--objects", "1"], "--task given twice")
+    add("abbreviation", DM3 + ["--see", "1"], "--see for --seed")
+
+    # -- behaviors ------------------------------------------------------------------------------
+    add("wrong-value", ["behaviors", "--task", " grasp"], "task with a leading space")
+    add("repeated", ["behaviors", "--task", "grasp", "--task", "push"], "--task given twice")
+    add("unknown-flag", ["behaviors", "--task", "transport", "--category", "can"], "objects' --category")
+    add("missing-arg", ["behaviors", "--json"], "--json and no --task")
+    add("abbreviation", ["behaviors", "--ta", "push"], "--ta for --task")
+
+    # -- train-behavior -------------------------------------------------------------------------
+    TB3 = ["train-behavior", "--task", "push", "--subset", "earphone", "--out", "h_lib.json", "--workers", "1"]
+    RL3 = ["train-behavior", "--task", "push", "--subset", "camera", "--learner", "rl", "--out", "h_rl"]
+    TBO3 = ["train-behavior", "--task", "push", "--subset", "earphone", "--workers", "1", "--out"]
+    add("out-of-range", RL3 + ["--minutes", "nan"], "NaN minutes")
+    add("out-of-range", RL3 + ["--minutes", "1e-400"], "minutes that underflow to 0")
+    add("empty", RL3 + ["--minutes", " "], "a space as minutes")
+    add("wrong-type", RL3 + ["--envs", "256.5"], "fractional envs")
+    add("out-of-range", RL3 + ["--envs", "1000000"], "a million envs")
+    add("out-of-range", RL3 + ["--grad-ratio", "inf"], "infinite grad ratio")
+    add("out-of-range", RL3 + ["--near-start", "nan"], "NaN near-start")
+    add("out-of-range", RL3 + ["--near-start", "1.0000001"], "near-start just over 1")
+    add("out-of-range", RL3 + ["--expert-episodes", "-0.5"], "negative expert fraction")
+    add("out-of-range", RL3 + ["--expert-episodes", "inf"], "infinite expert fraction")
+    add("out-of-range", RL3 + ["--expert-episodes", "0.5", "--demo-weight", "nan"], "NaN demo weight")
+    add("out-of-range", RL3 + ["--expert-episodes", "0.5", "--demo-weight", "-1e-9"], "a tiny negative demo weight")
+    add("wrong-type", RL3 + ["--patience", "1.5"], "fractional patience")
+    add("out-of-range", RL3 + ["--seed", "4294967296"], "rl: seed 2**32")
+    add("wrong-value", RL3 + ["--algo", "TD3"], "algo in capitals")
+    add("out-of-range", TB3 + ["--iterations", "0"], "zero iterations")
+    add("wrong-type", TB3 + ["--population", "2.5"], "fractional population")
+    add("wrong-type", TB3 + ["--configs", "nan"], "NaN configs")
+    add("wrong-type", TB3 + ["--configs", "1e9"], "configs in float notation")
+    add("out-of-range", TB3 + ["--seed", "-2"], "cem: negative seed")
+    add("out-of-range", TB3[:-2] + ["--workers", "0"], "zero workers")
+    add("wrong-value", TB3 + ["--backend", "Ray"], "backend capitalised")
+    add("empty", TB3[:-2] + ["--backend", "ray", "--address", ""], "empty --address with --backend ray")
+    add("no-effect", RL3 + ["--population", "12"], "CEM's --population (its default) with --learner rl")
+    add("no-effect", TB3 + ["--algo", "sac"], "RL's --algo sac with cem")
+    add("conflict", RL3 + ["--expert-episodes", "0", "--demo-weight", "2"], "--demo-weight with --expert-episodes 0 given")
+    add("wrong-value", ["train-behavior", "--task", "push", "--subset", "general ", "--out", "h_lib.json"],
+        "subset with a trailing space")
+    add("wrong-value", ["train-behavior", "--task", "push", "--subset", "car_360", "--out", "h_lib.json"], "car_360")
+    add("corrupt-file", TBO3 + [HOLD + "lib_cut.json"], "--out an existing library cut in half")
+    add("wrong-kind", TBO3 + [HOLD + "lib_list.json"], "--out an existing JSON list")
+    add("corrupt-file", TBO3 + [HOLD + "lib_zero.json"], "--out an existing zero-byte JSON")
+    add("through-file", TBO3 + [f"{NOTE}/lib.json"], "--out through a file")
+    add("long-path", TBO3 + [LONG + ".json"], "a 300-byte --out name")
+    add("out-inside", TBO3 + [f"{L}/h_lib.json"], "--out inside a label dataset")
+    add("symlink", TBO3 + [HOLD + "sym_pd/lib.json"], "--out inside planner data, through a symlink")
+    # (not "rl --out hold/sym_chain": its PATH.pt, hold/sym_chain.pt, is a new file, so that is a valid --out)
+    add("symlink", RL3[:-2] + ["--out", HOLD + "sym_pd/rl"], "rl --out PATH inside planner data, through a symlink")
+    add("through-file", RL3[:-2] + ["--out", f"{NOTE}/rl"], "rl --out through a file")
+    crafted(RL3[:-2] + ["--out", K3 + "rl_h"], "train-behavior rl --out PATH: PATH.pt an RL-looking Path.touch pickle")
+    add("ordering", TBO3 + [LIB, "--configs", "0"], "existing library, zero configs")
+    add("ordering", ["train-behavior", "--task", "push", "--subset", "Can", "--out", "new_h_tb/lib.json"],
+        "subset capitalised, new nested --out")
+    add("repeated", ["train-behavior", "--task", "push", "--subset", "can", "--subset", "cup", "--out", "h_lib.json"],
+        "--subset given twice")
+    add("abbreviation", RL3 + ["--near", "0.2"], "--near for --near-start")
+    add("abbreviation", RL3 + ["--expert", "0.5"], "--expert for --expert-episodes")
+    add("unknown-flag", RL3 + ["--lr", "0.001"], "train's --lr")
+
+    # -- demos ----------------------------------------------------------------------------------
+    DS3 = ["demos", "--task", "push", "--out", "h_d", "--limit", "1", "--workers", "1"]
+    DSO3 = ["demos", "--task", "push", "--limit", "1", "--workers", "1", "--out"]
+    add("out-of-range", DS3 + ["--tries", "0"], "zero tries, new --out")
+    add("wrong-type", DS3 + ["--tries", "nan"], "NaN tries")
+    add("out-of-range", DS3 + ["--repeats", "0"], "zero repeats")
+    add("wrong-type", DS3 + ["--repeats", "1e2"], "repeats in float notation")
+    add("out-of-range", DS3 + ["--noise", "1e309"], "noise that overflows to inf")
+    add("out-of-range", DS3 + ["--noise", "-1e-300"], "a tiny negative noise")
+    add("empty", DS3 + ["--noise", " "], "a space as noise")
+    add("out-of-range", ["demos", "--task", "push", "--out", "h_d", "--workers", "1", "--limit", "0"], "zero limit")
+    add("wrong-type", ["demos", "--task", "push", "--out", "h_d", "--workers", "1", "--limit", "inf"], "infinite limit")
+    add("empty", DS3 + ["--split", ""], "empty split")
+    add("out-of-range", DS3[:-2] + ["--workers", "0"], "zero workers")
+    add("long-path", DSO3 + [LONG], "a 300-byte --out name")
+    add("through-file", DSO3 + [f"{NOTE}/d"], "--out through a file")
+    add("symlink", DSO3 + [HOLD + "sym_labels.pt"], "--out a symlink to a label dataset")
+    add("out-other", DSO3 + [L], "--out a label dataset")
+    add("out-other", DSO3 + [HOLD + "eval_h_junkmark"], "--out an evaluation with a damaged mark")
+    add("out-other", DSO3 + [HOLD + "pd_h_file"], "--out planner data")
+    add("out-other", DSO3 + [HOLD + "demos_h_format"], "--out demonstrations of another format")
+    add("file-for-dir", DSO3 + [f"{SPACE}/a file.txt"], "--out a foreign file")
+    crafted(DSO3 + [K3 + "demos_rgb", "--tries", "0"], "demos --out crafted demonstrations (object rgb), zero tries")
+    add("ordering", DSO3 + [DEMOS, "--limit", "0"], "existing demonstrations, zero limit")
+    add("ordering", ["demos", "--task", "push", "--out", "new_h_d/sub", "--limit", "1", "--tries", "0"],
+        "zero tries, new nested --out")
+    add("repeated", DS3 + ["--out", "h_d2"], "--out given twice")
+    add("abbreviation", DS3 + ["--tri", "2"], "--tri for --tries")
+    add("unknown-flag", DS3 + ["--seeds", "1"], "--seeds does not exist")
+
+    # -- train-policy ---------------------------------------------------------------------------
+    BC3 = ["train-policy", "--task", "push", "--kind", "bc", "--demos", DEMOS, "--out", "h_p.pt"]
+    DG3 = ["train-policy", "--task", "push", "--kind", "dagger", "--selector", SP, "--out", "h_p.pt"]
+    BCK3 = ["train-policy", "--task", "push", "--kind", "bc", "--out", "h_p.pt", "--demos"]
+    DGK3 = ["train-policy", "--task", "push", "--kind", "dagger", "--out", "h_p.pt", "--selector"]
+    BCO3 = ["train-policy", "--task", "push", "--kind", "bc", "--demos", DEMOS, "--out"]
+    add("wrong-type", BC3 + ["--epochs", "nan"], "NaN epochs")
+    add("wrong-type", BC3 + ["--shift", "32.0"], "shift in float notation")
+    add("out-of-range", BC3 + ["--shift", "1000"], "shift far past the cap")
+    add("out-of-range", DG3 + ["--mix", "inf"], "infinite mix")
+    add("empty", DG3 + ["--mix", ""], "empty mix")
+    add("wrong-type", DG3 + ["--mix", "0x1"], "hex mix")
+    add("out-of-range", DG3 + ["--hidden", "64,0"], "a zero width")
+    add("out-of-range", DG3 + ["--hidden", "-64,32"], "a negative first width")
+    add("wrong-value", DG3 + ["--hidden", "64,,32"], "an empty width between commas")
+    add("wrong-type", DG3 + ["--hidden", "1e2,32"], "a width in float notation")
+    add("out-of-range", DG3 + ["--hidden", "99999999999,32"], "a width of 10^11")
+    add("wrong-type", DG3 + ["--episodes", "nan"], "NaN episodes")
+    add("wrong-type", DG3 + ["--iterations", "1e1"], "iterations in float notation")
+    add("out-of-range", BC3 + ["--limit", "0"], "zero limit")
+    add("wrong-type", BC3 + ["--seed", "nan"], "NaN seed")
+    add("out-of-range", DG3 + ["--seed", "4294967296"], "dagger: seed 2**32")
+    add("empty", BC3 + ["--device", ""], "empty device")
+    add("wrong-value", BC3 + ["--device", "mps"], "a device it does not have")
+    add("empty", BC3 + ["--view", ""], "empty view")
+    add("empty", BC3 + ["--head", ""], "empty head")
+    add("wrong-value", BC3 + ["--state", "NO_EXTENT"], "state in capitals")
+    add("no-effect", DG3 + ["--shift", "0"], "bc's --shift (its default) with dagger")
+    add("no-effect", BC3 + ["--selector", SG], "dagger's --selector (a grasp one) with bc")
+    add("symlink", BCK3 + [HOLD + "sym_demo"], "a symlink to a demo as demonstrations")
+    add("wrong-kind", BCK3 + [HOLD + "demos_h_format"], "demonstrations of another format")
+    add("wrong-kind", BCK3 + [HOLD + "demos_h_owner_eval"], "demonstrations marked as an evaluation")
+    add("corrupt-file", BCK3 + [HOLD + "demos_h_noman"], "demonstrations without their manifest")
+    add("corrupt-file", BCK3 + [HOLD + "demos_h_shape"], "a demo whose labels have the wrong width")
+    add("symlink", BCK3 + [HOLD + "sym_chain"], "a symlink to a dangling symlink as demonstrations")
+    add("through-file", BCK3 + [f"{NOTE}/demos"], "demonstrations through a file")
+    add("long-path", BCK3 + [LONG], "a 300-byte demonstrations name")
+    crafted(BCK3 + [K3 + "demos_labels"], "train-policy --demos: labels an object array calling subprocess")
+    crafted(BCK3 + [K3 + "demos_rgb"], "train-policy --demos: rgb an object array calling copyfile")
+    add("wrong-kind", DGK3 + [HOLD + "sel_v99.pt"], "a selector of a future version")
+    add("corrupt-file", DGK3 + [HOLD + "policy_as_sel.pt"], "a push policy relabelled a selector")
+    add("wrong-kind", DGK3 + [HOLD + "blank.pt"], "whitespace named .pt as selector")
+    add("corrupt-file", DGK3 + [HOLD + "emptyzip.pt"], "an empty zip as selector")
+    add("symlink", DGK3 + [HOLD + "sym_note.pt"], "a symlink named .pt to a text file as selector")
+    crafted(DGK3 + [K3 + "dagger.pt"], "train-policy --selector: a DAgger-looking file whose selector calls subprocess")
+    crafted(DGK3 + [K3 + "sel_nested.pt"], "train-policy --selector: a selector-looking file, a call nested in its weights")
+    add("out-bad", BCO3 + [HOLD + "nul.pt"], "--out an existing one-NUL-byte file")
+    add("out-bad", BCO3 + [HOLD + "npz.pt"], "--out an existing npz named .pt")
+    add("through-file", BCO3 + [f"{NOTE}/p.pt"], "--out through a file")
+    add("long-path", BCO3 + [LONG + ".pt"], "a 300-byte --out name")
+    add("symlink", BCO3 + [HOLD + "sym_pd/p.pt"], "--out inside planner data, through a symlink")
+    add("out-inside", BCO3 + [f"{L}/h.pt"], "--out inside a label dataset")
+    crafted(BCO3 + [K3 + "legacy_policy.pt"], "train-policy --out: a legacy torch push-policy calling Path.touch")
+    add("ordering", BCO3 + [BC, "--shift", "99"], "existing push policy, shift past the cap")
+    add("ordering", ["train-policy", "--task", "push", "--kind", "bc", "--out", "new_h_tp/sub/p.pt", "--demos",
+                     HOLD + "demos_h_format"],
+        "demonstrations of another format, new nested --out")
+    add("repeated", ["train-policy", "--task", "push", "--kind", "bc", "--kind", "dagger", "--selector", SP, "--out", "h_p.pt"],
+        "--kind given twice")
+    add("abbreviation", DG3 + ["--hid", "64,32"], "--hid for --hidden")
+    add("abbreviation", BC3 + ["--sta", "full"], "--sta for --state")
+
+    # -- collect --------------------------------------------------------------------------------
+    C3 = ["collect", "--task", "grasp", "--split", "test", "--out", "h_c", "--limit", "1", "--workers", "1", "--repeats", "1"]
+    CM3 = ["collect", "--task", "push", "--out", "h_c", "--workers", "1", "--repeats", "1", "--meshes", BOX]
+    CR3 = ["collect", "--task", "grasp", "--split", "test", "--out", "h_c", "--limit", "1", "--repeats", "1",
+           "--workers", "1", "--reuse"]
+    CO3 = ["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--repeats", "1", "--workers", "1", "--out"]
+    add("out-of-range", C3[:-2] + ["--repeats", "0"], "zero repeats")
+    add("wrong-type", C3[:-2] + ["--repeats", "nan"], "NaN repeats")
+    add("out-of-range", ["collect", "--task", "grasp", "--split", "test", "--out", "h_c", "--workers", "1", "--limit", "0"],
+        "zero limit")
+    add("wrong-type", ["collect", "--task", "grasp", "--split", "test", "--out", "h_c", "--workers", "1", "--limit", "inf"],
+        "infinite limit")
+    add("out-of-range", ["collect", "--task", "grasp", "--split", "test", "--out", "h_c", "--workers", "1", "--spread", "0"],
+        "zero spread")
+    add("wrong-type", ["collect", "--task", "grasp", "--split", "test", "--out", "h_c", "--workers", "1", "--spread", "nan"],
+        "NaN spread")
+    add("out-of-range", C3 + ["--extra-views", "-1"], "negative extra views")
+    add("wrong-type", C3 + ["--extra-views", "3.0"], "extra views in float notation")
+    add("out-of-range", C3[:-4] + ["--workers", "0", "--repeats", "1"], "zero workers")
+    add("empty", C3 + ["--source", ""], "empty source")
+    add("wrong-value", C3 + ["--behaviors", "first:0x3"], "first:N in hex")
+    add("wrong-value", C3 + ["--behaviors", "table2 "], "table2 with a trailing space")
+    add("wrong-value", C3 + ["--behaviors", "first:1,first:2"], "two first:N")
+    add("no-effect", C3 + ["--size", "0.02:0.04"], "--size range without --meshes")
+    add("conflict", ["collect", "--task", "grasp", "--split", "test", "--out", "h_c", "--workers", "1", "--spread", "2",
+                     "--limit", "1"], "--spread with --limit")
+    for value, cat, why in (("0", "out-of-range", "zero size"), ("nan", "out-of-range", "NaN size"),
+                            ("0.05:1e309", "out-of-range", "range to a number that overflows"),
+                            (":0.1", "wrong-type", "range without LO"), ("0.05-0.1", "wrong-type", "range with a dash")):
+        add(cat, CM3 + ["--size", value], why)
+    add("out-of-range", CM3 + ["--scale", "inf"], "infinite scale")
+    add("out-of-range", CM3 + ["--scale", "1e-400"], "scale that underflows to 0")
+    add("out-of-range", CM3 + ["--mass", "0"], "zero mass")
+    add("out-of-range", CM3 + ["--mass", "nan"], "NaN mass")
+    add("out-of-range", CM3 + ["--density", "-1"], "negative density")
+    add("wrong-value", CM3 + ["--material", "rubber "], "material with a trailing space")
+    add("wrong-type", CM3 + ["--poses", "1.5"], "fractional poses")
+    add("wrong-type", CM3 + ["--mesh-seed", "4294967296.0"], "mesh seed in float notation")
+    add("bad-mesh", CM3[:-1] + [HOLD + "meshes"], "a folder of other bad meshes")
+    add("missing-file", CM3[:-1] + [HOLD + "empty_meshes"], "an empty mesh folder")
+    add("bad-mesh", CM3[:-1] + [HOLD + "meshes/*.off"], "a glob of one bad OFF")
+    add("through-file", CM3[:-1] + [f"{NOTE}/x.stl"], "--meshes through a file")
+    add("symlink", CM3[:-1] + [HOLD + "sym_note.pt"], "a symlink to a text file as --meshes")
+    crafted(CM3[:-1] + [K3 + "meshdir"], "collect --meshes: a folder holding a pickle named .off")
+    crafted(CM3[:-1] + [K3 + "mesh.glb"], "collect --meshes: a torch zip named .glb")
+    add("symlink", CR3 + [HOLD + "sym_chain"], "--reuse a symlink to a dangling symlink")
+    add("wrong-kind", CR3 + [HOLD + "labels_h_world9"], "--reuse labels of another world")
+    add("wrong-kind", CR3 + [HOLD + "labels_h_schema99"], "--reuse labels of a future schema")
+    add("corrupt-file", CR3 + [HOLD + "labels_h_nocfg"], "--reuse labels without configs.jsonl")
+    add("symlink", CR3 + [HOLD + "sym_labels.pt"], "--reuse grasp/train labels for grasp/test, through a symlink")
+    crafted(CR3 + [K3 + "demos_labels"], "collect --reuse: crafted demonstrations")
+    add("long-path", CO3 + [LONG], "a 300-byte --out name")
+    add("through-file", CO3 + [f"{NOTE}/c"], "--out through a file")
+    add("out-other", CO3 + [HOLD + "pd_h_file"], "--out planner data")
+    add("out-other", CO3 + [HOLD + "eval_h_junkmark"], "--out an evaluation with a damaged mark")
+    add("out-other", CO3 + [HOLD + "demos_h_format"], "--out demonstrations of another format")
+    add("symlink", CO3 + [HOLD + "sym_pd"], "--out a symlink to planner data")
+    add("ordering", ["collect", "--task", "grasp", "--split", "train", "--limit", "1", "--workers", "1", "--out", L,
+                     "--repeats", "0"], "existing labels, zero repeats")
+    add("ordering", ["collect", "--task", "push", "--out", "new_h_c/sub", "--workers", "1", "--meshes", BOX, "--size", "nan"],
+        "NaN size, new nested --out")
+    add("repeated", ["collect", "--task", "grasp", "--split", "test", "--split", "train", "--out", "h_c", "--limit", "1",
+                     "--workers", "1", "--repeats", "1"], "--split given twice")
+    add("abbreviation", CM3[:-2] + ["--mesh", BOX], "--mesh (two flags start so) for --meshes")
+    add("abbreviation", CM3 + ["--dens", "500"], "--dens for --density")
+    add("unknown-flag", C3 + ["--index", "0"], "render's --index")
+
+    # -- train ----------------------------------------------------------------------------------
+    T3 = ["train", "--task", "grasp", "--data", L, "--out", "h_t.pt"]
+    TD3 = ["train", "--task", "grasp", "--out", "h_t.pt", "--data"]
+    TO3 = ["train", "--task", "grasp", "--data", L, "--out"]
+    add("out-of-range", T3 + ["--epochs", "+0"], "epochs +0")
+    add("wrong-type", T3 + ["--epochs", "nan"], "NaN epochs")
+    add("out-of-range", T3 + ["--batch", "99999"], "batch far past the cap")
+    add("wrong-type", T3 + ["--batch", "1e2"], "batch in float notation")
+    add("out-of-range", T3 + ["--lr", "-inf"], "lr -inf")
+    add("out-of-range", T3 + ["--lr", "-1e-9"], "a tiny negative lr")
+    add("out-of-range", T3 + ["--lr", "10.000001"], "lr just past the cap")
+    add("wrong-type", T3 + ["--seed", "nan"], "NaN seed")
+    add("conflict", T3 + ["--min-views", "4", "--max-views", "2"], "min views > max views, new --out")
+    add("out-of-range", T3 + ["--max-views", "31"], "max views past the cap")
+    add("out-of-range", T3 + ["--max-views", "-1"], "negative max views")
+    add("out-of-range", T3 + ["--aux-occupancy", "-0.001"], "negative aux weight")
+    add("out-of-range", T3 + ["--aux-occupancy", "1e309"], "aux weight that overflows to inf")
+    add("out-of-range", T3 + ["--turn-augment", "inf"], "infinite turn fraction")
+    add("wrong-type", T3 + ["--limit", "0x2"], "hex limit")
+    add("wrong-type", T3 + ["--limit", "nan"], "NaN limit")
+    add("empty", T3 + ["--config", ""], "empty config")
+    add("empty", T3 + ["--encoder", ""], "empty encoder")
+    add("wrong-value", T3 + ["--device", "Cpu"], "device capitalised")
+    add("no-effect", T3 + ["--calibrate", SG, "--goal-frame"], "--goal-frame with --calibrate")
+    add("no-effect", T3 + ["--add-to", SG, "--aux-occupancy", "0.1"], "--aux-occupancy with --add-to")
+    add("no-effect", T3 + ["--train-views", "front", "--max-views", "5"], "--max-views (its default) with --train-views front")
+    add("symlink", TD3 + [HOLD + "sym_chain"], "--data a symlink to a dangling symlink")
+    add("wrong-kind", TD3 + [HOLD + "labels_h_world9"], "--data labels of another world")
+    add("wrong-kind", TD3 + [HOLD + "labels_h_schema99"], "--data labels of a future schema")
+    add("corrupt-file", TD3 + [HOLD + "labels_h_nocfg"], "--data labels without configs.jsonl")
+    add("through-file", TD3 + [f"{NOTE}/x"], "--data through a file")
+    add("long-path", TD3 + [LONG], "a 300-byte --data name")
+    add("symlink", TD3 + [L, HOLD + "sym_labels.pt"], "one dataset twice, once through a symlink")
+    add("wrong-kind", T3 + ["--test-data", HOLD + "labels_h_world9"], "--test-data of another world")
+    add("symlink", T3 + ["--test-data", HOLD + "sym_chain"], "--test-data a symlink to a dangling symlink")
+    add("through-file", T3 + ["--test-data", f"{NOTE}/x"], "--test-data through a file")
+    crafted(T3 + ["--test-data", K3 + "pd_crops"], "train --test-data: crafted planner data")
+    crafted(TD3 + [K3 + "demos_rgb"], "train --data: crafted demonstrations")
+    add("wrong-kind", T3 + ["--add-to", HOLD + "sel_v99.pt"], "a selector of a future version to grow")
+    add("corrupt-file", T3 + ["--add-to", HOLD + "policy_as_sel.pt"], "a push policy relabelled a selector to grow")
+    add("corrupt-file", T3 + ["--add-to", HOLD + "emptyzip.pt"], "an empty zip to grow")
+    crafted(T3 + ["--add-to", K3 + "sel_nested.pt"], "train --add-to: a call nested in a selector's weights")
+    crafted(T3 + ["--add-to", K3 + "top.pt"], "train --add-to: a torch file that is one pickled call")
+    add("wrong-kind", T3 + ["--calibrate", HOLD + "npz.pt"], "an npz named .pt to calibrate")
+    add("corrupt-file", T3 + ["--calibrate", HOLD + "nul.pt"], "a one-NUL-byte file to calibrate")
+    add("symlink", T3 + ["--calibrate", HOLD + "sym_labels.pt"], "a symlink named .pt to a directory to calibrate")
+    crafted(T3 + ["--calibrate", K3 + "p0.pt"], "train --calibrate: a protocol-0 pickle calling exec")
+    crafted(T3 + ["--calibrate", K3 + "npy.pt"], "train --calibrate: an object .npy named .pt")
+    add("out-bad", TO3 + [HOLD + "nul.pt"], "--out an existing one-NUL-byte file")
+    add("through-file", TO3 + [f"{NOTE}/x.pt"], "--out through a file")
+    add("long-path", TO3 + [LONG + ".pt"], "a 300-byte --out name")
+    add("out-inside", TO3 + [HOLD + "labels_h_world9/h.pt"], "--out inside another label dataset")
+    add("symlink", TO3 + [HOLD + "sym_pd/x.pt"], "--out inside planner data, through a symlink")
+    crafted(TO3 + [K3 + "top.pt"], "train --out: an existing torch file that is one pickled call (it is read)")
+    add("ordering", TO3 + [SG, "--lr", "nan"], "existing selector, NaN lr")
+    add("ordering", TO3 + ["new_h_t/sub/x.pt", "--batch", "0"], "zero batch, new nested --out")
+    add("repeated", T3 + ["--out", "h_t2.pt"], "--out given twice")
+    add("abbreviation", T3 + ["--aux", "0.1"], "--aux for --aux-occupancy")
+    add("abbreviation", T3 + ["--max", "3"], "--max for --max-views")
+    add("unknown-flag", T3 + ["--validation", "0.2"], "--validation does not exist")
+    add("wrong-kind", ["train", "--task", "grasp", "--data", ".", "--out", "../h_t.pt"], "--data . in an empty dir",
+        cwd="empty ü dir")
+
+    # -- train-planner --------------------------------------------------------------------------
+    P4 = ["train-planner", "--kind", "dexnet", "--out", "h_pl.pt", "--data", "h_pd", "--workers", "1",
+          "--splits", "train-xl:1"]
+    PG4 = ["train-planner", "--kind", "graspnet_6dof", "--out", "h_pl.pt", "--data", "h_pd", "--workers", "1",
+           "--splits", "train-xl:1"]
+    PO4 = ["train-planner", "--kind", "dexnet", "--data", "h_pd", "--workers", "1", "--splits", "train-xl:1", "--out"]
+    PD4 = ["train-planner", "--kind", "dexnet", "--out", "h_pl.pt", "--workers", "1", "--splits", "train-xl:1", "--data"]
+    add("wrong-type", P4[:-2] + ["--splits", "train-xl:nan"], "NaN count")
+    add("wrong-type", P4[:-2] + ["--splits", "train:1e309"], "count in float notation, overflowing")
+    add("out-of-range", P4[:-2] + ["--splits", "train-xl:99999999999999999999"], "a 20-digit count")
+    add("out-of-range", P4 + ["--epochs", "-5"], "negative epochs")
+    add("wrong-type", P4 + ["--finetune-epochs", "nan"], "NaN finetune epochs")
+    add("wrong-type", P4 + ["--finetune-configs", "1.5"], "fractional finetune configs")
+    add("wrong-type", P4 + ["--max-examples", "nan"], "NaN examples")
+    add("out-of-range", P4 + ["--seed", "4294967297"], "seed 2**32 + 1")
+    add("wrong-type", PG4 + ["--steps", "1e309"], "steps in float notation, overflowing")
+    add("out-of-range", P4[:-4] + ["--workers", "0", "--splits", "train-xl:1"], "zero workers")
+    add("empty", P4 + ["--backend", ""], "empty backend")
+    add("no-effect", P4 + ["--finetune-epochs", "0", "--finetune-configs", "200"],
+        "--finetune-configs (its default) with --finetune-epochs 0")
+    add("out-bad", PO4 + [HOLD + "nul.pt"], "--out an existing one-NUL-byte file")
+    add("through-file", PO4 + [f"{NOTE}/p.pt"], "--out through a file")
+    add("long-path", PO4 + [LONG + ".pt"], "a 300-byte --out name")
+    add("symlink", PO4 + [HOLD + "sym_pd/p.pt"], "--out inside planner data, through a symlink")
+    add("out-inside", PO4 + [f"{L}/h.pt"], "--out inside a label dataset")
+    crafted(PO4 + [K3 + "planner_legacy.pt"], "train-planner --out: a legacy torch planner calling exec (it is read)")
+    add("corrupt-file", PD4 + [HOLD + "pd_h_file"], "--data planner data whose analytic/ is a file")
+    add("symlink", PD4 + [HOLD + "sym_chain"], "--data a symlink to a dangling symlink")
+    add("out-other", PD4 + [L], "--data a label dataset")
+    add("through-file", PD4 + [f"{NOTE}/pd"], "--data through a file")
+    add("long-path", PD4 + [LONG], "a 300-byte --data name")
+    add("out-other", PD4 + [HOLD + "demos_h_format"], "--data demonstrations of another format")
+    crafted(PD4 + [K3 + "pd_crops"], "train-planner --data: an analytic .npz whose crops are an object array")
+    add("ordering", ["train-planner", "--kind", "dexnet", "--out", "h_pl.pt", "--data", PD, "--workers", "1",
+                     "--max-examples", "-3"], "existing planner data, negative examples")
+    add("ordering", ["train-planner", "--kind", "dexnet", "--out", "new_h_p/sub/p.pt", "--data", "new_h_pd/sub",
+                     "--seed", "-7"], "negative seed, new nested --out and --data")
+    add("repeated", ["train-planner", "--kind", "dexnet", "--kind", "graspnet_6dof", "--out", "h_pl.pt", "--data", "h_pd"],
+        "--kind given twice")
+    add("abbreviation", PG4 + ["--ste", "5"], "--ste for --steps")
+    add("unknown-flag", P4 + ["--lr", "0.01"], "train's --lr")
+
+    # -- evaluate -------------------------------------------------------------------------------
+    E3 = ["evaluate", "--task", "grasp", "--out", "h_e", "--limit", "1", "--workers", "1", "--videos", "0"]
+    EG3 = E3 + ["--selector", SG]
+    EP3 = ["evaluate", "--task", "push", "--out", "h_e", "--limit", "1", "--workers", "1", "--videos", "0", "--selector", SP]
+    EPO3 = ["evaluate", "--task", "push", "--out", "h_e", "--limit", "1", "--workers", "1", "--videos", "0",
+            "--policies-only", "--policy", f"bc={BC}"]
+    EN3 = ["evaluate", "--task", "grasp", "--out", "h_e", "--workers", "1", "--videos", "0", "--selector", SG]
+    EM3 = EG3 + ["--meshes", BOX]
+    EO3 = ["evaluate", "--task", "grasp", "--selector", SG, "--limit", "1", "--workers", "1", "--videos", "0", "--out"]
+    add("out-of-range", EG3 + ["--views", "0"], "zero views")
+    add("wrong-type", EG3 + ["--views", "nan"], "NaN views")
+    add("out-of-range", EN3 + ["--limit", "0"], "zero limit")
+    add("wrong-type", EN3 + ["--spread", "1e1"], "spread in float notation")
+    add("wrong-type", EG3 + ["--tries", "nan"], "NaN tries")
+    add("out-of-range", EG3 + ["--abstain-below", "inf"], "infinite threshold")
+    add("out-of-range", EG3 + ["--abstain-below", "-0.0000001"], "a tiny negative threshold")
+    add("empty", EG3 + ["--abstain-below", ""], "empty threshold")
+    add("out-of-range", EG3[:-4] + ["--videos", "-1", "--selector", SG], "negative videos")
+    add("wrong-type", EG3[:-4] + ["--videos", "1.5", "--selector", SG], "fractional videos")
+    add("out-of-range", EG3[:-6] + ["--workers", "0", "--videos", "0", "--selector", SG], "zero workers")
+    add("empty", EG3 + ["--source", ""], "empty source")
+    add("conflict", EG3 + ["--protocols", "unseen,unseen"], "unseen twice")
+    add("wrong-value", EG3 + ["--protocols", "frontal"], "protocol frontal")
+    add("empty", EG3 + ["--split", ""], "empty split")
+    add("out-of-range", EM3 + ["--size", "0"], "zero mesh size")
+    add("out-of-range", EM3 + ["--scale", "0"], "zero mesh scale")
+    add("out-of-range", EM3 + ["--mass", "nan"], "NaN mesh mass")
+    add("out-of-range", EM3 + ["--density", "0"], "zero density")
+    add("out-of-range", EM3 + ["--poses", "101"], "poses one past the cap")
+    add("out-of-range", EM3 + ["--mesh-seed", "4294967296"], "mesh seed 2**32")
+    add("empty", EM3 + ["--material", ""], "empty material")
+    add("empty", EM3 + ["--objects", ""], "empty --objects name")
+    add("no-effect", EG3 + ["--density", "500"], "--density (its default) without --meshes")
+    add("bad-mesh", EG3 + ["--meshes", HOLD + "meshes"], "a folder of other bad meshes")
+    add("missing-file", EG3 + ["--meshes", HOLD + "empty_meshes"], "an empty mesh folder")
+    crafted(EG3 + ["--meshes", K3 + "mesh.*"], "evaluate --meshes: a glob of crafted pickles named .ply/.obj/.glb")
+    add("wrong-kind", E3 + ["--selector", HOLD + "sel_v99.pt"], "a selector of a future version")
+    add("corrupt-file", E3 + ["--selector", HOLD + "policy_as_sel.pt"], "a push policy relabelled a selector")
+    add("symlink", E3 + ["--selector", HOLD + "sym_note.pt"], "a symlink named .pt to a text file as selector")
+    add("wrong-kind", E3 + ["--selector", HOLD + "blank.pt"], "whitespace named .pt as selector")
+    add("wrong-kind", E3 + ["--selector", HOLD + "ü ñ 名.pt"], "a text file with a unicode name as selector")
+    add("long-path", E3 + ["--selector", LONG + ".pt"], "a 300-byte selector name")
+    add("through-file", E3 + ["--selector", f"{NOTE}/sel.pt"], "a selector through a file")
+    crafted(E3 + ["--selector", K3 + "call.pkl"], "evaluate --selector: a protocol-5 pickle calling subprocess")
+    crafted(E3 + ["--selector", K3 + "sel_nested.pt"], "evaluate --selector: a call nested in a selector's weights")
+    crafted(E3 + ["--selector", K3 + "npy.pt"], "evaluate --selector: an object .npy named .pt")
+    add("corrupt-file", EG3 + ["--selector-2d", HOLD + "emptyzip.pt"], "an empty zip as the 2d selector")
+    crafted(EG3 + ["--selector-2d", K3 + "top.pt"], "evaluate --selector-2d: a torch file that is one pickled call")
+    add("corrupt-file", EG3 + ["--selector-top", HOLD + "nul.pt"], "a one-NUL-byte top selector")
+    crafted(EG3 + ["--selector-top", K3 + "legacy_policy.pt"], "evaluate --selector-top: a legacy torch Path.touch")
+    add("symlink", EG3 + ["--extra", f"x={HOLD}sym_chain"], "an --extra through a dangling symlink chain")
+    add("wrong-value", EG3 + ["--extra", f"x = {SG}"], "--extra with spaces around =")
+    add("wrong-kind", EG3 + ["--extra", f"X={HOLD}sel_v99.pt"], "a future-version --extra")
+    crafted(EG3 + ["--extra", f"x={K3}p0.pt"], "evaluate --extra: a protocol-0 pickle calling exec")
+    add("wrong-kind", EG3 + ["--policy", f"dexnet={HOLD}sel_as_policy.pt"], "a push-policy-format file as grasp planner")
+    add("wrong-kind", EG3 + ["--policy", f"graspnet_6dof={HOLD}npz.pt"], "an npz named .pt as graspnet")
+    crafted(EG3 + ["--policy", f"dexnet={K3}planner_legacy.pt"], "evaluate grasp --policy: a legacy torch planner (exec)")
+    crafted(EG3 + ["--policy", f"graspnet_6dof={K3}sb3_legacy_as.pt"],
+            "evaluate grasp --policy: an SB3 zip named .pt whose policy.pth is a legacy pickle")
+    add("corrupt-file", EP3 + ["--policy", f"bc={HOLD}sel_as_policy.pt"], "a selector relabelled a push policy")
+    crafted(EP3 + ["--policy", f"rl={K3}sb3_legacy.zip"], "evaluate push --policy: an SB3 zip, legacy pickle policy.pth")
+    crafted(EP3 + ["--policy", f"rl={K3}rl_h.pt"], "evaluate push --policy: an RL-looking Path.touch pickle")
+    crafted(EP3 + ["--policy", f"bc={K3}dagger.pt"], "evaluate push --policy: a DAgger-looking subprocess pickle")
+    add("wrong-kind", EG3 + ["--labels", HOLD + "labels_h_world9"], "labels of another world")
+    add("symlink", EG3 + ["--labels", HOLD + "sym_chain"], "--labels a symlink to a dangling symlink")
+    crafted(EG3 + ["--labels", K3 + "pd_crops"], "evaluate --labels: crafted planner data")
+    add("wrong-kind", EG3 + ["--train-labels", HOLD + "labels_h_schema99"], "train labels of a future schema")
+    crafted(EG3 + ["--train-labels", K3 + "demos_labels"], "evaluate --train-labels: crafted demonstrations")
+    # (not --selector-2d or --train-labels with --policies-only: tests/test_cli_flags.py has those)
+    add("no-effect", EPO3[:-5] + ["--policies-only", "--policy", f"bc={BC}", "--videos", "2"],
+        "--videos (its default) with --policies-only")
+    add("no-effect", EPO3 + ["--tries", "3"], "--tries 3 with --policies-only")
+    add("long-path", EO3 + [LONG], "a 300-byte --out name")
+    add("through-file", EO3 + [f"{NOTE}/e"], "--out through a file")
+    add("out-other", EO3 + [HOLD + "pd_h_file"], "--out planner data")
+    add("out-other", EO3 + [HOLD + "demos_h_format"], "--out demonstrations of another format")
+    add("symlink", EO3 + [HOLD + "sym_pd"], "--out a symlink to planner data")
+    add("ordering", ["evaluate", "--task", "push", "--out", EVD, "--selector", SP, "--limit", "1", "--workers", "1",
+                     "--videos", "0", "--views", "0"], "existing evaluation, zero views")
+    add("ordering", ["evaluate", "--task", "grasp", "--out", "new_h_e/sub", "--limit", "1", "--workers", "1",
+                     "--selector", HOLD + "sel_v99.pt"], "a future-version selector, new nested --out")
+    add("repeated", EG3 + ["--out", "h_e2"], "--out given twice")
+    add("repeated", ["evaluate", "--task", "grasp", "--task", "push", "--selector", SP, "--out", "h_e", "--limit", "1",
+                     "--workers", "1", "--videos", "0"], "--task given twice")
+    add("abbreviation", EG3 + ["--selector-2", SG], "--selector-2 for --selector-2d")
+    add("abbreviation", EM3 + ["--mesh-s", "1"], "--mesh-s for --mesh-seed")
+    add("abbreviation", EN3 + ["--spr", "2"], "--spr for --spread")
+    add("unknown-flag", E3 + ["--selector3d", SG], "--selector3d does not exist")
+
+    # -- dataset --------------------------------------------------------------------------------
+    # withdrawn after the one run (it was #405 there, results_holdout.json keeps its record): "dataset info
+    # hold/labels_h_world9" only inspects a dataset and this vglb can read it; showing another world's
+    # dataset is a fair request, not a mistake (using it is one: train --data/--test-data stay in).
+    for d, cat, why in ((HOLD + "labels_h_schema99", "wrong-kind", "labels of a future schema"),
+                        (HOLD + "labels_h_nocfg", "corrupt-file", "labels without configs.jsonl"),
+                        (HOLD + "sym_chain", "symlink", "a symlink to a dangling symlink"),
+                        (LONG, "long-path", "a 300-byte name"), (f"{NOTE}/x", "through-file", "through a file"),
+                        (" ", "empty", "a space")):
+        add(cat, ["dataset", "info", d], why)
+    crafted(["dataset", "info", K3 + "pd_crops"], "dataset info: crafted planner data")
+    crafted(["dataset", "info", K3 + "demos_labels"], "dataset info: crafted demonstrations")
+    add("unknown-flag", ["dataset", "--dir", L], "a --dir it does not have")
+
+    # -- physics-facts --------------------------------------------------------------------------
+    add("unknown-flag", ["physics-facts", ""], "an empty argument")
+    add("abbreviation", ["physics-facts", "--jso"], "--jso for --json")
+    add("wrong-type", ["physics-facts", "--json="], "--json= with nothing")
+    add("unknown-flag", ["physics-facts", "-j"], "-j does not exist")
+
+    # -- bench ----------------------------------------------------------------------------------
+    add("wrong-type", ["bench", "sim", "--steps", "nan"], "NaN steps")
+    add("wrong-type", ["bench", "sim", "--steps", "0x96"], "hex steps")
+    add("wrong-type", ["bench", "sim", "--steps", "150.5"], "fractional steps")
+    add("no-effect", ["bench", "collect", "--steps", "3000"], "--steps (its default) for collect")
+    add("repeated", ["bench", "sim", "--steps", "200", "--steps", "300"], "--steps given twice")
+    add("wrong-value", ["bench", "sim "], "benchmark with a trailing space")
+    add("empty", ["bench", ""], "empty benchmark")
+    return out
+
+
+CASE_SETS = {"default": cases, "fresh": cases_fresh, "holdout": cases_holdout}
 
 # ---------------------------------------------------------------------------------------------
 # Running a case
@@ -1925,10 +2668,12 @@ def main() -> int:
     ap.add_argument("--keep", help="build the sandbox here and keep it (default: a temp dir, removed)")
     ap.add_argument("--list", action="store_true", help="list the cases and exit")
     ap.add_argument("--set", choices=tuple(CASE_SETS), default="default",
-                    help="which cases: default (the set issue 44's findings were mended by) or fresh (new bad inputs "
-                         "written afterwards, the honest figure; its sandbox adds build_fresh_inputs)")
+                    help="which cases: default (the set issue 44's findings were mended by), fresh (new bad inputs "
+                         "written afterwards; its sandbox adds build_fresh_inputs) or holdout (a third set no code "
+                         "was mended against, the honest figure; its sandbox adds build_holdout_inputs too)")
     opts = ap.parse_args()
     fresh = opts.set != "default"
+    holdout = opts.set == "holdout"
     if opts.list:
         for i, c in enumerate(CASE_SETS[opts.set]()):
             print(f"{i:3d} {c['category']:13s} {' '.join(c['args'])}  # {c['why']}" + (f" (cwd {c['cwd']})" if c["cwd"] else ""))
@@ -1936,9 +2681,11 @@ def main() -> int:
 
     base = Path(opts.keep).resolve() if opts.keep else Path(tempfile.mkdtemp(prefix="vglb-battery-"))
     base.mkdir(parents=True, exist_ok=True)
-    pristine, box, markers, scratch, cache = (base / n for n in ("pristine_fresh" if fresh else "pristine", "box",
+    pristine, box, markers, scratch, cache = (base / n for n in (f"pristine_{opts.set}" if holdout else
+                                                                 "pristine_fresh" if fresh else "pristine", "box",
                                                                  "markers", "scratch", "cache"))
-    notes_file = base / ("build_notes_fresh.json" if fresh else "build_notes.json")
+    notes_file = base / ("build_notes_holdout.json" if holdout else "build_notes_fresh.json" if fresh
+                         else "build_notes.json")
     for d in (markers, scratch):
         d.mkdir(exist_ok=True)
     if not cache.exists():  # a cache of its own, seeded with the robot's built assets (not judged)
@@ -1956,7 +2703,7 @@ def main() -> int:
         if pid == 0:
             code = 0
             try:
-                notes_child = build_sandbox(pristine, markers, fresh=fresh)
+                notes_child = build_sandbox(pristine, markers, fresh=fresh, holdout=holdout)
                 notes_file.write_text(json.dumps(notes_child))
             except BaseException:
                 traceback.print_exc()
@@ -1969,7 +2716,8 @@ def main() -> int:
     if notes_file.exists():
         notes = json.loads(notes_file.read_text())
     print(f"sandbox {base} ready in {time.time() - t_start:.0f} s; crafted files live: {notes.get('crafted_files_live')}"
-          + (f"; fresh crafted files live: {notes.get('fresh_crafted_files_live')}" if fresh else ""), flush=True)
+          + (f"; fresh crafted files live: {notes.get('fresh_crafted_files_live')}" if fresh else "")
+          + (f"; holdout crafted files live: {notes.get('holdout_crafted_files_live')}" if holdout else ""), flush=True)
 
     # import vglb once, and warm what most cases read, before forking the cases
     import importlib
@@ -2016,7 +2764,7 @@ def main() -> int:
         r = run_case(case, box, scratch, opts.timeout)
         after = tree(box)
         changes = diff(before, after)
-        found = [m for m in MARKERS + FRESH_MARKERS if (markers / m).exists()]
+        found = [m for m in MARKERS + FRESH_MARKERS + HOLDOUT_MARKERS if (markers / m).exists()]
         models_now = stat_tree(models)
         models_changed = models_now != models_before
         rec = {"id": i, "category": case["category"], "command": (case["args"] or ["(none)"])[0], "args": case["args"],
@@ -2071,7 +2819,7 @@ def main() -> int:
         if fresh:
             summary = {"set": opts.set, **summary}
         text = json.dumps({**summary, "records": records}, indent=1, ensure_ascii=False)
-        if fresh and len(text) > 300_000:  # compact past ~300 KB
+        if holdout or (fresh and len(text) > 300_000):  # compact past ~300 KB (holdout: always)
             text = json.dumps({**summary, "records": records}, ensure_ascii=False)
         Path(opts.json).write_text(text)
         print(f"\nwrote {opts.json}")

@@ -21,8 +21,8 @@ import torch
 import torch.nn.functional as F
 from tqdm import tqdm
 
-from vglb.baselines.experts import (IMAGE_EVERY, STATE_IN, check_state_kind, expert_name, label_scale, run_episode,
-                                    visible_input)
+from vglb.baselines.experts import (ACTION_DIM, IMAGE_EVERY, STATE_IN, check_state_kind, expert_name, label_scale,
+                                    run_episode, visible_input)
 from vglb.baselines.policies import IMAGE_SIZE, ImagePolicy, Normaliser, fit_loss, image_tensor, save_policy
 from vglb.behaviors.base import make_behavior
 from vglb.behaviors.rollout import rollout_seed
@@ -188,7 +188,14 @@ def _read_demo(f: Path, view_index: int, images: bool) -> dict:
     except Exception as err:  # truncated, or not one of ours: name the file
         raise VglbError(f"{f} is not a readable demonstration ({type(err).__name__}: {err}); delete it and run "
                         "'vglb demos' again to redo it") from err
-    steps = {k: len(d[k]) for k in ("inputs", "labels", "phases", "objects")}  # one row per control step
+    # a row per control step, and one per frame (every IMAGE_EVERY steps) of the frame arrays
+    steps = {k: len(d[k]) * (IMAGE_EVERY if k in ("objects", "rgb", "depth_mm") else 1)
+             for k in ("inputs", "labels", "phases", "objects", "rgb", "depth_mm") if k in d}
+    widths = {"inputs": STATE_IN, "labels": ACTION_DIM, "objects": 3}  # what a policy reads per row
+    wrong = [k for k, w in widths.items() if d[k].ndim != 2 or d[k].shape[1] != w]
+    if wrong:
+        raise VglbError(f"{f} is not a demonstration: its {wrong[0]} are {d[wrong[0]].shape}, not rows of "
+                        f"{widths[wrong[0]]}; delete it and run 'vglb demos' again to redo it")
     if len(set(steps.values())) != 1:
         raise VglbError(f"{f} is not a demonstration: its arrays have different lengths ({steps}); delete it and "
                         "run 'vglb demos' again to redo it")
@@ -264,6 +271,8 @@ def demo_files(directory) -> tuple[list[Path], dict]:
         made = json.loads((Path(directory) / MANIFEST).read_text())
     except (OSError, ValueError) as err:
         raise VglbError(f"{directory} has no readable {MANIFEST} ({err}); make the demonstrations with 'vglb demos'") from err
+    if not isinstance(made, dict) or made.get("format") != DEMOS_FORMAT:
+        raise VglbError(f"{directory}/{MANIFEST} is not a vglb demonstrations manifest (format {DEMOS_FORMAT!r})")
     if made.get("version") != DEMOS_VERSION or made.get("world") != WORLD_VERSION:
         raise VglbError(f"{directory} holds demonstrations of version {made.get('version')}, world {made.get('world', 1)}; "
                         f"this vglb trains on version {DEMOS_VERSION}, world {WORLD_VERSION}: make them again with "

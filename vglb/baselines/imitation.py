@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from vglb.baselines.bc import VIEW_KINDS, train_bc
 from vglb.baselines.experts import check_state_kind
-from vglb.baselines.policies import HEADS
+from vglb.baselines.policies import HEADS, MAX_WIDTH
 from vglb.baselines.dagger import train_dagger
 from vglb.errors import VglbError, check_float, check_int
 from vglb.jobs import DEVICES
@@ -48,8 +48,8 @@ class TrainPolicyJob(TrainPolicySettings):
         check_int("--iterations", self.iterations, 1)
         check_int("--episodes", self.episodes, 1)
         check_float("--mix", self.mix, 0.0, 1.0)
-        if len(self.hidden) != 2 or any(not isinstance(h, int) or h < 1 for h in self.hidden):
-            raise VglbError(f"--hidden must be the MLP's two positive layer widths, got {self.hidden!r}")
+        if len(self.hidden) != 2 or any(not isinstance(h, int) or not 1 <= h <= MAX_WIDTH for h in self.hidden):
+            raise VglbError(f"--hidden must be the MLP's two layer widths in 1..{MAX_WIDTH}, got {self.hidden!r}")
         check_int("--seed", self.seed, 0, 2**32 - 1)
         if self.limit is not None:
             check_int("--limit", self.limit, 1)

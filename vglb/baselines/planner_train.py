@@ -154,6 +154,8 @@ def _load(stage: Path, configs: list[Config], label: str) -> tuple:
         d = _read_stage(stage / f"{c.id}.npz")
         if len(d["grasps"]):
             crops.append(d["crops"]), tips.append(d["tips"]), y.append(d[label]), group.append(np.full(len(d["tips"]), i))
+    if not crops:
+        raise VglbError(f"the {len(configs)} configs of --splits have no candidate grasp; give more configs")
     return (np.concatenate(crops).astype(np.float32), np.concatenate(tips).astype(np.float32),
             np.concatenate(y), np.concatenate(group))
 
@@ -201,6 +203,8 @@ def fit(model: GQCNN, crops, tips, labels, epochs: int, lr: float, rng: np.rando
 
 
 def evaluate_split(model: GQCNN, crops, tips, labels) -> dict:
+    if not len(labels):  # a few configs: none held out, no validation figures
+        return {"val_n": 0}
     with torch.no_grad():
         p = np.concatenate([torch.softmax(model(torch.as_tensor(crops[i:i + 512]), torch.as_tensor(tips[i:i + 512])),
                                           1)[:, 1].numpy() for i in range(0, len(labels), 512)])
@@ -229,6 +233,8 @@ def _train_dexnet(job: PlannerJob) -> dict:
     crops, tips, q, group = _load(data / "analytic", configs, "quality")
     held = rng.random(len(configs)) < 0.1  # whole configs held out, for the validation figures
     val = held[group]
+    if val.all():
+        raise VglbError(f"the {len(configs)} configs of --splits hold no grasp to train on; give more configs")
     model = GQCNN()
     model.norm.copy_(torch.tensor([crops[~val].mean(), crops[~val].std() + 1e-6, tips[~val].mean(),
                                    tips[~val].std() + 1e-6]))

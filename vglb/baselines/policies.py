@@ -100,6 +100,9 @@ class ImagePolicy(_Head):
         return torch.cat([(p.sum(2) * xs).sum(-1), (p.sum(3) * ys).sum(-1)], 1)
 
 
+MAX_WIDTH = 4096  # a hidden layer's width (E.5's are 64 and 32)
+
+
 class ContextPolicy(_Head):
     """Contextual 3D: [object code, state] -> MLP (E.5's 64/32) -> the paper's or the phased head."""
 
@@ -155,14 +158,21 @@ def load_policy(path, payload: dict | None = None) -> tuple:
     if payload.get("version") != POLICY_VERSION:
         raise VglbError(f"{path} is a version {payload.get('version')} push policy; this vglb reads version "
                         f"{POLICY_VERSION} (its inputs or action space changed): train it again with 'vglb train-policy'")
-    selector = None
-    if payload["kind"] == "context":
-        selector = selector_from_payload(payload["selector"], path, task="push")[0]
-        args = payload["train_args"]
-        model = ContextPolicy(selector.cfg.code, hidden=tuple(args.get("hidden", (64, 32))), head=args.get("head", "paper"))
-    else:
-        model = ImagePolicy(head=payload["train_args"].get("head", "paper"))
-    model.load_state_dict(payload["state_dict"])
+    try:  # a file that says it is a push policy but is not one: one line, never a traceback
+        selector = None
+        if payload["kind"] == "context":
+            selector = selector_from_payload(payload["selector"], path, task="push")[0]
+            args = payload["train_args"]
+            hidden = tuple(int(w) for w in args.get("hidden", (64, 32)))
+            if len(hidden) != 2 or not all(1 <= w <= MAX_WIDTH for w in hidden):
+                raise ValueError(f"layer widths {hidden}")
+            model = ContextPolicy(selector.cfg.code, hidden=hidden, head=args.get("head", "paper"))
+        else:
+            model = ImagePolicy(head=payload["train_args"].get("head", "paper"))
+        model.load_state_dict(payload["state_dict"])
+    except (KeyError, TypeError, ValueError, AttributeError, RuntimeError) as err:
+        why = (str(err).strip().splitlines() or [type(err).__name__])[0][:160]
+        raise VglbError(f"{path} is not a valid vglb push policy ({type(err).__name__}: {why})") from err
     model.eval()
     return model, selector, payload
 

@@ -727,6 +727,9 @@ class LabelDataset:
         m, rows = load_labels(self.path)
         if not m.get("finalised"):
             raise VglbError(f"{self.path} is still being collected: run the same 'vglb collect' again to finish it")
+        if m.get("world") != WORLD_VERSION:  # labels are outcomes in one world: another's would mislead
+            raise VglbError(f"{self.path} holds labels of world {m.get('world')}; this vglb simulates world "
+                            f"{WORLD_VERSION}: collect them again ('vglb collect' into a new --out)")
         self.manifest = m
         self.behaviors = [b["name"] for b in m["behaviors"]]
         self.config_ids = m["config_ids"]

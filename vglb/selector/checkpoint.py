@@ -43,21 +43,23 @@ def selector_from_payload(payload, path, task: str | None = None, behaviors: lis
         raise VglbError(f"{path} has checkpoint version {payload.get('version')}; this vglb reads {CHECKPOINT_VERSION}")
     try:
         cfg = SelectorConfig(**payload["config"])
-    except TypeError as err:
-        raise VglbError(f"{path} has a selector config this vglb does not know ({err})") from err
+    except (KeyError, TypeError) as err:
+        raise VglbError(f"{path} has no selector config this vglb knows ({type(err).__name__}: {err})") from err
     if task is not None and cfg.task != task:
         raise VglbError(f"{path} is a {cfg.task} selector, not {task}")
     scored = payload.get("behaviors", [])
+    if not isinstance(scored, list) or not all(isinstance(n, str) for n in scored):
+        raise VglbError(f"{path} does not name the behaviors it scores")
     if len(scored) != cfg.n_behaviors:
         raise VglbError(f"{path} names {len(scored)} behaviors but its model scores {cfg.n_behaviors}")
     unknown = [n for n in scored if behaviors is not None and n not in behaviors]
     if unknown:
         raise VglbError(f"{path} scores {len(scored)} behaviors, {len(unknown)} of them not in the library of "
                         f"{len(behaviors)} ({', '.join(unknown[:3])}, ...): retrain it on labels of this library")
-    model = build_selector(cfg)
     try:
+        model = build_selector(cfg)
         model.load_state_dict(payload["state_dict"])
-    except RuntimeError as err:
+    except (KeyError, TypeError, AttributeError, ValueError, RuntimeError, MemoryError) as err:
         raise VglbError(f"{path}: weights do not fit the model its config describes ({err})") from err
     model.eval()
     return model, payload
