@@ -4,6 +4,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import tempfile
 import warnings
 from contextlib import contextmanager
@@ -25,11 +26,14 @@ def cache_dir(*parts: str) -> Path:
 OWNER = ".vglb-owner"  # {"kind": KIND}: the first file a command writes into an output directory it makes
 # Directories made before OWNER existed are known by the file their command wrote first, and a
 # key that file always has (so another program's manifest.json is not taken for ours).
-# key None: the mark's existence is enough (a folder of that name). A mark that is not JSON is
-# taken as ours, damaged: the command then says so.
+# key None: a folder of that name holding a config's .npz (a 12-hex-digit config id). A mark that
+# is not JSON is taken as ours, damaged: the command then says so.
 LEGACY_MARKS = {"label dataset": (("manifest.json", "config_ids"),), "evaluation": (("evaluation.json", "protocols"),),
                 "demonstrations": (("demos.json", "format"),), "demo": (("demo.json", "report"),),
                 "planner data": (("analytic", None), ("analytic6", None))}
+
+
+_CONFIG_FILE = re.compile(r"[0-9a-f]{12}\.npz")
 
 
 def dir_owner(path) -> str | None:
@@ -45,7 +49,8 @@ def dir_owner(path) -> str | None:
         return kind if isinstance(kind, str) else "unknown vglb output"
     for kind, marks in LEGACY_MARKS.items():
         for mark, key in marks:
-            if key is None and (path / mark).is_dir():
+            if key is None and (path / mark).is_dir() and any(_CONFIG_FILE.fullmatch(p.name)
+                                                               for p in (path / mark).iterdir()):
                 return kind
             if key is not None and (path / mark).is_file():
                 try:

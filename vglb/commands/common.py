@@ -47,8 +47,8 @@ def refuse_given(args, flags, why: str) -> None:
 
 def check_shared_flags(args) -> None:
     """Refuse (vglb.cli runs this before any command) an option given an empty value, and the
-    flags of add_meshes and add_runner that would have no effect: a mesh flag without --meshes; --workers with --address, or --address
-    without --backend ray (vglb.jobs.Runner)."""
+    flags of add_meshes and add_runner that would have no effect: a mesh flag without --meshes;
+    --workers with --address, or --address without --backend ray (vglb.jobs.Runner)."""
     for flag in sorted(args.given_flags):  # an empty path or name would pass for "not given"
         value = getattr(args, flag[2:].replace("-", "_"), None)
         if any(isinstance(v, str) and not v.strip() for v in (value if isinstance(value, list) else [value])):
@@ -100,7 +100,7 @@ def add_device(p) -> None:
 def output_file(path, suffixes: tuple = ()) -> Path:
     """--out as a file this command may write (a picture, a library file): not a directory, with
     one of `suffixes` when given, not inside another command's output, in a directory that exists
-    or can be made. Checked before any work is done. Training commands use vglb.paths.check_output_checkpoint."""
+    or can be made. Checked before any work is done (training commands: paths.check_output_checkpoint)."""
     out = Path(path)
     if str(path).strip() == "":
         raise VglbError("--out must name a file")
