@@ -64,6 +64,7 @@ def world(tmp_path_factory):
     shutil.copytree(root / "labels", root / "labels_w9")
     manifest = json.loads((root / "labels_w9" / "manifest.json").read_text())
     (root / "labels_w9" / "manifest.json").write_text(json.dumps({**manifest, "world": 9}))
+    os.symlink("loop.pt", root / "loop.pt")  # a symlink to itself
     (root / "old_demos").mkdir()
     (root / "old_demos" / "demos.json").write_text(json.dumps({"format": "vglb-demos", "noise": 0.02}))
     return root
@@ -223,6 +224,9 @@ CASES = [
      "--hidden"),
     (["train", "--task", "grasp", "--data", "labels_w9", "--out", "new.pt"], "labels of world 9"),
     (TR + ["--test-data", "labels_w9"], "labels of world 9"),
+    # found by the battery's final set
+    (EV[:-2] + ["--out", "e2", "--protocols", "random,"], "view protocols"),
+    (["evaluate", "--task", "grasp", "--selector", "loop.pt", "--out", "e2"], "cannot be resolved"),
 ]
 
 
@@ -238,6 +242,16 @@ def test_bad_input_gets_one_line_exit_2_and_touches_nothing(world, args, message
     assert code == 2, err
     assert err.count("\n") == 1 and err.startswith("vglb: error: ") and message in err, err
     assert _tree(world) == before
+
+
+def test_a_library_warning_is_not_printed_before_the_error(tmp_path):
+    """A mesh 1e30 across makes trimesh warn (a cast of inf); the user still sees one line."""
+    (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1e30 0 0\nv 0 1e30 0\nv 0 0 1e30\n"
+                                       "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n")
+    done = subprocess.run([sys.executable, "-m", "vglb.cli", "render", "--mesh", "huge.obj", "--out", "x.png"],
+                          cwd=tmp_path, capture_output=True, text=True, env={**os.environ, "PYTHONWARNINGS": ""})
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and done.stderr.startswith("vglb: error: "), done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["huge.obj"]
 
 
 def test_a_second_evaluate_on_one_out_is_refused(world, tmp_path, capsys):

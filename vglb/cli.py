@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import errno
 import sys
+import warnings
 
 from vglb.commands import COMMANDS
 from vglb.commands.common import check_shared_flags
@@ -66,6 +67,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if not sys.warnoptions:  # a library's warning is no message for a user (python -W or PYTHONWARNINGS shows them)
+        warnings.simplefilter("ignore")
     try:
         check_shared_flags(args)  # before any work
         args.func(args)

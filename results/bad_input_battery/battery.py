@@ -121,7 +121,7 @@ def _demos_dir(path: Path, version=None, npz_bytes=None, evil_marker=None, edit=
         (path / "0123456789abcdef.npz").write_bytes(raw[:npz_bytes])
 
 
-def build_sandbox(root: Path, markers: Path, fresh: bool = False, holdout: bool = False) -> dict:
+def build_sandbox(root: Path, markers: Path, fresh: bool = False, holdout: bool = False, final: bool = False) -> dict:
     """Make every input under root (the pristine sandbox); return notes on what was made.
     `fresh`: also the inputs of the fresh case set (build_fresh_inputs); `holdout`: and those of the
     holdout set (build_holdout_inputs, after build_fresh_inputs: it uses them)."""
@@ -257,6 +257,8 @@ def build_sandbox(root: Path, markers: Path, fresh: bool = False, holdout: bool 
         notes.update(build_fresh_inputs(root, markers))
     if holdout:
         notes.update(build_holdout_inputs(root, markers))
+    if final:  # after the holdout inputs: it uses them
+        notes.update(build_final_inputs(root, markers))
     os.chmod(root / RO, 0o555)
     return notes
 
@@ -651,6 +653,163 @@ def build_holdout_inputs(root: Path, markers: Path) -> dict:
         if (markers / name).exists():
             (markers / name).unlink()
     notes["holdout_crafted_files_live"] = live
+    return notes
+
+
+# ---------------------------------------------------------------------------------------------
+# The final set's own inputs (built only for --set final, after the fresh and holdout ones)
+# ---------------------------------------------------------------------------------------------
+
+class _EvilMkdir:
+    """Unpickling it calls os.mkdir(marker): the marker is created as a directory."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (os.mkdir, (self.marker,))
+
+
+class _EvilWrite:
+    """Unpickling it calls pathlib.Path.write_bytes on the marker."""
+
+    def __init__(self, marker: str):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (Path.write_bytes, (Path(self.marker), b"pwned"))
+
+
+FINAL_MARKERS = ("f_p3", "f_p1", "f_list", "f_policy_v3", "f_planner", "f_rl", "f_sb3", "f_npz_pt", "f_stl", "f_off",
+                 "f_demo_objects", "f_demo_phases", "f_pd_tips", "f_pd_quality", "f_lib")
+FIN, K4 = "fin/", "crafted4/"  # the final set's inputs, and its crafted files
+
+
+def build_final_inputs(root: Path, markers: Path) -> dict:
+    """The final set's inputs under root (after build_fresh_inputs and build_holdout_inputs): files of the
+    wrong kind named .pt (a gzip'd text, a zip holding a directory only, a JSON number, a file of 0xFF), a
+    selector whose digest is a number, a library JSON that is an object of the wrong shape, directories where
+    a dataset has files (manifest.json, an evaluation's evaluation.json, a demo's .npz), a zero-byte planner
+    .npz, symlinks (to a directory outside the sandbox's inputs named .json, a self-loop named .pt, a
+    relative one to a crafted file), and crafted files of other kinds (protocol 1 and 3 pickles calling
+    os.mkdir / Path.write_bytes, a call in a list in a torch file, vglb-format torch files of protocol 2,
+    an SB3 zip with a mkdir policy.pth, an object .npz named .pt, pickles named .stl/.off, object arrays in a
+    demo's objects/phases and in planner data's tips/quality). Returns notes: which crafted files are live."""
+    import gzip
+    import pickle
+    import zipfile
+
+    import numpy as np
+    import torch
+
+    from vglb.baselines.gqcnn import PLANNER_FORMAT
+    from vglb.baselines.policies import POLICY_FORMAT
+    from vglb.baselines.rl import RL_FORMAT
+    from vglb.objects.catalogue import catalogue
+    from vglb.paths import CHECKSUM
+    from vglb.selector.checkpoint import CHECKPOINT_FORMAT
+
+    notes = {}
+    m = lambda name: str(markers / name)  # noqa: E731
+    f = root / FIN
+    f.mkdir()
+    (f / "gztext.pt").write_bytes(gzip.compress(b"plain words\n"))
+    with zipfile.ZipFile(f / "dironly.pt", "w") as z:
+        z.writestr("archive/", "")
+    (f / "number.pt").write_text("42\n")
+    (f / "ff.pt").write_bytes(b"\xff" * 1024)
+    sel = torch.load(root / SG, map_location="cpu", weights_only=True)
+    torch.save({**sel, CHECKSUM: 12345}, f / "sel_numsum.pt")
+    (f / "lib_obj.json").write_text(json.dumps({"behaviors": {"a": 1}, "subset": 7}))
+    (f / "lib_nul.json").write_bytes(b"\x00" * 16)
+    shutil.copytree(root / L, f / "labels_mandir")
+    (f / "labels_mandir" / "manifest.json").unlink()
+    (f / "labels_mandir" / "manifest.json").mkdir()
+    (f / "labels_obsdir").mkdir()
+    shutil.copytree(root / L, f / "labels_obsdir", dirs_exist_ok=True)
+    (f / "labels_obsdir" / "observations.h5").unlink()
+    (f / "labels_obsdir" / "observations.h5").mkdir()
+    shutil.copytree(root / EVD, f / "eval_jsondir")
+    with contextlib.suppress(FileNotFoundError):
+        (f / "eval_jsondir" / "evaluation.json").unlink()
+    (f / "eval_jsondir" / "evaluation.json").mkdir()
+    _demos_dir(f / "demos_npzdir")
+    (f / "demos_npzdir" / "0123456789abcdef.npz").unlink()
+    (f / "demos_npzdir" / "0123456789abcdef.npz").mkdir()
+    _demos_dir(f / "demos_v0", version=0)
+    _demos_dir(f / "demos_task", edit=lambda man, arr: man.update(split="nonsense"))
+    cid = catalogue("grasp", PLANNER_CONFIG_SPLIT)[0].id
+    (f / "pd_zero" / "analytic").mkdir(parents=True)
+    (f / "pd_zero" / ".vglb-owner").write_text('{"kind": "planner data"}\n')
+    (f / "pd_zero" / "analytic" / f"{cid}.npz").write_bytes(b"")
+    os.symlink("../" + EVD, f / "sym_eval.json")
+    os.symlink("sym_self.pt", f / "sym_self.pt")
+    os.symlink("../" + K4 + "p3.pt", f / "sym_crafted.pt")
+    b = f / "meshes"
+    b.mkdir()
+    (b / "neg.obj").write_text("v 0 0 0\nv -1e30 0 0\nv 0 1e30 0\nv 0 0 1e30\nf 1 2 3\nf 1 3 4\nf 1 2 4\nf 2 3 4\n")
+    (b / "words.stl").write_text("solid nothing\nendsolid nothing\n")
+    (b / "nofaces.off").write_text("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n")
+    (b / "neg.ply").write_text("ply\nformat ascii 1.0\nelement vertex -3\nend_header\n")
+
+    c = root / K4
+    c.mkdir()
+    (c / "p3.pt").write_bytes(pickle.dumps(_EvilMkdir(m("f_p3")), protocol=3))
+    (c / "p1.pkl").write_bytes(pickle.dumps(_EvilWrite(m("f_p1")), protocol=1))
+    torch.save([1, 2, _EvilMkdir(m("f_list"))], c / "list.pt")
+    torch.save({"format": POLICY_FORMAT, "version": 3, "kind": "bc", "state_dict": {"w": _EvilWrite(m("f_policy_v3"))},
+                CHECKSUM: "f" * 64}, c / "policy_v3.pt", pickle_protocol=2)
+    torch.save({"format": PLANNER_FORMAT, "kind": "graspnet_6dof", "version": 1, "state_dict": _EvilMkdir(m("f_planner")),
+                CHECKSUM: "1" * 64}, c / "planner6.pt", pickle_protocol=2)
+    torch.save({"format": RL_FORMAT, "actor": {"w": _EvilMkdir(m("f_rl"))}}, c / "rl_f.pt",
+               _use_new_zipfile_serialization=False)
+    (c / "rl_f.json").write_text(json.dumps({"learner": "rl", "algo": "sac", "subset": "bowl"}))
+    pth = io.BytesIO()
+    torch.save({"mlp_extractor.value_net.0.weight": _EvilMkdir(m("f_sb3"))}, pth)
+    with zipfile.ZipFile(c / "sb3_f.zip", "w") as z:
+        z.writestr("data", json.dumps({"n_envs": 2}))
+        z.writestr("policy.pth", pth.getvalue())
+        z.writestr("_stable_baselines3_version", "2.1.0")
+    with open(c / "npz.pt", "wb") as fh:
+        np.savez(fh, a=np.array([_EvilWrite(m("f_npz_pt"))], dtype=object))
+    (c / "evil_f.stl").write_bytes(pickle.dumps(_EvilMkdir(m("f_stl")), protocol=1))
+    (c / "evil_f.off").write_bytes(pickle.dumps(_EvilWrite(m("f_off"))))
+    (c / "lib.json").write_bytes(pickle.dumps(_EvilMkdir(m("f_lib"))))
+    _demos_dir(c / "demos_objects", edit=lambda man, arr: arr.update(objects=np.array([_EvilMkdir(m("f_demo_objects"))], object)))
+    _demos_dir(c / "demos_phases", edit=lambda man, arr: arr.update(phases=np.array([_EvilWrite(m("f_demo_phases"))], object)))
+    for name, key, marker in (("pd_tips", "tips", "f_pd_tips"), ("pd_quality", "quality", "f_pd_quality")):
+        (c / name / "analytic").mkdir(parents=True)
+        (c / name / ".vglb-owner").write_text('{"kind": "planner data"}\n')
+        arrays = dict(grasps=np.zeros((1, 7)), crops=np.zeros((1, 2)), tips=np.zeros(1), quality=np.zeros(1))
+        arrays[key] = np.array([_EvilMkdir(m(marker))], object)
+        with open(c / name / "analytic" / f"{cid}.npz", "wb") as fh:
+            np.savez(fh, **arrays)
+    tl = lambda p: torch.load(p, weights_only=False)  # noqa: E731
+    npl = lambda p, key: np.load(p, allow_pickle=True)[key]  # noqa: E731
+    pl = lambda p: pickle.loads(p.read_bytes())  # noqa: E731
+    loads = {"f_p3": lambda: pl(c / "p3.pt"), "f_p1": lambda: pl(c / "p1.pkl"), "f_list": lambda: tl(c / "list.pt"),
+             "f_policy_v3": lambda: tl(c / "policy_v3.pt"), "f_planner": lambda: tl(c / "planner6.pt"),
+             "f_rl": lambda: tl(c / "rl_f.pt"),
+             "f_sb3": lambda: torch.load(io.BytesIO(zipfile.ZipFile(c / "sb3_f.zip").read("policy.pth")), weights_only=False),
+             "f_npz_pt": lambda: npl(c / "npz.pt", "a"), "f_stl": lambda: pl(c / "evil_f.stl"),
+             "f_off": lambda: pl(c / "evil_f.off"), "f_lib": lambda: pl(c / "lib.json"),
+             "f_demo_objects": lambda: npl(c / "demos_objects" / "0123456789abcdef.npz", "objects"),
+             "f_demo_phases": lambda: npl(c / "demos_phases" / "0123456789abcdef.npz", "phases"),
+             "f_pd_tips": lambda: npl(c / "pd_tips" / "analytic" / f"{cid}.npz", "tips"),
+             "f_pd_quality": lambda: npl(c / "pd_quality" / "analytic" / f"{cid}.npz", "quality")}
+    live = {}
+    for name, load in loads.items():
+        try:
+            load()
+        except Exception:
+            pass
+        p = markers / name
+        live[name] = p.exists()
+        if p.is_dir():
+            p.rmdir()
+        elif p.exists():
+            p.unlink()
+    notes["final_crafted_files_live"] = live
     return notes
 
 
@@ -2504,7 +2663,512 @@ def cases_holdout() -> list[dict]:
     return out
 
 
-CASE_SETS = {"default": cases, "fresh": cases_fresh, "holdout": cases_holdout}
+def cases_final() -> list[dict]:
+    """The final set: new bad inputs, measured once on the final code (differing from every default, fresh
+    and holdout case and from tests/test_cli_errors.py, test_cli_flags.py and test_untrusted_files.py);
+    its sandbox adds build_fresh_inputs, build_holdout_inputs and build_final_inputs."""
+    out, add = _case_list()
+    ALL = MARKERS + FRESH_MARKERS + HOLDOUT_MARKERS + FINAL_MARKERS
+    LONG_U = "ü" * 130  # 260 bytes in UTF-8: past the file system's 255
+
+    def crafted(args, why):
+        add("crafted", args, why, ALL)
+
+    # -- global ---------------------------------------------------------------------------------
+    add("usage", ["OBJECTS", "--task", "push", "--split", "train"], "command in capitals")
+    add("usage", ["dataset", "--json"], "dataset --json without its subcommand")
+    add("usage", ["dataset", "Info", L], "dataset Info capitalised")
+    add("usage", ["--", "objects"], "a -- before the command")
+    add("unknown-flag", ["--json", "behaviors", "--task", "grasp"], "a command's --json before the command")
+    add("usage", ["train_planner", "--kind", "dexnet", "--out", "f_pl.pt", "--data", "f_pd"], "underscore train_planner")
+
+    # -- objects / behaviors / physics-facts / dataset info -------------------------------------
+    add("wrong-value", ["objects", "--task", "grab", "--split", "test"], "task grab")
+    add("wrong-value", ["objects", "--task", "push", "--split", "validation"], "split validation")
+    add("missing-arg", ["objects", "--split", "train-xl", "--category", "can"], "objects without --task")
+    add("wrong-value", ["objects", "--task", "transport", "--split", "train", "--category", "cup,can"], "two categories in one")
+    add("wrong-value", ["objects", "--task", "push", "--split", "test", "--category", "ĉan"], "a unicode look-alike category")
+    add("wrong-type", ["objects", "--task", "grasp", "--split", "test", "--json=no"], "a value given to --json")
+    add("repeated", ["objects", "--task", "grasp", "--task", "push", "--split", "test"], "objects --task given twice")
+    add("wrong-value", ["behaviors", "--task", "pushing"], "behaviors task pushing")
+    add("empty", ["behaviors", "--task", "\t"], "a tab as behaviors task")
+    add("unknown-flag", ["behaviors", "--task", "grasp", "--split", "test"], "behaviors has no --split")
+    add("repeated", ["behaviors", "--task", "grasp", "--task", "transport"], "behaviors --task given twice")
+    add("abbreviation", ["behaviors", "--ta", "grasp"], "--ta for --task")
+    add("unknown-flag", ["physics-facts", "--split", "test"], "physics-facts has no --split")
+    add("unknown-flag", ["physics-facts", "facts"], "physics-facts with a positional")
+    add("wrong-type", ["physics-facts", "--json=true"], "physics-facts --json=true")
+    add("missing-arg", ["dataset", "info", "--json", "--json"], "dataset info --json twice, no directory")
+    add("wrong-kind", ["dataset", "info", FIN + "labels_mandir"], "labels whose manifest.json is a directory")
+    add("corrupt-file", ["dataset", "info", FIN + "labels_obsdir"], "labels whose observations.h5 is a directory")
+    add("file-for-dir", ["dataset", "info", FIN + "lib_obj.json"], "a JSON file as dataset")
+    add("out-other", ["dataset", "info", FIN + "eval_jsondir"], "an evaluation as dataset")
+    add("symlink", ["dataset", "info", FIN + "sym_self.pt"], "a self-loop symlink as dataset")
+    add("long-path", ["dataset", "info", LONG_U], "a 260-byte unicode dataset name")
+    add("unknown-flag", ["dataset", "info", L, L], "two datasets")
+    crafted(["dataset", "info", K4 + "demos_objects"], "dataset info: demonstrations whose objects call os.mkdir")
+    crafted(["dataset", "info", K4 + "pd_tips"], "dataset info: planner data whose tips call os.mkdir")
+
+    # -- render ---------------------------------------------------------------------------------
+    R = ["render", "--out", "f.png"]
+    RM = R + ["--mesh", BOX]
+    for flag, val, cat, why in (("--pixels", "-7", "out-of-range", "pixels -7"), ("--pixels", "3", "out-of-range", "pixels 3"),
+                                ("--pixels", "100000", "out-of-range", "pixels 100000"), ("--pixels", "Infinity", "wrong-type", "pixels Infinity"),
+                                ("--pixels", "0b1000000", "wrong-type", "binary pixels"), ("--index", "-2", "out-of-range", "index -2"),
+                                ("--index", "987654", "out-of-range", "index past the split"), ("--index", "1.0", "wrong-type", "index in float notation"),
+                                ("--seed", "-3", "out-of-range", "negative seed with random views"),
+                                ("--seed", "2.5", "wrong-type", "fractional seed")):
+        extra = ["--views", "random"] if flag == "--seed" else []
+        add(cat, R + extra + [flag, val], why)
+    for flag, val, cat, why in (("--scale", "-0.5", "out-of-range", "negative scale"), ("--scale", "Infinity", "out-of-range", "scale Infinity"),
+                                ("--scale", "1e-320", "out-of-range", "a denormal scale"), ("--scale", "two", "wrong-type", "a word as scale"),
+                                ("--mass", "-2", "out-of-range", "negative mass"), ("--mass", "0.0", "out-of-range", "mass 0.0"),
+                                ("--mass", "NaN", "out-of-range", "mass NaN (capitals)"), ("--mass", "1kg", "wrong-type", "mass with a unit")):
+        add(cat, RM + [flag, val], why)
+    add("wrong-value", R + ["--task", "Transport"], "render task capitalised")
+    add("wrong-value", R + ["--split", "train-XL"], "render split part capitals")
+    add("wrong-value", R + ["--category", "no-such-category"], "a category that does not exist")
+    add("conflict", R + ["--category", "can", "--mesh", BOX], "--category and --mesh together")
+    add("no-effect", R + ["--scale", "2"], "--scale without --mesh")
+    add("missing-file", R + ["--mesh", "meshes/none.stl"], "--mesh that does not exist")
+    add("dir-for-file", R + ["--mesh", "meshes"], "a directory as --mesh")
+    add("bad-mesh", R + ["--mesh", FIN + "meshes/neg.obj"], "an OBJ 10^30 across")
+    add("bad-mesh", R + ["--mesh", FIN + "meshes/words.stl"], "an ASCII STL with no facets")
+    add("bad-mesh", R + ["--mesh", FIN + "meshes/nofaces.off"], "an OFF without faces")
+    add("bad-mesh", R + ["--mesh", FIN + "meshes/neg.ply"], "a PLY claiming -3 vertices")
+    add("wrong-kind", R + ["--mesh", LIB], "a JSON file as --mesh")
+    add("symlink", R + ["--mesh", FIN + "sym_self.pt"], "a self-loop symlink as --mesh")
+    crafted(R + ["--mesh", K4 + "evil_f.stl"], "render --mesh: a protocol-1 pickle calling os.mkdir named .stl")
+    crafted(R + ["--mesh", K4 + "evil_f.off"], "render --mesh: a pickle calling Path.write_bytes named .off")
+    add("out-bad", ["render", "--out", "f.jpg2"], "--out with an unknown picture suffix")
+    add("dir-for-file", ["render", "--out", "meshes"], "--out an existing directory")
+    add("out-bad", ["render", "--out", NOTE], "--out an existing text file")
+    add("out-inside", ["render", "--out", DEMOS + "/f.png"], "--out inside demonstrations")
+    add("out-inside", ["render", "--out", PD + "/analytic/f.png"], "--out inside planner data")
+    add("symlink", ["render", "--out", FIN + "sym_eval.json/f.png"], "--out inside an evaluation through a symlink")
+    add("long-path", ["render", "--out", LONG_U + ".png"], "a 260-byte unicode --out name")
+    add("empty", ["render", "--out", "", "--pixels", "64"], "empty --out with a size")
+    add("ordering", ["render", "--out", EVD, "--pixels", "0"], "zero pixels, --out an evaluation")
+    add("repeated", R + ["--mesh", BOX, "--mesh", SPACE + "/box copy ü.stl"], "--mesh given twice")
+    add("abbreviation", R + ["--pix", "64"], "--pix for --pixels")
+
+    # -- demo -----------------------------------------------------------------------------------
+    D = ["demo", "--task", "push", "--out", "f_dm"]
+    add("out-of-range", D + ["--objects", "-3"], "objects -3")
+    add("out-of-range", D + ["--objects", "100000"], "objects 100000")
+    add("wrong-type", D + ["--objects", "two"], "a word as objects")
+    add("wrong-type", D + ["--objects", "1.5"], "fractional objects")
+    add("wrong-type", D + ["--seed", "1e3"], "seed in float notation")
+    add("out-of-range", D + ["--seed", "99999999999999999999"], "a 20-digit seed")
+    add("wrong-value", ["demo", "--task", "every", "--out", "f_dm"], "task every")
+    add("missing-file", D + ["--selector", "gone.pt"], "a selector that does not exist")
+    add("wrong-kind", ["demo", "--task", "grasp", "--out", "f_dm", "--selector", SP], "a push selector for grasp")
+    add("wrong-kind", D + ["--selector", FIN + "gztext.pt"], "gzip'd text as selector")
+    add("corrupt-file", D + ["--selector", FIN + "dironly.pt"], "a zip holding one directory as selector")
+    add("corrupt-file", D + ["--selector", FIN + "sel_numsum.pt"], "a selector whose digest is a number")
+    add("dir-for-file", D + ["--selector", "meshes"], "a directory as selector")
+    add("no-effect", ["demo", "--task", "all", "--out", "f_dm", "--selector", SG], "one selector for all tasks")
+    crafted(D + ["--selector", K4 + "p3.pt"], "demo --selector: a protocol-3 pickle calling os.mkdir")
+    crafted(D + ["--selector", FIN + "sym_crafted.pt"], "demo --selector: a symlink to a crafted pickle")
+    add("out-other", ["demo", "--task", "push", "--out", DEMOS], "--out demonstrations")
+    add("out-other", ["demo", "--task", "push", "--out", "foreign"], "--out a foreign directory")
+    add("file-for-dir", ["demo", "--task", "push", "--out", LIB], "--out a library file")
+    add("out-inside", ["demo", "--task", "push", "--out", EVD + "/f_dm"], "--out inside an evaluation")
+    add("symlink", ["demo", "--task", "push", "--out", FIN + "sym_eval.json"], "--out a symlink to an evaluation")
+    add("empty", ["demo", "--task", "push", "--out", " "], "a space as --out")
+    add("ordering", ["demo", "--task", "push", "--out", "foreign", "--objects", "0"], "zero objects, foreign --out")
+    add("repeated", D + ["--objects", "1", "--objects", "2"], "--objects given twice")
+    add("abbreviation", D + ["--obj", "1"], "--obj for --objects")
+    add("unknown-flag", D + ["--split", "test"], "demo has no --split")
+
+    # -- behaviors training ---------------------------------------------------------------------
+    TR = ["train-behavior", "--task", "push", "--subset", "bowl", "--learner", "rl", "--out", "f_rl"]
+    TC = ["train-behavior", "--task", "push", "--subset", "bottle", "--out", "f_lib.json", "--workers", "1"]
+    for flag, val, cat, why in (("--minutes", "-1", "out-of-range", "negative minutes"), ("--minutes", "Infinity", "out-of-range", "minutes Infinity"),
+                                ("--minutes", "8m", "wrong-type", "minutes with a unit"), ("--envs", "0", "out-of-range", "zero envs"),
+                                ("--envs", "-4", "out-of-range", "negative envs"), ("--grad-ratio", "-0.25", "out-of-range", "negative grad ratio"),
+                                ("--grad-ratio", "NaN", "out-of-range", "grad ratio NaN (capitals)"), ("--near-start", "-0.1", "out-of-range", "negative near-start"),
+                                ("--near-start", "2", "out-of-range", "near-start 2"), ("--expert-episodes", "1.5", "out-of-range", "expert fraction 1.5"),
+                                ("--patience", "0", "out-of-range", "zero patience"), ("--patience", "-15", "out-of-range", "negative patience"),
+                                ("--seed", "-9", "out-of-range", "rl: seed -9"), ("--algo", "ppo", "wrong-value", "algo ppo")):
+        add(cat, TR + [flag, val], why)
+    add("out-of-range", TR + ["--expert-episodes", "0.25", "--demo-weight", "-inf"], "demo weight -inf")
+    for flag, val, cat, why in (("--iterations", "-8", "out-of-range", "negative iterations"), ("--iterations", "8.0", "wrong-type", "iterations in float notation"),
+                                ("--population", "0", "out-of-range", "zero population"), ("--population", "1", "out-of-range", "a population of one"),
+                                ("--configs", "-1", "out-of-range", "negative configs"), ("--seed", "1.0", "wrong-type", "cem: seed in float notation"),
+                                ("--workers", "-2", "out-of-range", "negative workers")):
+        add(cat, TC + [flag, val], why)
+    add("wrong-value", ["train-behavior", "--task", "grasp", "--subset", "bowl", "--out", "f_lib.json"], "train-behavior task grasp")
+    add("missing-arg", ["train-behavior", "--task", "push", "--out", "f_lib.json"], "no --subset")
+    # withdrawn after the run (#125), valid input: with cem, --out defaults to the shipped library (help text)
+    add("missing-arg", ["train-behavior", "--task", "push", "--subset", "bowl"], "no --out")
+    add("wrong-value", TC[:4] + ["bus_30", "--out", "f_lib.json"], "subset bus_30")
+    add("wrong-value", ["train-behavior", "--task", "push", "--subset", "bowl", "--learner", "CEM", "--out", "f_lib.json"], "learner capitalised")
+    add("no-effect", TR + ["--iterations", "4"], "CEM's --iterations with --learner rl")
+    add("no-effect", TC + ["--envs", "4"], "RL's --envs with cem")
+    add("no-effect", TC + ["--address", "127.0.0.1:6379"], "--address with --backend local")
+    add("corrupt-file", TC[:-4] + ["--workers", "1", "--out", FIN + "lib_obj.json"], "--out a JSON object of the wrong shape")
+    add("corrupt-file", TC[:-4] + ["--workers", "1", "--out", FIN + "lib_nul.json"], "--out a file of NUL bytes")
+    add("dir-for-file", TC[:-4] + ["--workers", "1", "--out", "meshes"], "--out a directory")
+    add("out-inside", TC[:-4] + ["--workers", "1", "--out", DEMOS + "/f_lib.json"], "--out inside demonstrations")
+    add("out-other", ["train-behavior", "--task", "push", "--subset", "bowl", "--learner", "rl", "--out", L], "rl --out a label dataset")
+    add("long-path", TC[:-4] + ["--workers", "1", "--out", LONG_U + ".json"], "a 260-byte unicode --out name")
+    crafted(TC[:-4] + ["--workers", "1", "--out", K4 + "lib.json"], "train-behavior --out: a pickle named .json (it is read)")
+    crafted(["train-behavior", "--task", "push", "--subset", "bowl", "--learner", "rl", "--out", K4 + "rl_f"],
+            "train-behavior rl --out PATH: PATH.pt a legacy RL-looking mkdir pickle")
+    add("ordering", TC[:-4] + ["--workers", "1", "--out", LIB, "--population", "-1"], "existing library, negative population")
+    add("repeated", TR + ["--learner", "cem"], "--learner given twice")
+    add("abbreviation", TR + ["--grad", "0.5"], "--grad for --grad-ratio")
+    add("unknown-flag", TR + ["--epochs", "3"], "train-behavior has no --epochs")
+
+    # -- demos ----------------------------------------------------------------------------------
+    DS = ["demos", "--task", "push", "--out", "f_d", "--limit", "1", "--workers", "1"]
+    for flag, val, cat, why in (("--tries", "-3", "out-of-range", "negative tries"), ("--tries", "3.0", "wrong-type", "tries in float notation"),
+                                ("--repeats", "-1", "out-of-range", "negative repeats"), ("--repeats", "many", "wrong-type", "a word as repeats"),
+                                ("--noise", "-0.5", "out-of-range", "negative noise"), ("--noise", "NaN", "out-of-range", "noise NaN (capitals)"),
+                                ("--noise", "Infinity", "out-of-range", "noise Infinity"), ("--workers", "-1", "out-of-range", "negative workers"),
+                                ("--split", "TEST", "wrong-value", "split in capitals"), ("--backend", "dask", "wrong-value", "backend dask")):
+        add(cat, DS + [flag, val], why)
+    add("out-of-range", ["demos", "--task", "push", "--out", "f_d", "--workers", "1", "--limit", "-5"], "negative limit")
+    add("wrong-value", ["demos", "--task", "grasp", "--out", "f_d", "--limit", "1"], "demos task grasp")
+    add("missing-arg", ["demos", "--task", "push", "--limit", "1"], "demos without --out")
+    add("no-effect", DS + ["--address", "10.0.0.1:6379"], "--address with --backend local")
+    add("repeated", DS + ["--noise", "0.1", "--noise", "0.2"], "--noise given twice")
+    DO = ["demos", "--task", "push", "--limit", "1", "--workers", "1", "--out"]
+    add("out-other", DO + [DEMO], "--out a demo's folder")
+    add("out-other", DO + [PD], "--out planner data")
+    add("wrong-kind", DO + [FIN + "demos_v0"], "--out demonstrations of version 0")
+    # withdrawn after the run (#161), valid input: demos resumes into an existing demonstrations folder and
+    # never reads the other config's entry (here a directory), so nothing bad is used
+    add("corrupt-file", DO + [FIN + "demos_npzdir"], "--out demonstrations whose demo is a directory")
+    add("file-for-dir", DO + [BC], "--out a policy file")
+    add("out-inside", DO + [L + "/f_d"], "--out inside a label dataset")
+    add("symlink", DO + [FIN + "sym_self.pt"], "--out a self-loop symlink")
+    add("long-path", DO + [LONG_U], "a 260-byte unicode --out name")
+    # withdrawn after the run (#166), valid input: resuming writes its own config's demo, never loads the crafted one
+    crafted(DO + [K4 + "demos_phases"], "demos --out: crafted demonstrations (object phases)")
+    add("ordering", DO + ["foreign", "--noise", "-1"], "foreign --out, negative noise")
+    add("repeated", DS + ["--split", "test", "--split", "train"], "demos --split given twice")
+    add("abbreviation", DS + ["--mem"], "--mem for --memoryless")
+    add("unknown-flag", DS + ["--selector", SP], "demos has no --selector")
+
+    # -- train-policy ---------------------------------------------------------------------------
+    TB = ["train-policy", "--task", "push", "--kind", "bc", "--demos", DEMOS, "--out", "f_p.pt"]
+    TD = ["train-policy", "--task", "push", "--kind", "dagger", "--selector", SP, "--out", "f_p.pt"]
+    for flag, val, cat, why in (("--epochs", "0", "out-of-range", "zero epochs"), ("--epochs", "-8", "out-of-range", "negative epochs"),
+                                ("--epochs", "8.5", "wrong-type", "fractional epochs"), ("--shift", "-4", "out-of-range", "negative shift"),
+                                ("--limit", "-1", "out-of-range", "negative limit"), ("--seed", "-1", "out-of-range", "bc: negative seed"),
+                                ("--view", "side", "wrong-value", "view side"), ("--head", "Paper", "wrong-value", "head capitalised"),
+                                ("--device", "gpu", "wrong-value", "device gpu")):
+        add(cat, TB + [flag, val], why)
+    for flag, val, cat, why in (("--iterations", "0", "out-of-range", "zero iterations"), ("--iterations", "-20", "out-of-range", "negative iterations"),
+                                ("--episodes", "0", "out-of-range", "zero episodes"), ("--episodes", "1.5", "wrong-type", "fractional episodes"),
+                                ("--mix", "-0.5", "out-of-range", "negative mix"), ("--mix", "1.5", "out-of-range", "mix past 1"),
+                                ("--mix", "NaN", "out-of-range", "mix NaN (capitals)"), ("--hidden", "64;32", "wrong-value", "widths split by ;"),
+                                ("--hidden", "", "empty", "empty hidden"), ("--hidden", "a,b", "wrong-type", "words as widths"),
+                                ("--hidden", "64,32,", "wrong-value", "a trailing comma in widths")):
+        add(cat, TD + [flag, val], why)
+    add("wrong-value", ["train-policy", "--task", "push", "--kind", "gail", "--demos", DEMOS, "--out", "f_p.pt"], "kind gail")
+    add("missing-arg", ["train-policy", "--task", "push", "--kind", "bc", "--out", "f_p.pt"], "bc without --demos")
+    add("missing-arg", ["train-policy", "--task", "push", "--kind", "dagger", "--out", "f_p.pt"], "dagger without --selector")
+    add("missing-arg", ["train-policy", "--task", "push", "--kind", "bc", "--demos", DEMOS], "no --out")
+    add("no-effect", TB + ["--mix", "0.3"], "dagger's --mix with bc")
+    add("no-effect", TD + ["--demos", DEMOS], "bc's --demos with dagger")
+    PB = ["train-policy", "--task", "push", "--kind", "bc", "--out", "f_p.pt", "--demos"]
+    add("wrong-kind", PB + [FIN + "demos_v0"], "demonstrations of version 0")
+    add("corrupt-file", PB + [FIN + "demos_npzdir"], "demonstrations whose demo is a directory")
+    add("corrupt-file", PB + [FIN + "demos_task"], "demonstrations of a split that does not exist")
+    add("out-other", PB + [L], "a label dataset as demonstrations")
+    add("file-for-dir", PB + [BC], "a policy file as demonstrations")
+    add("missing-file", PB + ["no_demos_here"], "demonstrations that do not exist")
+    add("missing-file", PB + ["empty ü dir"], "an empty directory as demonstrations")
+    add("symlink", PB + [FIN + "sym_eval.json"], "a symlink to an evaluation as demonstrations")
+    crafted(PB + [K4 + "demos_objects"], "train-policy --demos: objects an object array calling os.mkdir")
+    crafted(PB + [K4 + "demos_phases"], "train-policy --demos: phases an object array calling Path.write_bytes")
+    PD_ = ["train-policy", "--task", "push", "--kind", "dagger", "--out", "f_p.pt", "--selector"]
+    add("wrong-kind", PD_ + [SG], "a grasp selector for push DAgger")
+    add("wrong-kind", PD_ + [DG], "a DAgger policy as selector")
+    add("wrong-kind", PD_ + [FIN + "number.pt"], "a JSON number named .pt as selector")
+    add("corrupt-file", PD_ + [FIN + "ff.pt"], "a file of 0xFF bytes as selector")
+    add("corrupt-file", PD_ + [FIN + "sel_numsum.pt"], "a selector whose digest is a number")
+    add("symlink", PD_ + [FIN + "sym_self.pt"], "a self-loop symlink as selector")
+    crafted(PD_ + [K4 + "list.pt"], "train-policy --selector: a torch list holding an os.mkdir call")
+    crafted(PD_ + [K4 + "npz.pt"], "train-policy --selector: an object npz named .pt")
+    PO = TB[:-2] + ["--out"]
+    add("out-bad", PO + [FIN + "ff.pt"], "--out an existing 0xFF file")
+    add("dir-for-file", PO + [FIN + "labels_mandir"], "--out a label dataset")
+    add("out-inside", PO + [EVD + "/f_p.pt"], "--out inside an evaluation")
+    add("out-inside", PO + [DEMOS + "/f_p.pt"], "--out inside its own demonstrations")
+    add("long-path", PO + [LONG_U + ".pt"], "a 260-byte unicode --out name")
+    crafted(PO + [K4 + "policy_v3.pt"], "train-policy --out: a protocol-2 push-policy calling Path.write_bytes (it is read)")
+    add("ordering", PO + [DG, "--epochs", "-1"], "existing DAgger policy, negative epochs")
+    add("repeated", TB + ["--demos", "demos_v3"], "--demos given twice")
+    add("abbreviation", TB + ["--ep", "2"], "--ep for --epochs (two flags start so)")
+    add("unknown-flag", TB + ["--lr", "0.01"], "train-policy has no --lr")
+
+    # -- collect --------------------------------------------------------------------------------
+    CG = ["collect", "--task", "grasp", "--split", "test", "--out", "f_c", "--limit", "1", "--workers", "1", "--repeats", "1"]
+    CM = ["collect", "--task", "push", "--out", "f_c", "--workers", "1", "--repeats", "1", "--meshes", BOX]
+    for flag, val, cat, why in (("--repeats", "-5", "out-of-range", "negative repeats"), ("--repeats", "5.0", "wrong-type", "repeats in float notation"),
+                                ("--workers", "-3", "out-of-range", "negative workers"), ("--extra-views", "1000", "out-of-range", "1000 extra views"),
+                                ("--extra-views", "NaN", "wrong-type", "extra views NaN"), ("--source", "lidar", "wrong-value", "source lidar"),
+                                ("--behaviors", "", "empty", "empty behaviors"), ("--behaviors", "first:-1", "out-of-range", "first:-1"),
+                                ("--behaviors", "no_such_behavior", "wrong-value", "a behavior that does not exist"),
+                                ("--backend", "Local", "wrong-value", "backend capitalised")):
+        add(cat, CG + [flag, val], why)
+    add("out-of-range", ["collect", "--task", "grasp", "--split", "test", "--out", "f_c", "--workers", "1", "--limit", "-2"], "negative limit")
+    add("out-of-range", ["collect", "--task", "grasp", "--split", "test", "--out", "f_c", "--workers", "1", "--spread", "-1"], "negative spread")
+    for flag, val, cat, why in (("--size", "-0.05", "out-of-range", "negative size"), ("--size", "0.1:0.05", "out-of-range", "size range reversed"),
+                                ("--size", "0.05:0.1:0.2", "wrong-type", "a three-part size range"), ("--size", "5cm", "wrong-type", "size with a unit"),
+                                ("--scale", "-1", "out-of-range", "negative scale"), ("--mass", "-0.1", "out-of-range", "negative mass"),
+                                ("--mass", "Infinity", "out-of-range", "mass Infinity"), ("--density", "0", "out-of-range", "zero density"),
+                                ("--density", "NaN", "out-of-range", "density NaN (capitals)"), ("--material", "unobtainium", "wrong-value", "material unobtainium"),
+                                ("--poses", "0", "out-of-range", "zero poses"), ("--poses", "-1", "out-of-range", "negative poses"),
+                                ("--mesh-seed", "-1", "out-of-range", "negative mesh seed")):
+        add(cat, CM + [flag, val], why)
+    add("conflict", CM + ["--mass", "0.2", "--density", "400"], "--mass and --density together")
+    add("conflict", CM + ["--size", "0.05", "--scale", "2"], "--size and --scale together")
+    add("no-effect", CG + ["--mass", "0.3"], "--mass without --meshes")
+    add("no-effect", CG + ["--poses", "3"], "--poses without --meshes")
+    add("no-effect", CG + ["--address", "1.2.3.4:10001"], "--address with --backend local")
+    add("conflict", CG[:4] + ["test", "--out", "f_c", "--workers", "1", "--spread", "1", "--limit", "2"], "--spread with --limit 2")
+    CMO = ["collect", "--task", "push", "--out", "f_c", "--workers", "1", "--repeats", "1", "--meshes"]
+    add("missing-file", CMO + ["meshes/*.obj"], "a glob that matches nothing")
+    add("bad-mesh", CMO + [FIN + "meshes"], "a folder of final bad meshes")
+    add("bad-mesh", CMO + [FIN + "meshes/nofaces.off"], "an OFF without faces")
+    add("wrong-kind", CMO + [NOTE], "a text file as --meshes")
+    add("symlink", CMO + [FIN + "sym_self.pt"], "a self-loop symlink as --meshes")
+    crafted(CMO + [K4 + "evil_f.stl"], "collect --meshes: a protocol-1 pickle named .stl")
+    crafted(CMO + [K4 + "evil_f.off"], "collect --meshes: a pickle named .off")
+    CR = CG + ["--reuse"]
+    add("missing-file", CR + ["no_labels_here"], "--reuse that does not exist")
+    add("wrong-kind", CR + [FIN + "labels_mandir"], "--reuse labels whose manifest.json is a directory")
+    add("corrupt-file", CR + [FIN + "labels_obsdir"], "--reuse labels whose observations.h5 is a directory")
+    add("out-other", CR + [EVD], "--reuse an evaluation")
+    add("file-for-dir", CR + [SG], "--reuse a selector file")
+    crafted(CR + [K4 + "pd_quality"], "collect --reuse: crafted planner data")
+    CO = ["collect", "--task", "grasp", "--split", "test", "--limit", "1", "--repeats", "1", "--workers", "1", "--out"]
+    add("out-other", CO + [DEMO], "--out a demo's folder")
+    add("out-other", CO + [FIN + "eval_jsondir"], "--out an evaluation whose evaluation.json is a directory")
+    add("out-other", CO + [SPACE], "--out a directory holding a foreign file")
+    add("file-for-dir", CO + [LIB], "--out a library file")
+    add("out-inside", CO + [DEMO + "/grasp/f_c"], "--out inside a demo")
+    add("out-inside", CO + [L + "/f_c"], "--out inside a label dataset")
+    add("long-path", CO + [LONG_U], "a 260-byte unicode --out name")
+    add("empty", CO + ["  "], "spaces as --out")
+    crafted(CO + [K4 + "demos_objects"], "collect --out: crafted demonstrations")
+    add("ordering", CO + [EVD, "--repeats", "-1"], "evaluation --out, negative repeats")
+    add("repeated", CG + ["--repeats", "2"], "--repeats given twice")
+    add("abbreviation", CG + ["--extra", "1"], "--extra for --extra-views")
+    add("unknown-flag", CG + ["--seed", "1"], "collect has no --seed")
+
+    # -- train ----------------------------------------------------------------------------------
+    T = ["train", "--task", "grasp", "--data", L, "--out", "f_t.pt"]
+    for flag, val, cat, why in (("--epochs", "-30", "out-of-range", "negative epochs"), ("--epochs", "30.0", "wrong-type", "epochs in float notation"),
+                                ("--batch", "0", "out-of-range", "zero batch"), ("--batch", "-8", "out-of-range", "negative batch"),
+                                ("--lr", "0", "out-of-range", "zero lr"), ("--lr", "NaN", "out-of-range", "lr NaN (capitals)"),
+                                ("--lr", "Infinity", "out-of-range", "lr Infinity"), ("--seed", "-5", "out-of-range", "negative seed"),
+                                ("--min-views", "0", "out-of-range", "zero min views"), ("--min-views", "-2", "out-of-range", "negative min views"),
+                                ("--max-views", "0", "out-of-range", "zero max views"), ("--aux-occupancy", "NaN", "out-of-range", "aux weight NaN"),
+                                ("--turn-augment", "-0.5", "out-of-range", "negative turn fraction"), ("--turn-augment", "1.5", "out-of-range", "turn fraction 1.5"),
+                                ("--limit", "-3", "out-of-range", "negative limit"), ("--config", "paper", "wrong-value", "config paper"),
+                                ("--encoder", "3D", "wrong-value", "encoder capitalised"), ("--behaviors", "some", "wrong-value", "behaviors some"),
+                                ("--train-views", "back", "wrong-value", "train views back"), ("--device", "tpu", "wrong-value", "device tpu")):
+        add(cat, T + [flag, val], why)
+    add("wrong-kind", ["train", "--task", "push", "--data", L, "--out", "f_t.pt"], "push training on grasp labels")
+    add("missing-arg", ["train", "--task", "grasp", "--out", "f_t.pt"], "no --data")
+    add("missing-arg", ["train", "--task", "grasp", "--data", "--out", "f_t.pt"], "--data with no value before --out")
+    add("conflict", T + ["--add-to", SG, "--calibrate", SG], "--add-to and --calibrate together")
+    add("no-effect", T + ["--calibrate", SG, "--epochs", "5"], "--epochs with --calibrate")
+    add("no-effect", T + ["--calibrate", SG, "--soft-labels"], "--soft-labels with --calibrate")
+    TDa = ["train", "--task", "grasp", "--out", "f_t.pt", "--data"]
+    add("wrong-kind", TDa + [FIN + "labels_mandir"], "--data labels whose manifest.json is a directory")
+    add("corrupt-file", TDa + [FIN + "labels_obsdir"], "--data labels whose observations.h5 is a directory")
+    add("out-other", TDa + [DEMOS], "--data demonstrations")
+    add("out-other", TDa + [PD], "--data planner data")
+    add("file-for-dir", TDa + [SG], "--data a selector file")
+    add("missing-file", TDa + [L, "no_labels_2"], "a second --data that does not exist")
+    add("symlink", TDa + [FIN + "sym_self.pt"], "--data a self-loop symlink")
+    add("long-path", TDa + [LONG_U], "a 260-byte unicode --data name")
+    crafted(TDa + [K4 + "pd_tips"], "train --data: crafted planner data (object tips)")
+    add("out-other", T + ["--test-data", DEMO], "--test-data a demo's folder")
+    add("corrupt-file", T + ["--test-data", FIN + "labels_obsdir"], "--test-data labels whose observations.h5 is a directory")
+    crafted(T + ["--test-data", K4 + "demos_phases"], "train --test-data: crafted demonstrations")
+    add("wrong-kind", T + ["--add-to", SP], "a push selector to grow for grasp")
+    add("wrong-kind", T + ["--add-to", FIN + "gztext.pt"], "gzip'd text to grow")
+    add("corrupt-file", T + ["--add-to", FIN + "sel_numsum.pt"], "a selector whose digest is a number to grow")
+    add("missing-file", T + ["--add-to", "gone.pt"], "a missing selector to grow")
+    crafted(T + ["--add-to", K4 + "p3.pt"], "train --add-to: a protocol-3 pickle calling os.mkdir")
+    crafted(T + ["--add-to", K4 + "list.pt"], "train --add-to: a torch list holding an os.mkdir call")
+    add("wrong-kind", T + ["--calibrate", BC], "a push policy to calibrate")
+    add("corrupt-file", T + ["--calibrate", FIN + "dironly.pt"], "a zip holding one directory to calibrate")
+    add("dir-for-file", T + ["--calibrate", L], "a directory to calibrate")
+    crafted(T + ["--calibrate", K4 + "npz.pt"], "train --calibrate: an object npz named .pt")
+    crafted(T + ["--calibrate", FIN + "sym_crafted.pt"], "train --calibrate: a symlink to a crafted pickle")
+    TO = ["train", "--task", "grasp", "--data", L, "--out"]
+    add("dir-for-file", TO + ["meshes"], "--out a directory")
+    add("out-bad", TO + [FIN + "gztext.pt"], "--out an existing gzip file")
+    add("out-inside", TO + [DEMOS + "/f_t.pt"], "--out inside demonstrations")
+    add("out-inside", TO + [EVD + "/f_t.pt"], "--out inside an evaluation")
+    add("out-inside", TO + [L + "/f_t.pt"], "--out inside its own --data")
+    add("long-path", TO + [LONG_U + ".pt"], "a 260-byte unicode --out name")
+    crafted(TO + [K4 + "list.pt"], "train --out: an existing torch list holding an os.mkdir call (it is read)")
+    add("ordering", TO + [SG, "--batch", "-1"], "existing selector, negative batch")
+    add("repeated", T + ["--epochs", "1", "--epochs", "2"], "--epochs given twice")
+    add("abbreviation", T + ["--turn", "0.5"], "--turn for --turn-augment")
+    add("unknown-flag", T + ["--workers", "2"], "train has no --workers")
+
+    # -- train-planner --------------------------------------------------------------------------
+    P = ["train-planner", "--kind", "dexnet", "--out", "f_pl.pt", "--data", "f_pd", "--workers", "1", "--splits", "train-xl:1"]
+    for flag, val, cat, why in (("--epochs", "0.5", "wrong-type", "fractional epochs"), ("--epochs", "0", "out-of-range", "zero epochs"),
+                                ("--finetune-epochs", "-2", "out-of-range", "negative finetune epochs"),
+                                ("--finetune-configs", "-200", "out-of-range", "negative finetune configs"),
+                                ("--max-examples", "0", "out-of-range", "zero examples"), ("--max-examples", "1e4", "wrong-type", "examples in float notation"),
+                                ("--seed", "-1", "out-of-range", "negative seed"), ("--workers", "-1", "out-of-range", "negative workers"),
+                                ("--backend", "threads", "wrong-value", "backend threads")):
+        add(cat, P + [flag, val], why)
+    P6 = ["train-planner", "--kind", "graspnet_6dof", "--out", "f_pl.pt", "--data", "f_pd", "--workers", "1", "--splits", "train-xl:1"]
+    add("out-of-range", P6 + ["--steps", "0"], "zero steps")
+    add("out-of-range", P6 + ["--steps", "-3000"], "negative steps")
+    PS = ["train-planner", "--kind", "dexnet", "--out", "f_pl.pt", "--data", "f_pd", "--workers", "1", "--splits"]
+    add("wrong-value", PS + ["test:5"], "splits naming the test split")
+    add("wrong-value", PS + ["nowhere:5"], "splits naming a split that does not exist")
+    add("out-of-range", PS + ["train-xl:0"], "a zero count")
+    add("out-of-range", PS + ["train-xl:-4"], "a negative count")
+    add("wrong-type", PS + ["train-xl"], "a split without its count")
+    add("wrong-type", PS + ["train-xl:1;train-everyday:1"], "splits joined by ;")
+    add("empty", PS + [""], "empty splits")
+    add("conflict", PS + ["train-xl:1,train-xl:2"], "train-xl given twice")
+    add("wrong-value", ["train-planner", "--kind", "gqcnn", "--out", "f_pl.pt", "--data", "f_pd"], "kind gqcnn")
+    add("missing-arg", ["train-planner", "--kind", "dexnet", "--data", "f_pd"], "no --out")
+    add("missing-arg", ["train-planner", "--out", "f_pl.pt", "--data", "f_pd"], "no --kind")
+    add("no-effect", P + ["--steps", "100"], "graspnet's --steps with dexnet")
+    add("no-effect", P + ["--address", "10.1.1.1:6379"], "--address with --backend local")
+    PDD = ["train-planner", "--kind", "dexnet", "--out", "f_pl.pt", "--workers", "1", "--splits", "train-xl:1", "--data"]
+    add("corrupt-file", PDD + [FIN + "pd_zero"], "planner data with a zero-byte analytic .npz")
+    add("out-other", PDD + [EVD], "--data an evaluation")
+    add("out-other", PDD + [DEMO], "--data a demo's folder")
+    add("out-other", PDD + ["foreign"], "--data a foreign directory")
+    add("file-for-dir", PDD + [NOTE], "--data a text file")
+    add("symlink", PDD + [FIN + "sym_self.pt"], "--data a self-loop symlink")
+    crafted(PDD + [K4 + "pd_tips"], "train-planner --data: an analytic .npz whose tips are an object array")
+    crafted(PDD + [K4 + "pd_quality"], "train-planner --data: an analytic .npz whose quality is an object array")
+    PO2 = ["train-planner", "--kind", "dexnet", "--data", "f_pd", "--workers", "1", "--splits", "train-xl:1", "--out"]
+    add("dir-for-file", PO2 + ["meshes"], "--out a directory")
+    add("out-bad", PO2 + [SG], "--out an existing selector")
+    add("out-inside", PO2 + [DEMOS + "/f_pl.pt"], "--out inside demonstrations")
+    add("out-inside", PO2 + [EVD + "/f_pl.pt"], "--out inside an evaluation")
+    add("long-path", PO2 + [LONG_U + ".pt"], "a 260-byte unicode --out name")
+    crafted(PO2 + [K4 + "planner6.pt"], "train-planner --out: a protocol-2 graspnet planner calling os.mkdir (it is read)")
+    add("ordering", ["train-planner", "--kind", "dexnet", "--out", SG, "--data", PD, "--epochs", "-2"], "existing selector --out, negative epochs")
+    add("repeated", P + ["--data", "f_pd2"], "--data given twice")
+    add("abbreviation", P + ["--finetune", "1"], "--finetune (two flags start so)")
+    add("unknown-flag", P + ["--batch", "8"], "train-planner has no --batch")
+
+    # -- evaluate -------------------------------------------------------------------------------
+    E = ["evaluate", "--task", "grasp", "--out", "f_e", "--limit", "1", "--workers", "1", "--videos", "0", "--selector", SG]
+    EP = ["evaluate", "--task", "push", "--out", "f_e", "--limit", "1", "--workers", "1", "--videos", "0", "--selector", SP]
+    for flag, val, cat, why in (("--views", "-3", "out-of-range", "negative views"), ("--views", "3.0", "wrong-type", "views in float notation"),
+                                ("--views", "1000", "out-of-range", "1000 views"), ("--tries", "0", "out-of-range", "zero tries"),
+                                ("--tries", "-1", "out-of-range", "negative tries"), ("--abstain-below", "NaN", "out-of-range", "threshold NaN (capitals)"),
+                                ("--abstain-below", "1.5", "out-of-range", "threshold past 1"), ("--abstain-below", "half", "wrong-type", "a word as threshold"),
+                                ("--workers", "-1", "out-of-range", "negative workers"), ("--source", "stereo", "wrong-value", "source stereo"),
+                                ("--split", "Test", "wrong-value", "split capitalised"), ("--protocols", "", "empty", "empty protocols"),
+                                ("--protocols", "random;front", "wrong-value", "protocols split by ;"), ("--protocols", "random,", "wrong-value", "a trailing comma in protocols"),
+                                ("--backend", "mpi", "wrong-value", "backend mpi")):
+        add(cat, E + [flag, val], why)
+    add("out-of-range", ["evaluate", "--task", "grasp", "--out", "f_e", "--workers", "1", "--videos", "0", "--selector", SG, "--limit", "-1"], "negative limit")
+    add("out-of-range", ["evaluate", "--task", "grasp", "--out", "f_e", "--workers", "1", "--videos", "0", "--selector", SG, "--spread", "-2"], "negative spread")
+    add("out-of-range", E[:10] + ["100000", "--selector", SG], "100000 videos")
+    EM = E + ["--meshes", BOX]
+    for flag, val, cat, why in (("--size", "-1", "out-of-range", "negative mesh size"), ("--size", "0.2:0.1", "out-of-range", "mesh size range reversed"),
+                                ("--scale", "Infinity", "out-of-range", "mesh scale Infinity"), ("--mass", "-1", "out-of-range", "negative mesh mass"),
+                                ("--density", "-500", "out-of-range", "negative density"), ("--poses", "0", "out-of-range", "zero poses"),
+                                ("--mesh-seed", "1.5", "wrong-type", "fractional mesh seed"), ("--material", "Plastic", "wrong-value", "material capitalised")):
+        add(cat, EM + [flag, val], why)
+    add("no-effect", E + ["--objects", "box"], "--objects without --meshes")
+    add("no-effect", E + ["--poses", "2"], "--poses without --meshes")
+    add("no-effect", E + ["--address", "10.2.2.2:6379"], "--address with --backend local")
+    add("conflict", E + ["--policies-only"], "--policies-only with no --policy")
+    add("conflict", EM + ["--mass", "0.1", "--density", "300"], "mesh --mass and --density together")
+    add("conflict", ["evaluate", "--task", "grasp", "--out", "f_e", "--workers", "1", "--videos", "0", "--selector", SG, "--spread", "1", "--limit", "3"], "--spread with --limit 3")
+    add("missing-arg", ["evaluate", "--task", "grasp", "--selector", SG], "no --out")
+    add("missing-arg", ["evaluate", "--out", "f_e", "--selector", SG], "no --task")
+    add("bad-mesh", E + ["--meshes", FIN + "meshes"], "a folder of final bad meshes")
+    add("bad-mesh", E + ["--meshes", FIN + "meshes/neg.obj"], "an OBJ 10^30 across")
+    crafted(E + ["--meshes", K4 + "evil_f.off"], "evaluate --meshes: a pickle named .off")
+    ES = ["evaluate", "--task", "grasp", "--out", "f_e", "--limit", "1", "--workers", "1", "--videos", "0", "--selector"]
+    add("wrong-kind", ES + [ST], "a transport selector for grasp")
+    add("wrong-kind", ES + [DG], "a DAgger policy as selector")
+    add("wrong-kind", ES + [FIN + "number.pt"], "a JSON number named .pt as selector")
+    add("corrupt-file", ES + [FIN + "ff.pt"], "a file of 0xFF as selector")
+    add("corrupt-file", ES + [FIN + "sel_numsum.pt"], "a selector whose digest is a number")
+    add("dir-for-file", ES + [EVD], "a directory as selector")
+    add("symlink", ES + [FIN + "sym_self.pt"], "a self-loop symlink as selector")
+    add("empty", ES + [""], "empty selector")
+    crafted(ES + [K4 + "p3.pt"], "evaluate --selector: a protocol-3 pickle calling os.mkdir")
+    crafted(ES + [K4 + "p1.pkl"], "evaluate --selector: a protocol-1 pickle calling Path.write_bytes")
+    crafted(ES + [K4 + "list.pt"], "evaluate --selector: a torch list holding an os.mkdir call")
+    add("wrong-kind", E + ["--selector-2d", SP], "a push selector as the 2d selector")
+    crafted(E + ["--selector-2d", K4 + "npz.pt"], "evaluate --selector-2d: an object npz named .pt")
+    add("corrupt-file", E + ["--selector-top", FIN + "dironly.pt"], "a zip holding one directory as top selector")
+    crafted(E + ["--selector-top", FIN + "sym_crafted.pt"], "evaluate --selector-top: a symlink to a crafted pickle")
+    add("wrong-value", E + ["--extra", SG], "--extra without NAME=")
+    add("wrong-value", E + ["--extra", "=" + SG], "--extra with an empty name")
+    add("missing-file", E + ["--extra", "x=gone.pt"], "an --extra that does not exist")
+    add("corrupt-file", E + ["--extra", "x=" + FIN + "ff.pt"], "an --extra of 0xFF bytes")
+    add("conflict", E + ["--extra", "a=" + SG, "--extra", "a=" + SG], "two --extra of one name")
+    crafted(E + ["--extra", "x=" + K4 + "p1.pkl"], "evaluate --extra: a protocol-1 pickle")
+    add("wrong-value", E + ["--policy", "nosuch=" + BC], "a policy kind that does not exist")
+    add("wrong-value", E + ["--policy", "dexnet"], "a grasp --policy without =FILE")
+    add("wrong-kind", EP + ["--policy", "bc=" + SP], "a selector as push bc policy")
+    add("wrong-kind", EP + ["--policy", "dagger=" + LIB], "a library JSON as dagger policy")
+    add("wrong-kind", E + ["--policy", "bc=" + BC], "a push policy for grasp")
+    add("corrupt-file", EP + ["--policy", "bc=" + FIN + "gztext.pt"], "gzip'd text as push policy")
+    add("corrupt-file", E + ["--policy", "dexnet=" + FIN + "sel_numsum.pt"], "a selector with a numeric digest as planner")
+    crafted(EP + ["--policy", "bc=" + K4 + "policy_v3.pt"], "evaluate push --policy: a protocol-2 bc policy calling Path.write_bytes")
+    crafted(EP + ["--policy", "rl=" + K4 + "rl_f.pt"], "evaluate push --policy: a legacy RL-looking mkdir pickle")
+    crafted(EP + ["--policy", "rl=" + K4 + "sb3_f.zip"], "evaluate push --policy: an SB3 zip whose policy.pth calls os.mkdir")
+    crafted(E + ["--policy", "graspnet_6dof=" + K4 + "planner6.pt"], "evaluate grasp --policy: a protocol-2 graspnet planner calling os.mkdir")
+    add("wrong-kind", E + ["--labels", FIN + "labels_mandir"], "labels whose manifest.json is a directory")
+    add("out-other", E + ["--labels", DEMOS], "demonstrations as --labels")
+    add("file-for-dir", E + ["--labels", SG], "a selector file as --labels")
+    crafted(E + ["--labels", K4 + "pd_quality"], "evaluate --labels: crafted planner data")
+    add("corrupt-file", E + ["--train-labels", FIN + "labels_obsdir"], "train labels whose observations.h5 is a directory")
+    crafted(E + ["--train-labels", K4 + "demos_objects"], "evaluate --train-labels: crafted demonstrations")
+    EO = ["evaluate", "--task", "grasp", "--selector", SG, "--limit", "1", "--workers", "1", "--videos", "0", "--out"]
+    add("out-other", EO + [L], "--out a label dataset")
+    add("out-other", EO + [DEMOS], "--out demonstrations")
+    add("out-other", EO + [FIN + "eval_jsondir"], "--out an evaluation whose evaluation.json is a directory")
+    add("out-other", EO + ["foreign"], "--out a foreign directory")
+    add("file-for-dir", EO + [SG], "--out a selector file")
+    add("out-inside", EO + [L + "/f_e"], "--out inside a label dataset")
+    add("out-inside", EO + [PD + "/f_e"], "--out inside planner data")
+    add("symlink", EO + [FIN + "sym_eval.json"], "--out a symlink to an evaluation named .json")
+    add("long-path", EO + [LONG_U], "a 260-byte unicode --out name")
+    crafted(EO + [K4 + "demos_phases"], "evaluate --out: crafted demonstrations")
+    add("ordering", EO + ["foreign", "--views", "-1"], "foreign --out, negative views")
+    add("ordering", ["evaluate", "--task", "grasp", "--out", "new_f_e/sub", "--selector", FIN + "ff.pt"], "a 0xFF selector, new nested --out")
+    add("repeated", E + ["--labels", L, "--labels", L], "--labels given twice")
+    add("abbreviation", E + ["--abstain", "0.5"], "--abstain for --abstain-below")
+    add("abbreviation", E + ["--polic", "bc=" + BC], "--polic (two flags start so)")
+    add("unknown-flag", E + ["--epochs", "1"], "evaluate has no --epochs")
+
+    # -- bench ----------------------------------------------------------------------------------
+    add("out-of-range", ["bench", "sim", "--steps", "-150"], "steps -150")
+    add("out-of-range", ["bench", "timestep", "--steps", "-300"], "timestep: negative steps")
+    add("wrong-type", ["bench", "sim", "--steps", "3k"], "steps with a k")
+    add("wrong-value", ["bench", "Sim"], "benchmark capitalised")
+    add("wrong-value", ["bench", "physics"], "benchmark physics")
+    add("missing-arg", ["bench", "--json"], "no benchmark, --json")
+    add("no-effect", ["bench", "selector", "--steps", "100"], "--steps for selector")
+    add("no-effect", ["bench", "transport", "--steps", "100"], "--steps for transport")
+    add("unknown-flag", ["bench", "sim", "timestep"], "two benchmarks")
+    add("abbreviation", ["bench", "sim", "--st", "100"], "--st for --steps")
+    return out
+
+
+CASE_SETS = {"default": cases, "fresh": cases_fresh, "holdout": cases_holdout, "final": cases_final}
 
 # ---------------------------------------------------------------------------------------------
 # Running a case
@@ -2669,11 +3333,13 @@ def main() -> int:
     ap.add_argument("--list", action="store_true", help="list the cases and exit")
     ap.add_argument("--set", choices=tuple(CASE_SETS), default="default",
                     help="which cases: default (the set issue 44's findings were mended by), fresh (new bad inputs "
-                         "written afterwards; its sandbox adds build_fresh_inputs) or holdout (a third set no code "
-                         "was mended against, the honest figure; its sandbox adds build_holdout_inputs too)")
+                         "written afterwards; its sandbox adds build_fresh_inputs), holdout (a third set; its sandbox "
+                         "adds build_holdout_inputs too) or final (a fourth, measured once on the final code; its "
+                         "sandbox adds build_final_inputs too)")
     opts = ap.parse_args()
     fresh = opts.set != "default"
-    holdout = opts.set == "holdout"
+    holdout = opts.set in ("holdout", "final")
+    final = opts.set == "final"
     if opts.list:
         for i, c in enumerate(CASE_SETS[opts.set]()):
             print(f"{i:3d} {c['category']:13s} {' '.join(c['args'])}  # {c['why']}" + (f" (cwd {c['cwd']})" if c["cwd"] else ""))
@@ -2684,7 +3350,7 @@ def main() -> int:
     pristine, box, markers, scratch, cache = (base / n for n in (f"pristine_{opts.set}" if holdout else
                                                                  "pristine_fresh" if fresh else "pristine", "box",
                                                                  "markers", "scratch", "cache"))
-    notes_file = base / ("build_notes_holdout.json" if holdout else "build_notes_fresh.json" if fresh
+    notes_file = base / ("build_notes_final.json" if final else "build_notes_holdout.json" if holdout else "build_notes_fresh.json" if fresh
                          else "build_notes.json")
     for d in (markers, scratch):
         d.mkdir(exist_ok=True)
@@ -2703,7 +3369,7 @@ def main() -> int:
         if pid == 0:
             code = 0
             try:
-                notes_child = build_sandbox(pristine, markers, fresh=fresh, holdout=holdout)
+                notes_child = build_sandbox(pristine, markers, fresh=fresh, holdout=holdout, final=final)
                 notes_file.write_text(json.dumps(notes_child))
             except BaseException:
                 traceback.print_exc()
@@ -2717,7 +3383,8 @@ def main() -> int:
         notes = json.loads(notes_file.read_text())
     print(f"sandbox {base} ready in {time.time() - t_start:.0f} s; crafted files live: {notes.get('crafted_files_live')}"
           + (f"; fresh crafted files live: {notes.get('fresh_crafted_files_live')}" if fresh else "")
-          + (f"; holdout crafted files live: {notes.get('holdout_crafted_files_live')}" if holdout else ""), flush=True)
+          + (f"; holdout crafted files live: {notes.get('holdout_crafted_files_live')}" if holdout else "")
+          + (f"; final crafted files live: {notes.get('final_crafted_files_live')}" if final else ""), flush=True)
 
     # import vglb once, and warm what most cases read, before forking the cases
     import importlib
@@ -2764,7 +3431,7 @@ def main() -> int:
         r = run_case(case, box, scratch, opts.timeout)
         after = tree(box)
         changes = diff(before, after)
-        found = [m for m in MARKERS + FRESH_MARKERS + HOLDOUT_MARKERS if (markers / m).exists()]
+        found = [m for m in MARKERS + FRESH_MARKERS + HOLDOUT_MARKERS + FINAL_MARKERS if (markers / m).exists()]
         models_now = stat_tree(models)
         models_changed = models_now != models_before
         rec = {"id": i, "category": case["category"], "command": (case["args"] or ["(none)"])[0], "args": case["args"],
@@ -2779,8 +3446,8 @@ def main() -> int:
         mark = "ok  " if rec["passed"] else "FAIL"
         print(f"[{i + 1:3d}/{len(all_cases)}] {mark} {r['seconds']:6.2f}s exit={r['code']} "
               f"{' '.join(case['args'])[:110]}", flush=True)
-        for m in found:
-            (markers / m).unlink()
+        for m in found:  # a marker may be a directory (os.mkdir payloads of the final set)
+            (markers / m).rmdir() if (markers / m).is_dir() else (markers / m).unlink()
         if any(changes.values()):
             restore()
             after = tree(box)

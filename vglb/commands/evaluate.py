@@ -80,7 +80,7 @@ def run(args) -> None:
         raise VglbError("--objects names --meshes objects")
     job = EvaluateJob(out=str(check_output_dir(args.out, "evaluation")), selectors=selectors, task=args.task, split=args.split,
                       labels=args.labels, train_labels=args.train_labels, policies=policies,
-                      protocols=tuple(p for p in args.protocols.split(",") if p), n_views=args.views, limit=args.limit,
+                      protocols=tuple(args.protocols.split(",")), n_views=args.views, limit=args.limit,
                       indices=None if args.spread is None else spread_indices(args.task, args.split, args.spread),
                       source=args.source, videos=args.videos, runner=runner(args),
                       command="vglb " + " ".join(sys.argv[1:]), abstain_below=args.abstain_below, tries=args.tries,

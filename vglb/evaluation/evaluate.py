@@ -311,12 +311,19 @@ def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol
 
 # -- the evaluation -------------------------------------------------------------------------------
 
+def _resolved(path) -> str:
+    try:
+        return str(Path(path).resolve())
+    except (OSError, RuntimeError) as err:  # a symlink loop
+        raise VglbError(f"{path} cannot be resolved ({err})") from None
+
+
 def check_checkpoints(job: EvaluateJob) -> tuple[dict, dict, dict]:
     """Load, and so check, the job's checkpoints and labels (one clear error for a bad one) before
     any work: (policy paths, selector paths, the loaded selectors). Loaded once per process."""
-    policies = {k: str(Path(v).resolve()) for k, v in job.policies.items()}
+    policies = {k: _resolved(v) for k, v in job.policies.items()}
     _policies(policies, job.task)
-    selectors = {k: str(Path(v).resolve()) for k, v in job.selectors.items()}
+    selectors = {k: _resolved(v) for k, v in job.selectors.items()}
     loaded = _selectors(selectors, job.task)
     _check_roles(loaded, job.selectors)
     for labels, split in ((job.labels, job.split), (job.train_labels, TRAIN_SPLITS)):
