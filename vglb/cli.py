@@ -67,8 +67,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    if not sys.warnoptions:  # a library's warning is no message for a user (python -W or PYTHONWARNINGS shows them)
-        warnings.simplefilter("ignore")
+    with warnings.catch_warnings():
+        if not sys.warnoptions:  # a library's warning is no message for a user (python -W or PYTHONWARNINGS shows them)
+            warnings.simplefilter("ignore")
+        return _run(args)
+
+
+def _run(args) -> int:
     try:
         check_shared_flags(args)  # before any work
         args.func(args)
