@@ -70,6 +70,24 @@ RO = "ro_dir"          # a read-only directory (mode 0555; note: root can still 
 # The sandbox
 # ---------------------------------------------------------------------------------------------
 
+def _proven_live(loads: dict, markers: Path) -> dict:
+    """{name: whether loading it unsafely (loads[name]()) created its marker}, each marker (a file,
+    or a folder for os.mkdir payloads) removed again: the proof that a crafted file is live."""
+    live = {}
+    for name, load in loads.items():
+        try:
+            load()
+        except Exception:
+            pass
+        marker = markers / name
+        live[name] = marker.exists()
+        if marker.is_dir():
+            marker.rmdir()
+        elif marker.exists():
+            marker.unlink()
+    return live
+
+
 class _Evil:
     """Unpickling it runs exec(code): it creates the marker file."""
 
@@ -236,7 +254,6 @@ def build_sandbox(root: Path, markers: Path, fresh: bool = False, holdout: bool 
             z.writestr("_stable_baselines3_version", "2.3.0")
     _demos_dir(c / "evil_demos", evil_marker=m("npz"))
     # the proof that each crafted file is live: loading it unsafely creates its marker
-    live = {}
     loads = {"torch_pt": lambda: torch.load(c / "evil_torch.pt", weights_only=False),
              "legacy_pt": lambda: torch.load(c / "evil_legacy.pt", weights_only=False),
              "pickle_pt": lambda: pickle.loads((c / "evil_pickle.pt").read_bytes()),
@@ -244,14 +261,7 @@ def build_sandbox(root: Path, markers: Path, fresh: bool = False, holdout: bool 
              "sb3_zip": lambda: torch.load(io.BytesIO(zipfile.ZipFile(c / "evil_sb3.zip").read("policy.pth")),
                                            weights_only=False),
              "npz": lambda: np.load(c / "evil_demos" / "0123456789abcdef.npz", allow_pickle=True)["inputs"]}
-    for name, load in loads.items():
-        try:
-            load()
-        except Exception:
-            pass
-        live[name] = (markers / name).exists()
-        if (markers / name).exists():
-            (markers / name).unlink()
+    live = _proven_live(loads, markers)
     notes["crafted_files_live"] = live
     if fresh:
         notes.update(build_fresh_inputs(root, markers))
@@ -446,15 +456,7 @@ def build_fresh_inputs(root: Path, markers: Path) -> dict:
              "demo_meta": lambda: unsafe_np(c / "demos_meta" / "0123456789abcdef.npz", "meta"),
              "pd_raw": lambda: unsafe_np(c / "pd_raw" / "analytic" / f"{cid}.npz"),
              "pd_obj": lambda: unsafe_np(c / "pd_obj" / "analytic" / f"{cid}.npz", "grasps")}
-    live = {}
-    for name, load in loads.items():
-        try:
-            load()
-        except Exception:
-            pass
-        live[name] = (markers / name).exists()
-        if (markers / name).exists():
-            (markers / name).unlink()
+    live = _proven_live(loads, markers)
     notes["fresh_crafted_files_live"] = live
     return notes
 
@@ -643,15 +645,7 @@ def build_holdout_inputs(root: Path, markers: Path) -> dict:
              "h_demo_rgb": lambda: npl(c / "demos_rgb" / "0123456789abcdef.npz", "rgb"),
              "h_sb3_legacy": lambda: sb3(c / "sb3_legacy.zip"), "h_sb3_legacy_pt": lambda: sb3(c / "sb3_legacy_as.pt"),
              "h_rl": lambda: tl(c / "rl_h.pt"), "h_pd_crops": lambda: npl(c / "pd_crops" / "analytic" / f"{cid}.npz", "crops")}
-    live = {}
-    for name, load in loads.items():
-        try:
-            load()
-        except Exception:
-            pass
-        live[name] = (markers / name).exists()
-        if (markers / name).exists():
-            (markers / name).unlink()
+    live = _proven_live(loads, markers)
     notes["holdout_crafted_files_live"] = live
     return notes
 
@@ -797,18 +791,7 @@ def build_final_inputs(root: Path, markers: Path) -> dict:
              "f_demo_phases": lambda: npl(c / "demos_phases" / "0123456789abcdef.npz", "phases"),
              "f_pd_tips": lambda: npl(c / "pd_tips" / "analytic" / f"{cid}.npz", "tips"),
              "f_pd_quality": lambda: npl(c / "pd_quality" / "analytic" / f"{cid}.npz", "quality")}
-    live = {}
-    for name, load in loads.items():
-        try:
-            load()
-        except Exception:
-            pass
-        p = markers / name
-        live[name] = p.exists()
-        if p.is_dir():
-            p.rmdir()
-        elif p.exists():
-            p.unlink()
+    live = _proven_live(loads, markers)
     notes["final_crafted_files_live"] = live
     return notes
 
