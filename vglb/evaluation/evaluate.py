@@ -318,26 +318,25 @@ def _resolved(path) -> str:
         raise VglbError(f"{path} cannot be resolved ({err})") from None
 
 
-def check_checkpoints(job: EvaluateJob) -> tuple[dict, dict, dict]:
+def check_checkpoints(job: EvaluateJob) -> tuple:
     """Load, and so check, the job's checkpoints and labels (one clear error for a bad one) before
-    any work: (policy paths, selector paths, the loaded selectors). Loaded once per process."""
+    any work: (policy paths, selector paths, the loaded selectors (once per process), the split's
+    label rates, the train split's label rates; None where no labels are given)."""
     policies = {k: _resolved(v) for k, v in job.policies.items()}
     _policies(policies, job.task)
     selectors = {k: _resolved(v) for k, v in job.selectors.items()}
     loaded = _selectors(selectors, job.task)
     _check_roles(loaded, job.selectors)
-    for labels, split in ((job.labels, job.split), (job.train_labels, TRAIN_SPLITS)):
-        if labels:
-            _label_rates(labels, job.task, split, behavior_names(job.task))
-    return policies, selectors, loaded
+    rates, train_rates = (_label_rates(labels, job.task, split, behavior_names(job.task)) if labels else None
+                          for labels, split in ((job.labels, job.split), (job.train_labels, TRAIN_SPLITS)))
+    return policies, selectors, loaded, rates, train_rates
 
 
 def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
     """Run (or finish) an evaluation into job.out; returns the results (also OUT/results.json)."""
     out, task = Path(job.out), job.task
-    policies, selectors, loaded = check_checkpoints(job)
-    if job.train_labels:
-        train_rates = _label_rates(job.train_labels, task, TRAIN_SPLITS, behavior_names(task))
+    policies, selectors, loaded, rates, train_rates = check_checkpoints(job)
+    if train_rates is not None:
         names = list(next(iter(train_rates.values())))
         best_fixed = max(names, key=lambda n: np.mean([r[n] for r in train_rates.values()]))
     else:
@@ -350,7 +349,6 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
     if bad:
         raise VglbError(f"config index {bad[0]} out of range: {task}/{job.split} has {len(configs)} configs")
     configs = [configs[int(i)] for i in indices]
-    rates = _label_rates(job.labels, task, job.split, behavior_names(task)) if job.labels else None
     if rates is not None:
         missing = [c.id for c in configs if c.id not in rates]
         if missing:
