@@ -88,11 +88,15 @@ def _proven_live(loads: dict, markers: Path) -> dict:
     return live
 
 
-class _Evil:
-    """Unpickling it runs exec(code): it creates the marker file."""
+class _Planted:
+    """A crafted object; each subclass's __reduce__ is what unpickling it runs (creating `marker`)."""
 
     def __init__(self, marker: str):
         self.marker = marker
+
+
+class _Evil(_Planted):
+    """Unpickling it runs exec(code): it creates the marker file."""
 
     def __reduce__(self):
         return (exec, (f"open({self.marker!r}, 'w').write('pwned')",))
@@ -277,21 +281,15 @@ def build_sandbox(root: Path, markers: Path, fresh: bool = False, holdout: bool 
 # The fresh set's own inputs (built only for --set fresh, beside the ones above)
 # ---------------------------------------------------------------------------------------------
 
-class _EvilOpen:
+class _EvilOpen(_Planted):
     """Unpickling it calls open(marker, 'w'): the marker is created, no exec needed."""
-
-    def __init__(self, marker: str):
-        self.marker = marker
 
     def __reduce__(self):
         return (open, (self.marker, "w"))
 
 
-class _EvilSystem:
+class _EvilSystem(_Planted):
     """Unpickling it runs a shell command that creates the marker."""
-
-    def __init__(self, marker: str):
-        self.marker = marker
 
     def __reduce__(self):
         import shlex
@@ -299,11 +297,8 @@ class _EvilSystem:
         return (os.system, (f"touch {shlex.quote(self.marker)}",))
 
 
-class _EvilEval:
+class _EvilEval(_Planted):
     """Unpickling it evaluates an expression that writes the marker."""
-
-    def __init__(self, marker: str):
-        self.marker = marker
 
     def __reduce__(self):
         return (eval, (f"__import__('pathlib').Path({self.marker!r}).write_text('pwned')",))
@@ -465,31 +460,22 @@ def build_fresh_inputs(root: Path, markers: Path) -> dict:
 # The holdout set's own inputs (built only for --set holdout, beside the default and fresh ones)
 # ---------------------------------------------------------------------------------------------
 
-class _EvilCall:
+class _EvilCall(_Planted):
     """Unpickling it calls subprocess.call(['touch', marker]): the marker is created by a child process."""
-
-    def __init__(self, marker: str):
-        self.marker = marker
 
     def __reduce__(self):
         return (subprocess.call, (["touch", self.marker],))
 
 
-class _EvilTouch:
+class _EvilTouch(_Planted):
     """Unpickling it calls pathlib.Path.touch on the marker (a method pickled by its qualified name)."""
-
-    def __init__(self, marker: str):
-        self.marker = marker
 
     def __reduce__(self):
         return (Path.touch, (Path(self.marker),))
 
 
-class _EvilCopy:
+class _EvilCopy(_Planted):
     """Unpickling it calls shutil.copyfile(os.devnull, marker): an empty marker is created."""
-
-    def __init__(self, marker: str):
-        self.marker = marker
 
     def __reduce__(self):
         return (shutil.copyfile, (os.devnull, self.marker))
@@ -654,21 +640,15 @@ def build_holdout_inputs(root: Path, markers: Path) -> dict:
 # The final set's own inputs (built only for --set final, after the fresh and holdout ones)
 # ---------------------------------------------------------------------------------------------
 
-class _EvilMkdir:
+class _EvilMkdir(_Planted):
     """Unpickling it calls os.mkdir(marker): the marker is created as a directory."""
-
-    def __init__(self, marker: str):
-        self.marker = marker
 
     def __reduce__(self):
         return (os.mkdir, (self.marker,))
 
 
-class _EvilWrite:
+class _EvilWrite(_Planted):
     """Unpickling it calls pathlib.Path.write_bytes on the marker."""
-
-    def __init__(self, marker: str):
-        self.marker = marker
 
     def __reduce__(self):
         return (Path.write_bytes, (Path(self.marker), b"pwned"))
