@@ -79,7 +79,7 @@ def test_flipped_byte_in_an_observation_chunk_is_reported_then_rebuilt(reference
     run_collect(out)  # the resumed collection finds it and observes the configs again
     assert "building it again" in capsys.readouterr().err
     _same_as_reference(out, reference)  # every array (and the checksums) as the original
-    assert info(out)["observations"] == {"checksums": "sha256"} and ds.intact(out)
+    assert info(out)["observations"] == {"rendered": True, "checksums": "sha256"} and ds.intact(out)
 
 
 def test_changed_observation_that_still_reads_fails_its_checksum(reference, tmp_path, capsys):
@@ -100,7 +100,7 @@ def test_observations_without_checksums_are_read_and_info_says_so(reference, tmp
     out = _copy(reference, tmp_path / "ds")
     with h5py.File(out / "observations.h5", "r+") as h5:  # as written before the checksums
         del h5["sha256"]
-    assert info(out)["observations"] == {"checksums": "none"}
+    assert info(out)["observations"] == {"rendered": True, "checksums": "none"}
     assert main(["dataset", "info", str(out)]) == 0
     assert "has no checksums" in capsys.readouterr().out
     with h5py.File(reference / "observations.h5") as h5:

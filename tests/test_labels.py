@@ -211,14 +211,19 @@ def test_damaged_finalised_dataset_is_refused_then_rebuilt_from_its_journal(refe
     assert len(LabelDataset(out)) == 3
 
 
-def test_damaged_finalised_dataset_without_journal_says_collect_again(reference, tmp_path):
+def test_damaged_finalised_dataset_without_journal_says_observe_or_collect_again(reference, tmp_path):
     out = _copy(reference, tmp_path / "ds")
     for p in out.glob("journal.sqlite*"):
         p.unlink()
     os.truncate(out / "observations.h5", 100)
-    with pytest.raises(VglbError, match="is damaged: its observations.h5 .*delete .* and run 'vglb collect' again"):
+    with pytest.raises(VglbError, match="is damaged: its observations.h5 .*'vglb dataset observe .*' renders them"):
         info(out)
-    with pytest.raises(VglbError, match="journal.sqlite cannot rebuild it"):
+    with pytest.raises(VglbError, match="journal.sqlite cannot rebuild it .*'vglb dataset observe"):
+        run_collect(out)
+    os.truncate(out / "labels.parquet", 10)  # the labels lost too: nothing to render them for
+    with pytest.raises(VglbError, match="is damaged: its labels.parquet .*delete .* and run 'vglb collect' again"):
+        info(out)
+    with pytest.raises(VglbError, match="journal.sqlite cannot rebuild it .*delete .* and run 'vglb collect' again"):
         run_collect(out)
 
 

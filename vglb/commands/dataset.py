@@ -1,7 +1,9 @@
 import json
 from pathlib import Path
 
-NAME, HELP = "dataset", "inspect a label dataset"
+from vglb.commands.common import add_runner, runner
+
+NAME, HELP = "dataset", "inspect a label dataset, or render a label table's observations"
 
 
 def add_arguments(p) -> None:
@@ -9,9 +11,15 @@ def add_arguments(p) -> None:
     i = sub.add_parser("info", help="schema, counts and the per-behavior success table")
     i.add_argument("dir", help="the dataset's directory (vglb collect --out)")
     i.add_argument("--json", action="store_true", help="print the whole summary as JSON")
+    o = sub.add_parser("observe", help="render a label table's observations from its configs (no rollout)")
+    o.add_argument("dir", help="a label table (e.g. labels/grasp/train): a dataset without observations.h5")
+    add_runner(o)
 
 
 def run(args) -> None:
+    if args.action == "observe":
+        _observe(args)
+        return
     from vglb.labels.dataset import info
 
     summary = info(Path(args.dir))
@@ -23,7 +31,9 @@ def run(args) -> None:
           f"{'finalised' if summary['finalised'] else 'in progress'}")
     print(f"  {c['configs_done']}/{c['configs']} configs, {c['behaviors']} behaviors, {c['pairs_done']} pairs, "
           f"{c['rollouts']} rollouts, {summary['repeats']} repeats, state from {summary['state_source']}")
-    if "observations" in summary:  # finalised: info read every observation
+    if "observations" in summary and not summary["observations"]["rendered"]:
+        print(f"  a label table: no observations.h5; 'vglb dataset observe {args.dir}' renders them (no rollout)")
+    elif "observations" in summary:  # finalised: info read every observation
         print("  observations.h5: every config read and matching its sha256 checksum"
               if summary["observations"]["checksums"] == "sha256" else
               "  observations.h5: has no checksums (written by an earlier vglb): every config read, none unreadable")
@@ -52,3 +62,21 @@ def run(args) -> None:
         for c, u in summary.get("unsolved", {}).items():
             reasons = ", ".join(f"{k} {v}" for k, v in u["reasons"].items())
             print(f"    {c}: {u['configs']} unsolved; their rollouts: {reasons}")
+
+
+def _observe(args) -> None:
+    import time
+
+    from vglb.labels.collect import observe
+    from vglb.labels.dataset import OBSERVATIONS
+    from vglb.paths import check_output_dir
+
+    check_output_dir(args.dir, "label dataset", flag="dir")
+    t0 = time.perf_counter()
+    summary, rendered = observe(Path(args.dir), runner(args))
+    c = summary["counts"]
+    if rendered:
+        print(f"{args.dir}: observations of {c['configs']} configs rendered in {time.perf_counter() - t0:.0f} s "
+              f"({OBSERVATIONS}; its {c['pairs_done']} labels unchanged)")
+    else:
+        print(f"{args.dir}: has its observations already ({OBSERVATIONS}, every checksum verified)")

@@ -424,7 +424,7 @@ def _checkpoint_id(path) -> dict:
 
 
 def _label_rates(labels, task: str, split: str, library: list[str]) -> dict:
-    data = LabelDataset(labels)
+    data = LabelDataset(labels, observations=False)  # the rates alone: a label table will do
     m = data.manifest
     splits = (split,) if isinstance(split, str) else tuple(split)
     if m["task"] != task or m["split"] not in splits:

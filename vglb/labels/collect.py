@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import sqlite3
 import sys
 import time
@@ -276,6 +277,47 @@ def collect(job: CollectJob, progress: bool = True) -> dict:
             journal.close()
         ds.finalise(out)
     return ds.info(out, verify=False)  # just written: not read back
+
+
+def observe(out: Path, runner, progress: bool = True) -> tuple[dict, int]:
+    """Render the observations of the finalised dataset at `out` when it has none (a label
+    table, vglb.labels.dataset) or they are damaged, as its collection did: from its configs,
+    views, image size and extra views, running no rollout. Returns its summary and how many
+    configs it rendered. Each config's shard is kept as it is done, so a killed run resumes
+    where it stopped; observations.h5 is written once all are in. label_config observes at the
+    same reset, so the same world's code renders the same arrays."""
+    from vglb.world import WORLD_VERSION
+
+    out = Path(out)
+    m, _ = ds.load_labels(out, observations=False)  # refuses a foreign or damaged directory
+    if not m.get("finalised"):
+        raise VglbError(f"{out} is still being collected: run the same 'vglb collect' again "
+                        "(it observes each config as it goes)")
+    if m.get("world") != WORLD_VERSION:  # another world's scene is not the one its labels were made in
+        raise VglbError(f"{out} holds labels of world {m.get('world')}; this vglb simulates world {WORLD_VERSION} "
+                        "and cannot render their scenes")
+    if ds.intact(out):
+        return ds.info(out, verify=False), 0  # intact verified every checksum
+    configs = [Config.from_dict(c) for c in ds.read_configs(out, m)]
+    with ds.collection_lock(out):
+        ds.remove_temps(out)
+        obs_dir = out / ds.SHARDS
+        obs_dir.mkdir(exist_ok=True)
+        present = [c.id for c in configs if (obs_dir / f"{c.id}.npz").exists()]
+        done = set(present) - set(ds.damaged_shards(out, present))
+        jobs = [{"config": c.to_dict(), "behaviors": [], "repeats": m["repeats"], "source": m["state_source"],
+                 "observe": True, "extra_views": m["extra_views"], "image_size": m["image_size"]}
+                for c in configs if c.id not in done]
+        from tqdm import tqdm
+
+        with tqdm(total=len(configs), initial=len(done), unit="config", disable=not progress,
+                  dynamic_ncols=True) as bar:
+            for result in runner.map(label_config, jobs):
+                _write_shard(obs_dir / f"{result['config_id']}.npz", result["obs"])
+                bar.update(1)
+        ds.write_observations(out, m["config_ids"])
+        shutil.rmtree(obs_dir, ignore_errors=True)
+    return ds.info(out, verify=False), len(configs)
 
 
 # What must agree for another collection's pairs to be the ones this one would run.

@@ -28,6 +28,12 @@ columns, is still read):
     (the directory itself is flock'ed by the collection running in it, if any; a collect.lock
     file beside these is an older vglb's lock, ignored)
 
+A label table is a finalised dataset without observations.h5 (nor journal): the outcomes
+alone, as committed under the repository's labels/ folder (labels/README.md). Its labels read
+as any dataset's; `vglb dataset observe DIR` (vglb.labels.collect.observe) renders its
+observations from its configs and views, deterministically and without a rollout, and then
+it is a whole dataset again.
+
 success_rate = successes / repeats: with the early stop (no rollout after the second failure)
 the rollouts not run count as failures, as in the paper. A success label is success_rate >=
 0.8 (as in the paper's code), i.e. 4 or 5 of 5 rollouts.
@@ -292,16 +298,32 @@ def finalise(out: Path) -> bool:
     rows.sort(key=lambda r: order[(r["config_id"], r["behavior"])])
     table = pa.table({k: [r[k] for r in rows] for k in COLUMNS})
     # The observations first: a damaged shard stops finalise before any dataset file is written.
-    _check_space(out, shards, ids)
-    with writing(out / OBSERVATIONS), atomic_path(out / OBSERVATIONS) as tmp:
-        _write_observations(tmp, shards, ids, out / OBSERVATIONS)
+    write_observations(out, ids)
     with writing(out / LABELS), atomic_path(out / LABELS) as tmp:
-        pq.write_table(table, tmp)
+        pq.write_table(table, tmp, compression="zstd")  # committed as a label table: small
         _fsync(tmp)
     m["finalised"] = True
     _atomic_text(out / MANIFEST, json.dumps(m, indent=1))
     shutil.rmtree(shards, ignore_errors=True)
     return True
+
+
+def write_observations(out: Path, ids: list) -> None:
+    """observations.h5 of `out` from its shards/ (one per config of `ids`), written atomically."""
+    shards = out / SHARDS
+    _check_space(out, shards, ids)
+    with writing(out / OBSERVATIONS), atomic_path(out / OBSERVATIONS) as tmp:
+        _write_observations(tmp, shards, ids, out / OBSERVATIONS)
+
+
+def is_table(out: Path) -> bool:
+    """Whether a finalised dataset is a label table: no observations.h5 and no journal to rebuild them from."""
+    return not (Path(out) / OBSERVATIONS).exists() and not (Path(out) / JOURNAL).exists()
+
+
+def table_without_observations(out: Path) -> VglbError:
+    return VglbError(f"{out} is a label table without observations: 'vglb dataset observe {out}' renders them "
+                     "from its configs (no rollout is run)")
 
 
 def _fsync(path) -> None:
@@ -481,9 +503,10 @@ def _check_space(out: Path, shards: Path, ids: list) -> None:
                         "command again once there is space to resume")
 
 
-def load_labels(out: Path, verify: bool = False) -> tuple[dict, list[dict]]:
+def load_labels(out: Path, verify: bool = False, observations: bool = True) -> tuple[dict, list[dict]]:
     """The manifest and the label rows (from labels.parquet, or the journal while collecting).
-    `verify`: also read every observation and check it against its checksum (verify_observations)."""
+    `verify`: also read every observation and check it against its checksum (verify_observations);
+    `observations=False`: the labels alone, the observations not looked at."""
     out = Path(out)
     m = read_manifest(out)
     if m.get("finalised"):
@@ -499,9 +522,10 @@ def load_labels(out: Path, verify: bool = False) -> tuple[dict, list[dict]]:
         keys = [(r["config_id"], r["behavior"]) for r in rows] if all(set(r) == columns for r in rows) else []
         if len(keys) != len(want) or set(keys) != want:
             raise _damaged(out, LABELS, f"does not hold one row per config and behavior ({len(want)})")
-        _check_observations(out, m)
-        if verify:
-            verify_observations(out, m)
+        if observations and not is_table(out):
+            _check_observations(out, m)
+            if verify:
+                verify_observations(out, m)
     else:
         rows = _journal_rows(out, m["repeats"])
     return m, rows
@@ -517,19 +541,23 @@ class DamagedDataset(VglbError):
 
 
 def _damaged(out: Path, name: str, what: str) -> DamagedDataset:
-    how = (f"run the same 'vglb collect' again to rebuild it from its {JOURNAL} (no rollout is run again)"
-           if (out / JOURNAL).is_file() else f"delete {out} and run 'vglb collect' again to rebuild it")
+    if (out / JOURNAL).is_file():
+        how = f"run the same 'vglb collect' again to rebuild it from its {JOURNAL} (no rollout is run again)"
+    elif name == OBSERVATIONS:  # the labels are whole: render the observations again
+        how = f"'vglb dataset observe {out}' renders them again (no rollout is run)"
+    else:
+        how = f"delete {out} and run 'vglb collect' again to rebuild it"
     return DamagedDataset(f"{out} is damaged: its {name} {what}", how)
 
 
 def intact(out: Path) -> bool:
     """Whether a finalised dataset's files are all there and readable, every observation
-    matching its checksum (verify_observations)."""
+    matching its checksum (verify_observations); a label table is not (it has no observations)."""
     try:
         load_labels(out, verify=True)
     except DamagedDataset:
         return False
-    return True
+    return not is_table(out)
 
 
 def reopen(out: Path) -> None:
@@ -541,6 +569,8 @@ def reopen(out: Path) -> None:
         return
     try:
         load_labels(out, verify=True)
+        if is_table(out):  # collecting would find nothing to run: rendering is observe's
+            raise table_without_observations(out)
         return
     except DamagedDataset as err:
         damage = err
@@ -550,8 +580,13 @@ def reopen(out: Path) -> None:
     except VglbError:
         complete = False
     if not complete:
+        try:
+            load_labels(out, observations=False)
+            how = f"'vglb dataset observe {out}' renders its observations again (no rollout is run)"
+        except VglbError:
+            how = f"delete {out} and run 'vglb collect' again"
         raise VglbError(f"{damage.damage}, and its {JOURNAL} cannot rebuild it (missing, damaged or "
-                        f"incomplete); delete {out} and run 'vglb collect' again")
+                        f"incomplete); {how}")
     m["finalised"] = False
     _atomic_text(out / MANIFEST, json.dumps(m, indent=1))
     print(f"vglb: {damage.damage}; building it again from its {JOURNAL}", file=sys.stderr)
@@ -655,8 +690,11 @@ def info(out: Path, verify: bool = True) -> dict:
     observation and check its checksum (verify_observations; a DamagedDataset if one fails)."""
     m, rows = load_labels(out)
     observations = None
-    if m.get("finalised"):
-        observations = verify_observations(out, m) if verify else {"checksums": observation_checksums(out)}
+    if m.get("finalised") and is_table(out):
+        observations = {"rendered": False}
+    elif m.get("finalised"):
+        observations = {"rendered": True,
+                        **(verify_observations(out, m) if verify else {"checksums": observation_checksums(out)})}
     names = [b["name"] for b in m["behaviors"]]
     configs = read_configs(out, m)
     category = {c["id"]: c["category"] for c in configs}
@@ -720,13 +758,16 @@ class LabelDataset:
     """A map-style dataset (works with torch.utils.data.DataLoader) over a finalised directory.
 
     Item i: the observation of config i (rgb, depth, mask as int64, K, extrinsics, box, pose,
-    goal), its success rates over the behaviors (in manifest order) and the binary labels."""
+    goal), its success rates over the behaviors (in manifest order) and the binary labels.
+    `observations=False`: the labels alone (a label table's will do; items cannot be read)."""
 
-    def __init__(self, path, threshold: float = SUCCESS_THRESHOLD):
+    def __init__(self, path, threshold: float = SUCCESS_THRESHOLD, observations: bool = True):
         self.path = Path(path)
         m, rows = load_labels(self.path)
         if not m.get("finalised"):
             raise VglbError(f"{self.path} is still being collected: run the same 'vglb collect' again to finish it")
+        if observations and is_table(self.path):
+            raise table_without_observations(self.path)
         if m.get("world") != WORLD_VERSION:  # labels are outcomes in one world: another's would mislead
             raise VglbError(f"{self.path} holds labels of world {m.get('world')}; this vglb simulates world "
                             f"{WORLD_VERSION}: collect them again ('vglb collect' into a new --out)")
