@@ -9,6 +9,7 @@ collision reflex. `physics_facts` runs the standard probes of the hand alone.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import mujoco
@@ -50,7 +51,8 @@ class CollisionReflex:
         self.total, self.i = (0.0, 0.0, 0.0), 0
 
     def feel(self, force) -> float:
-        """Take this physics step's contact force (3,); the windowed mean's largest axis (N)."""
+        """Take this physics step's contact force (3,); the windowed mean's largest axis (N).
+        step_with_reflex runs this arithmetic inline, on the window's own state."""
         x, y, z = force.tolist()
         ox, oy, oz = self.window[self.i]
         tx, ty, tz = self.total
@@ -69,21 +71,48 @@ def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaCont
     physics step too. The first time the robot's windowed contact force passes COLLISION_FORCE
     on an axis (when `armed`) the arm stops where it is (ctrl.stop) for the rest of the step.
     Returns that force (N, the largest axis), or None when the reflex did not fire."""
-    f, fired = data.sensordata, None
+    # Every physics step's Python is here, so it is kept to Python floats and one read of the
+    # sensors per step; the arithmetic is that of the plain loop (tests/test_step_speed.py):
+    # the targets row k is start + step * (k + 1), and the reflex's window is CollisionReflex.feel's.
+    sd, u, fired = data.sensordata, data.ctrl, None
     a = ctrl.contact_adr.start
     goal, start = data.ctrl.copy(), ctrl.applied
     step = (goal - start) / substeps
+    targets = start + step * _step_numbers(substeps)
+    window, n, i = reflex.window, reflex.n, reflex.i
+    tx, ty, tz = reflex.total
+    drive, mj_step = ctrl.drive_fingers, mujoco.mj_step
+    sensors = sd.tolist()
     for k in range(substeps):
         if fired is None:
-            data.ctrl[:] = start + step * (k + 1)
-        ctrl.drive_fingers()
-        mujoco.mj_step(model, data)
-        peak = reflex.feel(f[a:a + 3])
-        if armed and fired is None and peak > COLLISION_FORCE:
-            ctrl.stop()
-            fired = float(peak)
+            u[:] = targets[k]
+        drive(sensors)
+        mj_step(model, data)
+        sensors = sd.tolist()
+        x, y, z = sensors[a], sensors[a + 1], sensors[a + 2]
+        ox, oy, oz = window[i]
+        tx, ty, tz = tx + (x - ox), ty + (y - oy), tz + (z - oz)
+        window[i] = (x, y, z)
+        i = (i + 1) % n
+        if armed and fired is None:
+            peak = max(abs(tx), abs(ty), abs(tz)) / n
+            if peak > COLLISION_FORCE:
+                ctrl.stop()
+                fired = float(peak)
+    reflex.total, reflex.i = (tx, ty, tz), i
     ctrl.applied = data.ctrl.copy()
     return fired
+
+
+_STEP_NUMBERS: dict[int, np.ndarray] = {}
+
+
+def _step_numbers(substeps: int) -> np.ndarray:
+    """The column 1, 2, ..., substeps (floats): the interpolation's multipliers."""
+    col = _STEP_NUMBERS.get(substeps)
+    if col is None:
+        col = _STEP_NUMBERS[substeps] = np.arange(1, substeps + 1, dtype=float)[:, None]
+    return col
 
 
 @dataclass
@@ -119,44 +148,83 @@ class HandProbe:
         self.fingers = {model.body(n).id: k for k, n in enumerate(FINGER_BODIES)}
         self.object = model.body(object_body).id if object_body in names else -1
         self.finger_qadr = [model.jnt_qposadr[model.joint(n).id] for n in FINGER_JOINTS]
+        # Per geom, once per compiled model: whether it is the robot's, and which finger (0, 1)
+        # it belongs to (-1: none); whether it is the object's.
+        body = model.geom_bodyid
+        self.geom_robot = self.robot[body]
+        self.geom_finger = np.full(model.ngeom, -1, int)
+        for b, k in self.fingers.items():
+            self.geom_finger[body == b] = k
+        self.geom_object = body == self.object
+        # The same as Python lists, for the few contacts picked at each read.
+        self._robot, self._finger, self._object = (a.tolist() for a in (self.geom_robot, self.geom_finger,
+                                                                         self.geom_object))
         self._f = np.zeros(6)
+        self._f3 = self._f[:3]
         self.reflex = CollisionReflex(model)  # the standard probes' reflex (envs keep their own)
 
     def read(self, data: mujoco.MjData) -> dict:
         """gap, mirror error, penetration (m), external force on the robot and each finger's
-        normal force on the object (N), at this state."""
-        m, f = self.model, self._f
+        normal force on the object (N), at this state. The contacts between the robot and the
+        rest are picked with numpy over data.contact; each one's force is then taken in
+        contact order, with the arithmetic of the plain loop (tests/test_step_speed.py)."""
+        m, f, f3 = self.model, self._f, self._f3
         q1, q2 = data.qpos[self.finger_qadr[0]], data.qpos[self.finger_qadr[1]]
-        external = np.zeros(3)
+        # The sum is kept in Python floats, in contact order: x + y and x - y (for x + (-y))
+        # are the same IEEE operations numpy's += does on each element.
+        ex = ey = ez = 0.0
         finger_force = [0.0, 0.0]
         penetration = 0.0
-        for i in range(data.ncon):
-            c = data.contact[i]
-            b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
-            r1, r2 = self.robot[b1], self.robot[b2]
-            if r1 == r2:
-                continue
-            mujoco.mj_contactForce(m, data, i, f)
-            world = c.frame.reshape(3, 3).T @ f[:3]  # force on geom2, in the world frame
-            external += -world if r1 else world
-            robot_body, other = (b1, b2) if r1 else (b2, b1)
-            if robot_body in self.fingers and other == self.object:
-                finger_force[self.fingers[robot_body]] += f[0]
-                penetration = max(penetration, -c.dist)
+        hits = None
+        if data.ncon:
+            con = data.contact
+            g1, g2 = con.geom1, con.geom2
+            hits = np.flatnonzero(self.geom_robot[g1] != self.geom_robot[g2]).tolist()
+            if hits:
+                frames, dist = con.frame.reshape(-1, 3, 3), con.dist
+                g1, g2 = g1.tolist(), g2.tolist()
+                robot, finger, on_object = self._robot, self._finger, self._object
+                for i in hits:
+                    a, b = g1[i], g2[i]
+                    mujoco.mj_contactForce(m, data, i, f)
+                    wx, wy, wz = (frames[i].T @ f3).tolist()  # force on geom2, in the world frame
+                    if robot[a]:
+                        ex, ey, ez = ex - wx, ey - wy, ez - wz
+                        k, o = finger[a], on_object[b]
+                    else:
+                        ex, ey, ez = ex + wx, ey + wy, ez + wz
+                        k, o = finger[b], on_object[a]
+                    if k >= 0 and o:
+                        finger_force[k] += f[0]
+                        penetration = max(penetration, -float(dist[i]))
+        if hits:
+            external = np.array([ex, ey, ez])
+            # np.linalg.norm of a vector is sqrt(x.dot(x)), both correctly rounded; np.max's NaN kept.
+            norm = math.sqrt(external.dot(external))
+            axis = math.nan if math.isnan(ex) or math.isnan(ey) or math.isnan(ez) else max(abs(ex), abs(ey), abs(ez))
+        else:
+            norm = axis = 0.0  # no force on the robot
         return {"gap": float(q1 + q2), "mirror_error": float(abs(q1 - q2)), "penetration": float(penetration),
-                "external_force": float(np.linalg.norm(external)),
-                "external_axis_max": float(np.abs(external).max()), "finger_forces": finger_force}
+                "external_force": norm, "external_axis_max": axis, "finger_forces": finger_force}
 
 
 class EpisodeMonitor:
     """The HandProbe readings of every control step of an episode, kept as a PhysicsRecord."""
 
     def __init__(self):
-        self.record, self._lifted = PhysicsRecord(), []
+        self._record, self._lifted, self._median_of = PhysicsRecord(), [], 0
+
+    @property
+    def record(self) -> PhysicsRecord:
+        """The record so far (the median grip force taken when it is read, not every step)."""
+        if self._median_of != len(self._lifted):
+            self._record.grip_force_lifted = float(np.median(self._lifted))
+            self._median_of = len(self._lifted)
+        return self._record
 
     def update(self, r: dict, lifted: bool) -> None:
         """Take this step's reading (HandProbe.read) into the record."""
-        rec = self.record
+        rec = self._record
         if max(r["finger_forces"]) > 0:
             rec.max_finger_gap = max(rec.max_finger_gap, r["gap"])
         rec.max_mirror_error = max(rec.max_mirror_error, r["mirror_error"])
@@ -164,7 +232,6 @@ class EpisodeMonitor:
         rec.max_external_force = max(rec.max_external_force, r["external_force"])
         if lifted:
             self._lifted.append(min(r["finger_forces"]))
-            rec.grip_force_lifted = float(np.median(self._lifted))
 
 
 # -- the standard probes of the hand (`vglb physics-facts`) ------------------------------------

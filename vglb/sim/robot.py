@@ -27,6 +27,9 @@ FINGER_JOINTS = ("panda_finger_joint1", "panda_finger_joint2")
 FINGER_BODIES = ("panda_leftfinger", "panda_rightfinger")
 PAD_GEOMS = ("left_pad", "right_pad")
 CONTACT_SENSOR = "robot_contact"
+# The force each of the spindle's two stops bears (MuJoCo's tendon-limit force sensors, the
+# efc_force of the stop's limit row): what the hand's drive reads every physics step.
+STOP_SENSORS = ("gap_max_force", "gap_min_force")
 # How far the fingertips reach below the TCP along the approach (the finger collision mesh's
 # lowest point, 8.85 mm; tests/test_physics.py measures it on the model).
 FINGERTIP_BELOW_TCP = 0.0089
@@ -236,6 +239,11 @@ def load_panda_spec(base_pos=(0.0, 0.0, 0.0)) -> mujoco.MjSpec:
     sensor.intprm[0] = 1 << int(mujoco.mjtConDataField.mjCONDATA_FORCE)
     sensor.intprm[1] = 3  # reduce: the net force of all the robot's contacts
     sensor.intprm[2] = 1
+    # What each stop bears (PandaController.drive_fingers). A stop has one limit row at most: the
+    # far ends of its range (-1 m, 1 m) are never within reach of a gap of 0-80 mm.
+    for name, tendon in zip(STOP_SENSORS, (GAP_MAX, GAP_MIN)):
+        spec.add_sensor(name=name, type=mujoco.mjtSensor.mjSENS_TENDONLIMITFRC, objtype=mujoco.mjtObj.mjOBJ_TENDON,
+                        objname=tendon)
     # Tool centre point between the fingertips, z along the approach direction.
     spec.body("panda_hand").add_site(name="tcp", pos=[0, 0, 0.1034], size=[0.005, 0, 0],
                                      rgba=[1, 0, 0, 0], group=4)
@@ -280,6 +288,9 @@ class PandaController:
         self.spindle = self.grip_goal = STROKE
         sensor = model.sensor(CONTACT_SENSOR).id
         self.contact_adr = slice(model.sensor_adr[sensor], model.sensor_adr[sensor] + 3)
+        self.stop_adr = tuple(int(model.sensor_adr[model.sensor(n).id]) for n in STOP_SENSORS)
+        # Views kept for the per-physics-step drive (an attribute read makes a new numpy view).
+        self._sensordata, self._tendon_range = data.sensordata, model.tendon_range
         self.site = model.site("tcp").id
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
@@ -325,33 +336,33 @@ class PandaController:
     def set_spindle(self, gap: float) -> None:
         """Move both stops to `gap` (m)."""
         self.spindle = gap
-        self.model.tendon_range[self.gap_max, 1] = gap
-        self.model.tendon_range[self.gap_min, 0] = gap
+        tr = self._tendon_range
+        tr[self.gap_max, 1] = gap
+        tr[self.gap_min, 0] = gap
 
-    def _stop_force(self, tendon: int) -> float:
-        """The force (N) one stop bore in the last physics step. Only the limit rows are read
-        (MuJoCo orders them after the equality and friction rows): this runs every physics step."""
-        d = self.data
-        lo = d.ne + d.nf
-        hi = lo + d.nl
-        force = 0.0
-        for k, (kind, which) in enumerate(zip(d.efc_type[lo:hi].tolist(), d.efc_id[lo:hi].tolist()), lo):
-            if kind == LIMIT_TENDON and which == tendon:
-                force += float(d.efc_force[k])
-        return force
+    def stop_forces(self) -> tuple[float, float]:
+        """The forces (N) the two stops (gap_max, gap_min) bore in the last physics step: their
+        STOP_SENSORS, MuJoCo's copy of each stop's constraint force (0 when it was slack)."""
+        sd = self._sensordata
+        return float(sd[self.stop_adr[0]]), float(sd[self.stop_adr[1]])
 
-    def drive_fingers(self) -> None:
+    def drive_fingers(self, sensors: list | None = None) -> None:
         """One physics step of the hand's motor: the spindle moves toward the goal at the hand's
         speed; closing, once the fingers press on something with more than half the grasp
         force, it regulates that force to GRIP_FORCE (giving way, at the same speed at most,
-        to a pull of more). Run before every mj_step (vglb.sim.physics.step_with_reflex)."""
+        to a pull of more). Run before every mj_step (vglb.sim.physics.step_with_reflex).
+        `sensors`: data.sensordata.tolist() as it is now, if the caller has it (this runs every
+        physics step). Python floats throughout: numpy scalars would cost more than the logic."""
         s, goal, top = self.spindle, self.grip_goal, self._spindle_step
         if goal < s or goal == 0.0:
-            load = self._stop_force(self.gap_max)
+            adr = self.stop_adr[0]
+            load = self._sensordata[adr].item() if sensors is None else sensors[adr]
             step = -top if load < 0.5 * GRIP_FORCE else min(max(GRIP_GAIN * (load - GRIP_FORCE), -top), top)
             s = min(max(s + step, goal), STROKE)
-        elif goal > s and self._stop_force(self.gap_min) < GRIP_FORCE:
-            s = min(s + top, goal)
+        elif goal > s:
+            adr = self.stop_adr[1]
+            if (self._sensordata[adr].item() if sensors is None else sensors[adr]) < GRIP_FORCE:
+                s = min(s + top, goal)
         if s != self.spindle:
             self.set_spindle(s)
 
@@ -409,9 +420,9 @@ class PandaController:
             mujoco.mju_cholSolve(sol, A, tmp)
             mujoco.mju_mulMatTVec(dq, J, sol)
             mujoco.mju_addTo(dq, posture)
-            np.clip(dq, -0.3, 0.3, out=dq)
+            clip(dq, -0.3, 0.3, out=dq)
             mujoco.mju_addTo(q, dq)
-            np.clip(q, self.lo, self.hi, out=q)
+            clip(q, self.lo, self.hi, out=q)
         self._q_ik = q.copy()
         pe, re_ = float(np.sqrt(epos @ epos)), float(np.sqrt(erw @ erw))
         return IKResult(self._q_ik, pe, re_, pe <= self.POS_TOL and (rot is None or re_ <= self.ROT_TOL))
@@ -422,7 +433,7 @@ class PandaController:
         # one and keeps converging over the following steps while the servos move.
         ik = self.solve_ik(pos, rot, iters=self.ITERS_PER_STEP, final_check=False)
         step = self._max_step
-        self.q_target = np.clip(ik.q, self.q_target - step, self.q_target + step)
+        self.q_target = clip(ik.q, self.q_target - step, self.q_target + step)
         self.data.ctrl[self.arm_act] = self.q_target
         if gripper is not None:
             self.grip_goal = gripper_target(gripper)
@@ -435,6 +446,12 @@ def gripper_target(command: float) -> float:
     c x 80 mm (as Franka's move(width)); 0 closes until the fingers hold something with
     GRIP_FORCE, or shut (as grasp(force=70 N))."""
     return min(max(float(command), 0.0), 1.0) * STROKE
+
+
+def clip(x, lo, hi, out=None) -> np.ndarray:
+    """np.clip(x, lo, hi, out=out), the same values (its kernel is max then min, NaN kept),
+    without np.clip's Python wrapper: a few microseconds a call, at every control step."""
+    return np.minimum(np.maximum(x, lo, out=out), hi, out=out)
 
 
 def _as_slice(indices) -> slice:

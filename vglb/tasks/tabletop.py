@@ -38,7 +38,7 @@ from vglb.sim import scene
 from vglb.perception.views import View
 from vglb.sim.camera import MultiViewRenderer
 from vglb.sim.physics import CollisionReflex, HandProbe, step_with_reflex
-from vglb.sim.robot import PandaController, top_down_rotation
+from vglb.sim.robot import PandaController, clip, top_down_rotation
 
 SUCCESS_DISTANCE = 0.05
 DELTA_SCALE = 0.05  # m per unit action, as the original's end-effector steps
@@ -267,7 +267,7 @@ class TableTopEnv(gym.Env):
     def _act(self, a: np.ndarray) -> None:
         c = self.controller
         if self.control == "delta":
-            target = self.data.site_xpos[c.site] + DELTA_SCALE * np.clip(a[:3], -1, 1)
+            target = self.data.site_xpos[c.site] + DELTA_SCALE * clip(a[:3], -1.0, 1.0)
             rot, grip = TOP_DOWN, a[3]
         else:
             target = a[:3]
