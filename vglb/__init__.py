@@ -16,6 +16,10 @@ def _choose_gl_backend() -> None:
 
 
 _choose_gl_backend()
+# Mesa's CPU rasteriser (llvmpipe) renders in the calling thread, not in a thread per core:
+# at 128 px its threads cost more than they save, and workers already use every core. The
+# same pixels (5 views RGB-D + mask: 12-13 ms against 14-25 ms, 2026-12-23, 2-core Xeon).
+os.environ.setdefault("LP_NUM_THREADS", "0")
 
 __version__ = "0.1.0"
 

@@ -708,7 +708,7 @@ def info(out: Path, verify: bool = True) -> dict:
                                                 for r in rows)}}
     if observations is not None:
         summary["observations"] = observations
-    if not done_ids:
+    if not done_ids or not names:  # (no behaviors: a dataset of observations only, from the Python API)
         return summary
     mat = np.array([[rate[(i, n)] for n in names] for i in done_ids])
     cats = sorted({category[i] for i in done_ids})
