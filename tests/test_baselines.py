@@ -105,6 +105,34 @@ def test_rl_expert_episodes_store_what_the_expert_did_and_stay_out_of_the_learne
     assert learner.expert_action() is None
 
 
+def test_rl_demo_weight_keeps_every_expert_step_and_leaves_them_out_of_the_policy_file(tmp_path):
+    """The plumbing of the slow test below in 150 steps: the expert steps kept for the cloning
+    loss are the replay buffer's, and the saved policy has the weight but not the steps."""
+    import zipfile
+
+    import torch
+    from stable_baselines3 import HerReplayBuffer
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from vglb.baselines.rl import SubsetPushEnv, _her_td3
+    from vglb.behaviors.push_train import subset_configs
+
+    torch.set_num_threads(1)
+    configs = subset_configs("can")[:1]
+    env = DummyVecEnv([lambda: SubsetPushEnv(configs, seed=3, expert_episodes=1.0)])
+    model = _her_td3()("MultiInputPolicy", env, replay_buffer_class=HerReplayBuffer, learning_starts=100,
+                       batch_size=64, seed=0, device="cpu")
+    model.demo_weight = 10.0
+    model.learn(total_timesteps=150)  # 50 gradient steps, each with the cloning loss (150 kept >= a batch)
+    assert model.n_demos == 150 and len(model.demos[1]) == 1024
+    np.testing.assert_allclose(model.demos[1][:150], model.replay_buffer.actions[:150, 0], atol=1e-6)
+    model.save(tmp_path / "m.zip")
+    with zipfile.ZipFile(tmp_path / "m.zip") as z:
+        saved = json.loads(z.read("data"))
+    assert "demos" not in saved and "demo_weight" in saved
+
+
+@pytest.mark.slow  # two TD3 runs of 400 steps: about 14 CPU-s (make test-all runs it)
 def test_rl_demo_weight_draws_the_actor_towards_the_experts_steps(tmp_path):
     """Nair et al.'s behavior-cloning loss on the expert steps kept (demo_weight)."""
     import zipfile
@@ -486,6 +514,7 @@ def _replay_demos(make_policy, demos_dir, views=None) -> list:
     return outcomes
 
 
+@pytest.mark.slow  # 3,000 fitting steps and 9 replays: about 18 CPU-s (make test-all runs it)
 def test_the_context_policy_overfits_a_handful_of_perturbed_demos_until_it_replays_most(noisy_demos):
     """Contextual 3D's network (phased head), fitted to 9 perturbed demos of 3 bowls, replays
     at least 8 from their seeds (without the perturbation the replays collide on the rims:

@@ -18,12 +18,22 @@ def test_push_subsets_are_supplement_e2s():
         subset_configs("spoons")
 
 
+@pytest.mark.slow  # a CEM training run (92 rollouts): about 26 CPU-s (make test-all runs it)
 def test_a_push_behavior_trained_briefly_beats_its_untrained_start():
     from vglb.behaviors.push_train import cem
 
     entry = cem("bowl", iterations=3, population=6, configs=4, measure=10, seed=0, log=lambda _: None)
     assert entry["success"]["learned"] > entry["success"]["untrained"], entry["success"]
     assert entry["world"] == WORLD_VERSION and entry["measured_on"] == 10 and set(entry["params"]) >= {"height", "speed", "yaw"}
+
+
+def test_a_cem_run_gives_a_library_entry():
+    """The CEM loop's plumbing in 4 rollouts (whether it learns: the slow test above)."""
+    from vglb.behaviors.push_train import cem
+
+    entry = cem("bowl", iterations=1, population=2, configs=1, measure=1, seed=0, log=lambda _: None)
+    assert entry["world"] == WORLD_VERSION and entry["measured_on"] == 1 and set(entry["params"]) >= {"height", "speed", "yaw"}
+    assert len(entry["history"]) == 1 and all(0.0 <= entry["success"][k] <= 1.0 for k in ("learned", "untrained"))
 
 
 def test_every_shipped_push_behavior_loads_and_beats_the_untrained_controller_on_its_subset():
