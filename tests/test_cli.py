@@ -57,7 +57,6 @@ def test_negative_scale_is_refused(tmp_path):
     assert "custom" in ok.stdout and (tmp_path / "x.png").exists()
 
 
-@pytest.mark.slow  # `make demo` itself, on 2 objects a task: about 45 CPU-s (make test-all runs it)
 def test_demo_runs_each_tasks_shipped_selector_end_to_end(tmp_path):
     vglb("demo", "--out", str(tmp_path), "--objects", "2")
     for task in ("grasp", "push", "transport"):
