@@ -67,6 +67,17 @@ def old_drive_fingers(c, branches):
         c.set_spindle(s)
 
 
+def old_feel(reflex, force):
+    """The reflex's window taking one physics step's contact force: its largest axis (N)."""
+    x, y, z = force.tolist()
+    ox, oy, oz = reflex.window[reflex.i]
+    tx, ty, tz = reflex.total
+    tx, ty, tz = tx + (x - ox), ty + (y - oy), tz + (z - oz)
+    reflex.total, reflex.window[reflex.i] = (tx, ty, tz), (x, y, z)
+    reflex.i = (reflex.i + 1) % reflex.n
+    return max(abs(tx), abs(ty), abs(tz)) / reflex.n
+
+
 def old_step_with_reflex(model, data, ctrl, reflex, substeps, armed, branches):
     f, fired = data.sensordata, None
     a = ctrl.contact_adr.start
@@ -77,7 +88,7 @@ def old_step_with_reflex(model, data, ctrl, reflex, substeps, armed, branches):
             data.ctrl[:] = start + step * (k + 1)
         old_drive_fingers(ctrl, branches)
         mujoco.mj_step(model, data)
-        peak = reflex.feel(f[a:a + 3])
+        peak = old_feel(reflex, f[a:a + 3])
         if armed and fired is None and peak > COLLISION_FORCE:
             ctrl.stop()
             fired = float(peak)

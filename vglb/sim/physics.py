@@ -37,7 +37,8 @@ REFLEX_WINDOW = CONTROL_DT
 
 
 class CollisionReflex:
-    """The reflex's estimate: the robot's net contact force, averaged over REFLEX_WINDOW.
+    """The reflex's estimate: the robot's net contact force, averaged over REFLEX_WINDOW: the
+    window's state (its last n forces, their running sum), which step_with_reflex updates.
     Python floats, not numpy: this runs every physics step, where numpy's per-call overhead on
     3-vectors would cost about a tenth of the rollout (the same IEEE arithmetic either way)."""
 
@@ -49,17 +50,6 @@ class CollisionReflex:
         """A new episode: nothing felt yet."""
         self.window = [(0.0, 0.0, 0.0)] * self.n
         self.total, self.i = (0.0, 0.0, 0.0), 0
-
-    def feel(self, force) -> float:
-        """Take this physics step's contact force (3,); the windowed mean's largest axis (N).
-        step_with_reflex runs this arithmetic inline, on the window's own state."""
-        x, y, z = force.tolist()
-        ox, oy, oz = self.window[self.i]
-        tx, ty, tz = self.total
-        tx, ty, tz = tx + (x - ox), ty + (y - oy), tz + (z - oz)
-        self.total, self.window[self.i] = (tx, ty, tz), (x, y, z)
-        self.i = (self.i + 1) % self.n
-        return max(abs(tx), abs(ty), abs(tz)) / self.n
 
 
 def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaController, reflex: CollisionReflex,
@@ -73,7 +63,7 @@ def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaCont
     Returns that force (N, the largest axis), or None when the reflex did not fire."""
     # Every physics step's Python is here, so it is kept to Python floats and one read of the
     # sensors per step; the arithmetic is that of the plain loop (tests/test_step_speed.py):
-    # the targets row k is start + step * (k + 1), and the reflex's window is CollisionReflex.feel's.
+    # the targets row k is start + step * (k + 1), and the reflex's window that of the plain running sum.
     sd, u, fired = data.sensordata, data.ctrl, None
     a = ctrl.contact_adr.start
     goal, start = data.ctrl.copy(), ctrl.applied
