@@ -2,8 +2,9 @@ import numpy as np
 import pytest
 
 from vglb.errors import VglbError
-from vglb.objects.catalogue import (FLIPS, MIN_GOAL_DISTANCE, ROTATED_AT_TRAIN, Config, catalogue, counts,
-                                    get_config)
+from vglb.objects.catalogue import (FLIPS, MIN_GOAL_DISTANCE, ROTATED_AT_TRAIN, Config, _rng, _shape, augment_scale,
+                                    catalogue, counts, get_config, real_scale)
+from vglb.objects.generators import REAL_SIZES, generate, real_size_range
 
 PUSH_TRAIN = dict(camera=30, cap=15, basket=30, keyboard=60, earphone=15, bottle=30, bowl=30, cup=30, can=15,
                   bus=120, car=120, knife=120)
@@ -72,9 +73,9 @@ def test_train_everyday_is_our_kinds_only_with_shapes_no_other_split_has():
 
 def test_augmentation_and_poses():
     for c in catalogue("push", "train"):
-        s = np.array(c.scale)
-        assert np.all((s >= 0.707 - 1e-9) & (s <= 1.414 + 1e-9))
-        assert len(np.unique(np.round(s, 12))) <= 2  # all axes x1, one axis maybe different
+        if c.copy > 0:  # the supplement's factors, drawn as before, moved within the real range
+            rng = _rng("train", c.category, c.mesh_index, c.copy)
+            assert c.scale == real_scale(augment_scale(rng), _shape(c.category, c.shape_seed))
         assert c.flip == "none"
         assert c.yaw in ((0.0, 45.0, 90.0, 135.0) if c.category in ROTATED_AT_TRAIN else (0.0,))
         if c.copy == 0:
@@ -121,3 +122,41 @@ def test_bad_requests():
         Config(task="push", split="train", category="spoon", shape_seed=0, mesh_index=0, copy=0)
     with pytest.raises(VglbError, match="positive"):
         Config(task="push", split="train", category="can", shape_seed=0, mesh_index=0, copy=0, scale=(1, -1, 1))
+
+
+@pytest.mark.parametrize("split", ["train", "test", "train-xl", "train-everyday"])
+def test_every_object_lies_within_its_cited_real_size(split):
+    """Issue 42: the supplement's scaling varies an object within the real objects' sizes
+    (generators.REAL_SIZES), it does not multiply a real size again. Push draws the same objects."""
+    grasp = catalogue("grasp", split)
+    full = split in ("train", "test")  # there the whole scaled shape (its walls kept); elsewhere its box
+    push = {(c.category, c.mesh_index, c.copy, c.flip, c.yaw): c.scale
+            for c in (catalogue("push", split) if full else [])}
+    assert not full or len(push) == sum(c.category != "plate" for c in grasp)
+    for c in grasp:
+        base = _shape(c.category, c.shape_seed) if full else generate(c.category, c.shape_seed)
+        ext = (c.shape() if full else base).extents * (1.0 if full else np.asarray(c.scale))
+        lo, hi = real_size_range(base)
+        assert np.all(ext >= lo - 1e-4) and np.all(ext <= hi + 1e-4), (c.category, c.copy, ext, lo, hi)
+        if c.copy == 0 and split in ("train", "test"):
+            assert c.scale == (1.0, 1.0, 1.0)  # copy 0 is the mesh as generated
+        if full and c.category != "plate":
+            assert push[(c.category, c.mesh_index, c.copy, c.flip, c.yaw)] == c.scale
+
+
+def test_the_supplement_factors_map_onto_the_real_range():
+    """f = 0.707 is the range's smallest size, 1.414 its largest, 1 (p = 0.5) the shape itself,
+    log-linear in between; per axis, as the supplement's one odd axis."""
+    shape = generate("can", 5)
+    lo, hi = real_size_range(shape)
+    g = shape.extents
+    assert np.allclose(g * real_scale((0.707,) * 3, shape), lo)
+    assert np.allclose(g * real_scale((1.414,) * 3, shape), hi)
+    assert np.allclose(real_scale((0.707 * np.sqrt(2),) * 3, shape), 1.0, atol=2e-3)
+    s = real_scale((1.0, 1.2, 0.8), shape)
+    assert s[1] > 1.0 > s[2] and abs(s[0] - 1.0) < 2e-3
+    mid = real_scale((0.707 * 2 ** 0.75,) * 3, shape)  # p = 0.75: halfway (in logs) from g to hi
+    assert np.allclose(g * mid, np.sqrt(g * hi))
+    for category, kinds in REAL_SIZES.items():
+        for kind, (lo, hi, source) in kinds.items():
+            assert np.all(np.array(lo) <= hi) and source, (category, kind)

@@ -7,9 +7,10 @@ import pytest
 
 from vglb.errors import VglbError
 from vglb.objects.catalogue import Config
-from vglb.objects.generators import CATEGORIES, MASS_RANGES, SIZE_RANGES, generate, shape_mass
+from vglb.objects.generators import CATEGORIES, MASS_RANGES, SIZE_RANGES, generate, real_size_range, shape_mass
 from vglb.objects.materials import MATERIALS
 from vglb.objects.mesh_import import import_mesh
+from vglb.objects.shapes import WALL_RAYS
 from vglb.sim import scene
 from vglb.sim.robot import PandaController
 
@@ -38,6 +39,8 @@ def test_generator_shapes_compile_fit_and_rest(category):
     for shape in shapes:
         ext = shape.extents
         assert np.all(ext >= lo - 1e-9) and np.all(ext <= hi + 1e-9), (category, ext)
+        real_lo, real_hi = real_size_range(shape)  # and within the real objects' sizes (REAL_SIZES)
+        assert np.all(ext >= real_lo - 1e-9) and np.all(ext <= real_hi + 1e-9), (category, shape.params, ext)
         model, data, body, moved, turned = _rest(shape)
         assert np.isfinite(data.qpos).all()
         assert moved < 0.005 and turned < 3.0, (category, shape.params, moved, turned)
@@ -87,7 +90,7 @@ def _min_width(v: np.ndarray) -> float:
 
 
 @pytest.mark.parametrize("category, walls", [("bowl", slice(-12, None)), ("cup", slice(1, 11)),
-                                             ("plate", slice(1, 17)), ("basket", slice(0, 5))])
+                                             ("plate", slice(9, 33)), ("basket", slice(0, 5))])
 def test_walls_are_their_stated_thickness(category, walls):
     """The thickness a generator states (params["t"]) is what its wall pieces measure."""
     for seed in range(5):
@@ -109,6 +112,67 @@ def test_generated_masses_are_real(category):
         # Every piece says what it is made of (its friction comes from that).
         assert all(p.material in MATERIALS for p in shape.parts), (category, [p.material for p in shape.parts])
         assert all(p.density > 0 for p in shape.parts)
+
+
+@pytest.mark.parametrize("category", ["bowl", "cup", "plate", "basket", "cap"])
+def test_scaled_copies_keep_their_walls_and_their_box(category):
+    """The catalogue's scaled copies: every wall piece as thick as the canonical one (a real
+    bowl's wall does not thicken with its size), the box what the scale asked for."""
+    from vglb.objects.catalogue import _shape, catalogue
+
+    scaled = [c for c in catalogue("grasp", "test") if c.category == category and c.copy > 0]
+    assert scaled
+    for c in scaled:
+        base, shape = _shape(category, c.shape_seed), c.shape()
+        assert np.allclose(shape.extents, base.extents * np.asarray(c.scale), atol=5e-5)
+        walls = [(p0, p) for p0, p in zip(base.parts, shape.parts) if p0.wall]
+        assert len(walls) >= 5
+        for p0, p in walls:
+            n = np.asarray(p0.wall[1:4]) / np.asarray(c.scale)  # a plane's normal maps by the inverse scale
+            assert np.allclose(p.wall[1:4], n / np.linalg.norm(n)) and p.wall[0] == p0.wall[0]
+            assert np.ptp(p.vertices @ np.asarray(p.wall[1:4])) == pytest.approx(p0.wall[0], rel=1e-6)
+            assert np.ptp(p0.vertices @ np.asarray(p0.wall[1:4])) == pytest.approx(p0.wall[0], rel=1e-9)
+        # A ring's pieces stay joined: corners two neighbours share stay together (exactly under
+        # a scale equal in x and y; the supplement's odd axis in x or y parts them by under 1 mm).
+        for (a0, a), (b0, b) in zip(walls[:-1], walls[1:]):
+            i, j = np.nonzero(np.linalg.norm(a0.vertices[:, None] - b0.vertices[None], axis=2) < 1e-9)
+            if len(i) and a0.wall[4] == b0.wall[4] == WALL_RAYS:  # (not across a mitre: cavetto to lip)
+                gap = np.linalg.norm(a.vertices[i] - b.vertices[j], axis=1).max()
+                assert gap < (1e-9 if c.scale[0] == c.scale[1] else 1e-3), (c.id, gap)
+
+
+def test_plate_has_a_flat_well_a_foot_ring_and_a_near_flat_lip():
+    """A real plate (generators.plate): it stands on a foot ring with air under the well's
+    middle; the well is flat and solid; the rim's top rises only a few degrees to the edge."""
+    for seed in range(6):
+        shape = generate("plate", seed)
+        prm = shape.params
+        lo, hi = shape.vertices.min(0), shape.vertices.max(0)
+        c = (lo + hi) / 2
+        foot, t = prm["foot"], prm["t"]
+        # Under the well's middle, air to the foot ring's height; the ring itself is solid there.
+        assert foot >= 0.003 and not _inside_any_part(shape, [c[0], c[1], lo[2] + foot / 2])
+        ring = prm["r_foot"] * np.cos(np.pi / 8) - t / 2  # mid-wall of the ring's flat side at angle pi/8
+        assert _inside_any_part(shape, [c[0] + ring * np.cos(np.pi / 8), c[1] + ring * np.sin(np.pi / 8),
+                                        lo[2] + foot / 2])
+        # Only the foot ring touches the table upright: everything else is at least the foot above it.
+        others = np.concatenate([p.vertices for p in shape.parts[8:]])
+        assert others[:, 2].min() - lo[2] == pytest.approx(foot, abs=1e-9)
+        # The well: solid across its middle, flat (its top at one height), t thick.
+        for x in np.linspace(-0.8, 0.8, 5) * prm["r_base"] * 0.9:
+            assert _inside_any_part(shape, [c[0] + x, c[1], lo[2] + foot + t / 2])
+            assert not _inside_any_part(shape, [c[0] + x, c[1], lo[2] + foot + t + 0.001])
+        # The lip: near-flat, its top rising 4-10 degrees toward the edge, which is the plate's top.
+        lips = shape.parts[-12:]
+        tops = np.concatenate([p.vertices[p.vertices[:, 2] > p.vertices[:, 2].max() - 1e-9] for p in lips])
+        assert tops[:, 2].max() == pytest.approx(hi[2])
+        for p in lips:
+            n = np.asarray(p.wall[1:4])
+            assert n[2] > 0 and 3.9 <= np.degrees(np.arccos(n[2])) <= 10.1  # the top face's tilt
+        # Between the well and the lip, the cavetto rises more steeply than the lip.
+        cav = np.asarray(shape.parts[9].wall[1:4])
+        assert np.degrees(np.arccos(abs(cav[2]))) > 10.1
+        assert 0.20 <= hi[0] - lo[0] <= 0.28 and 0.022 <= hi[2] - lo[2] <= 0.038
 
 
 def test_cap_is_a_thin_hollow_crown_with_a_visor():

@@ -97,6 +97,11 @@ def test_physics_facts_reports_every_probe_against_its_target():
     assert 63 <= facts["grip_force_thin_n"] <= 77 and 63 <= facts["grip_force_wide_n"] <= 77, facts
     assert all(t["met"] for t in facts["targets"].values()), facts["targets"]
     assert facts["collision_threshold_n"] == 20.0 and facts["press_force_peak_n"] < 100, facts
+    # The guarded descent onto a block wider than the stroke stops above the guard's 5 N without
+    # the reflex (which would have fired at 20 N in any physics step).
+    setting = ("guard_force_n", "guard_speed_mm_s", "guard_distance_mm", "guard_backoff_mm")
+    assert tuple(facts[k] for k in setting) == (5.0, 50.0, 60.0, 2.0), facts
+    assert facts["guard_stop_n"] >= 5.0 and facts["guard_reflex_fired"] is False, facts
 
 
 def test_every_rollout_records_its_physics_and_an_artefact_only_beyond_the_hands_limits():

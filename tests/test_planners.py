@@ -243,7 +243,7 @@ def test_the_6dof_samplers_grasps_on_a_training_mesh_are_mostly_collision_free_a
     from vglb.baselines import planner_train as P
     from vglb.objects.catalogue import catalogue
 
-    cfg = catalogue("grasp", "train-xl")[9]  # a bus: one with robust poses in each round
+    cfg = catalogue("grasp", "train-xl")[22]  # a bus: one with robust poses in each round (world 4)
     labelled = [P.analytic6_config({"config": cfg.to_dict(), "seed": 0, "round": r}) for r in range(P.POSE_ROUNDS)]
     R = np.concatenate([d["R"][d["q"] >= N.ROBUST] for d in labelled])
     t = np.concatenate([d["t"][d["q"] >= N.ROBUST] for d in labelled])

@@ -72,10 +72,17 @@ def _run_dir(tmp_path, name, records, settings):
 
 
 def test_bad_input_is_one_clear_line(tmp_path, capsys):
-    settings = json.loads((PLANNERS / "evaluation.json").read_text())
-    settings["config_ids"] = settings["config_ids"][:2]
+    from vglb.world import WORLD_VERSION
+
+    from vglb.objects.catalogue import catalogue
+
+    settings = json.loads((PLANNERS / "evaluation.json").read_text())  # a world-3 run's
+    settings["config_ids"] = [c.id for c in catalogue("grasp", "test")[:2]]
+    old = _run_dir(tmp_path, "old", [], settings)
+    settings["world"] = WORLD_VERSION  # as if it ran in this world
     run = _run_dir(tmp_path, "run", [], settings)
     cases = [(["--check-against", str(tmp_path / "nope")], "no such directory"),
+             (["--check-against", str(old)], f"ran in world 3 or before, this is world {WORLD_VERSION}"),
              (["--check-against", str(run), "--limit", "3"], "evaluated 2 configs; give 1..2"),
              (["--check-against", str(run), "--task", "grasp"], "--task comes from"),
              (["--check-against", str(run), "--selector", str(ROOT / "vglb/models/selector_push.pt")],
@@ -91,18 +98,22 @@ def test_bad_input_is_one_clear_line(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-def test_the_shipped_selector_reproduces_a_committed_config_and_a_changed_record_exits_1(tmp_path, capsys):
-    """The committed planners run's first config, front view: the shipped selector, the best fixed
-    behavior and the random one again (the planners' checkpoints are not in the repository)."""
-    settings = json.loads((PLANNERS / "evaluation.json").read_text())
-    settings.update(config_ids=[CONFIG], protocols=["front"])
-    with gzip.open(PLANNERS / "records.jsonl.gz", "rt") as f:
+def test_the_shipped_selector_reproduces_a_config_and_a_changed_record_exits_1(tmp_path, capsys):
+    """The test split's first config, front view, evaluated (the shipped selector, the best fixed
+    behavior and the random one), then evaluated again from its records: identical; a record
+    changed: exit 1. (The committed runs are of world 3: their outcomes are refused above.)"""
+    run = tmp_path / "run"
+    assert main(["evaluate", "--task", "grasp", "--selector", str(ROOT / "vglb/models/selector_grasp.pt"),
+                 "--limit", "1", "--protocols", "front", "--workers", "1", "--videos", "0", "--out", str(run)]) == 0
+    settings = json.loads((run / "evaluation.json").read_text())
+    assert settings["config_ids"] == [CONFIG]
+    with open(run / "records.jsonl") as f:
         record = next(r for r in map(json.loads, f) if r["config_id"] == CONFIG and r["protocol"] == "front")
-    run = _run_dir(tmp_path, "run", [record], settings)
+    capsys.readouterr()
     out = tmp_path / "check"
     assert main(["evaluate", "--check-against", str(run), "--workers", "1", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "IDENTICAL: 3 of 3" in text and "not run again: dexnet" in text, text
+    assert "IDENTICAL: 3 of 3" in text, text
     assert json.loads((out / "check.json").read_text())["identical"] is True
     changed = copy.deepcopy(record)
     changed["methods"]["selector_3d"]["behavior"] = "g00_top_centre_el90_yaw-90_d10"

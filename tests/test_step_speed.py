@@ -78,31 +78,39 @@ def old_feel(reflex, force):
     return max(abs(tx), abs(ty), abs(tz)) / reflex.n
 
 
-def old_step_with_reflex(model, data, ctrl, reflex, substeps, armed, branches):
-    f, fired = data.sensordata, None
+def old_step_with_reflex(model, data, ctrl, reflex, substeps, armed, branches, guard=None):
+    f, fired, moving = data.sensordata, None, True
+    watch = armed and guard is not None and guard.stopped is None
     a = ctrl.contact_adr.start
     goal, start = data.ctrl.copy(), ctrl.applied
     step = (goal - start) / substeps
     for k in range(substeps):
-        if fired is None:
+        if moving:
             data.ctrl[:] = start + step * (k + 1)
         old_drive_fingers(ctrl, branches)
         mujoco.mj_step(model, data)
         peak = old_feel(reflex, f[a:a + 3])
         if armed and fired is None and peak > COLLISION_FORCE:
             ctrl.stop()
-            fired = float(peak)
+            fired, moving = float(peak), False
+        elif armed and fired is None and watch:  # the guard: the window's force along the approach
+            (tx, ty, tz), (gx, gy, gz) = reflex.total, guard.approach
+            if (tx * gx + ty * gy + tz * gz) / reflex.n > guard.force:
+                ctrl.stop_motion()
+                moving = watch = False
+                guard.stopped = float((tx * gx + ty * gy + tz * gz) / reflex.n)
     ctrl.applied = data.ctrl.copy()
     return fired
 
 
 # -- the checks ------------------------------------------------------------------------------------
 
-# (test config index, behavior): a lift with the force regulated (success), a closing on the
-# object, a press that fires the reflex, a grasp of nothing; each followed by env.recover()
-# (the hand opens: the drive's opening branch).
+# (test config index, behavior): lifts with the force regulated (successes), a guarded descent
+# stopped on the object (blocked), a grasp of nothing, a guard's stop then the close firing the
+# reflex (results/guarded_descent/); each followed by env.recover() (the hand opens: the
+# drive's opening branch).
 ROLLOUTS = ((2, "g03_top_centre_el90_yaw0_d10"), (1, "g03_top_centre_el90_yaw0_d10"),
-            (77, "g14_top_+x_el90_yaw90_d10"), (2, "g22_side_+y_el63_yaw0_d23"))
+            (77, "g14_top_+x_el90_yaw90_d10"), (2, "g22_side_+y_el63_yaw0_d23"), (11, "g14_top_+x_el90_yaw90_d10"))
 
 
 @pytest.fixture(scope="module")
@@ -115,13 +123,13 @@ def env():
 def test_control_steps_and_probe_equal_the_plain_loops_on_rollout_states(env, monkeypatch):
     """Each control step of real rollouts is run twice from the same state: by the plain loop
     (on a copy of the model and data) and by step_with_reflex; everything they leave (state,
-    servo targets, the spindle's stops, the reflex's window, whether it fired) is bit-equal,
+    servo targets, the spindle's stops, the reflex's window, whether it or the guard fired) is bit-equal,
     and so are the old and new probe readings after it."""
-    seen = {"steps": 0, "probe_contacts": 0, "finger_force": 0, "fired": 0}
+    seen = {"steps": 0, "probe_contacts": 0, "finger_force": 0, "fired": 0, "guarded": 0, "guard_stops": 0}
     branches = {"closing": 0, "regulating": 0, "opening": 0}
     ref = {}
 
-    def checked(model, data, ctrl, reflex, substeps, armed=True):
+    def checked(model, data, ctrl, reflex, substeps, armed=True, guard=None):
         if ref.get("model_of") is not model:  # a new compiled scene: a reference copy of it
             m2 = copy.deepcopy(model)
             d2 = mujoco.MjData(m2)
@@ -132,10 +140,12 @@ def test_control_steps_and_probe_equal_the_plain_loops_on_rollout_states(env, mo
         for k in ("spindle", "grip_goal", "q_target", "_q_ik"):
             setattr(c2, k, copy.copy(getattr(ctrl, k)))
         c2.applied = ctrl.applied.copy()
-        r2 = copy.deepcopy(reflex)
-        fired2 = old_step_with_reflex(m2, d2, c2, r2, substeps, armed, branches)
-        fired = step_with_reflex(model, data, ctrl, reflex, substeps, armed)
-        assert fired == fired2
+        r2, g2 = copy.deepcopy(reflex), copy.deepcopy(guard)
+        fired2 = old_step_with_reflex(m2, d2, c2, r2, substeps, armed, branches, g2)
+        fired = step_with_reflex(model, data, ctrl, reflex, substeps, armed, guard)
+        assert fired == fired2 and (guard is None or guard.stopped == g2.stopped)
+        seen["guarded"] += guard is not None
+        seen["guard_stops"] += guard is not None and guard.stopped is not None
         for name in ("qpos", "qvel", "qacc_warmstart", "ctrl", "sensordata", "efc_force"):
             assert np.array_equal(getattr(data, name), getattr(d2, name)), name
         assert np.array_equal(model.tendon_range, m2.tendon_range) and ctrl.spindle == c2.spindle
@@ -156,41 +166,30 @@ def test_control_steps_and_probe_equal_the_plain_loops_on_rollout_states(env, mo
         c = configs[index]
         run_rollout(env, make_behavior("grasp", name), c, rollout_seed(c.id, name, 0))
         env.recover()
-    # What was compared covers every branch: contacts, a held object, the reflex, the drive's three.
+    # What was compared covers every branch: contacts, a held object, the reflex, the guard, the drive's three.
     assert seen["steps"] > 300 and seen["probe_contacts"] > 50 and seen["finger_force"] > 50, seen
-    assert seen["fired"] >= 1, seen
+    assert seen["fired"] >= 1 and seen["guarded"] > 50 and seen["guard_stops"] >= 1, seen
     assert min(branches.values()) > 50, branches
 
 
 # Labels of 3 test configs x 4 behaviors (one rollout each, `vglb collect`'s label_config),
-# recorded with the code before the change (the per-contact probe and per-row drive): config,
-# behavior, successes, reason, control steps, physics steps, artefacts, and the physics record.
+# recorded with the per-contact probe and per-row drive, in world 4 (the guarded descent, the
+# objects at real sizes): config, behavior, successes, reason, control steps, physics steps,
+# artefacts, and the physics record.
 PHYSICS = ("max_finger_gap", "max_mirror_error", "max_penetration", "max_external_force", "grip_force_lifted")
 RECORDED = [
-    ("a522332092d2", "g01_top_centre_el90_yaw-60_d10", 1, "success", 150, 3150, 0,
-     (0.064601, 0.000213, 0.000247, 12.867814, 67.478728)),
-    ("a522332092d2", "g14_top_+x_el90_yaw90_d10", 0, "collision", 31, 770, 0,
-     (0.079964, 0.000263, 9.1e-05, 94.704336, None)),
-    ("a522332092d2", "g36_band_top_+y_el90_yaw0_t06", 0, "collision", 38, 910, 0,
-     (0.040003, 0.000168, 9e-06, 9.982313, None)),
-    ("a522332092d2", "g40_wall_edge_-v_el45_in15", 0, "empty_grasp", 150, 3150, 0,
-     (0.0, 0.000424, 0.0, 0.0, None)),
-    ("6f6a93efdf22", "g01_top_centre_el90_yaw-60_d10", 1, "success", 150, 3150, 0,
-     (0.029232, 0.00017, 0.000256, 25.417087, 59.270625)),
-    ("6f6a93efdf22", "g14_top_+x_el90_yaw90_d10", 1, "success", 150, 3150, 0,
-     (0.0526, 0.000207, 7.8e-05, 10.322175, 58.603108)),
-    ("6f6a93efdf22", "g36_band_top_+y_el90_yaw0_t06", 1, "success", 150, 3150, 0,
-     (0.0246, 0.000174, 9.9e-05, 5.660525, 69.482224)),
-    ("6f6a93efdf22", "g40_wall_edge_-v_el45_in15", 0, "empty_grasp", 150, 3150, 0,
-     (0.0006, 0.000424, 0.000693, 19.0726, None)),
-    ("71701c46f984", "g01_top_centre_el90_yaw-60_d10", 0, "collision", 37, 890, 0,
-     (0.08001, 0.000162, 2.5e-05, 20.923201, None)),
-    ("71701c46f984", "g14_top_+x_el90_yaw90_d10", 0, "collision", 36, 870, 0,
-     (0.0, 0.000187, 0.0, 0.0, None)),
-    ("71701c46f984", "g36_band_top_+y_el90_yaw0_t06", 0, "collision", 39, 930, 0,
-     (0.040031, 0.000185, 5.4e-05, 37.965893, None)),
-    ("71701c46f984", "g40_wall_edge_-v_el45_in15", 0, "empty_grasp", 150, 3150, 0,
-     (0.0, 0.000609, 0.0, 0.0, None)),
+    ('99778a0dd762', 'g01_top_centre_el90_yaw-60_d10', 1, 'success', 150, 3150, 0, (0.053253, 0.000235, 0.000261, 7.637785, 67.728689)),
+    ('99778a0dd762', 'g14_top_+x_el90_yaw90_d10', 0, 'collision', 31, 770, 0, (0.080002, 0.000237, 1.3e-05, 17.711104, None)),
+    ('99778a0dd762', 'g36_band_top_+y_el90_yaw0_t06', 0, 'empty_grasp', 150, 3150, 0, (0.039998, 0.00017, 9e-06, 2.397115, None)),
+    ('99778a0dd762', 'g40_wall_edge_-v_el45_in15', 0, 'empty_grasp', 150, 3150, 0, (0.0, 0.000424, 0.0, 0.0, None)),
+    ('6909c1b6fc38', 'g01_top_centre_el90_yaw-60_d10', 1, 'success', 150, 3150, 0, (0.0286, 0.000188, 0.000158, 4.572919, 69.944853)),
+    ('6909c1b6fc38', 'g14_top_+x_el90_yaw90_d10', 0, 'blocked', 150, 3150, 0, (0.080024, 0.000238, 1.1e-05, 4.918427, None)),
+    ('6909c1b6fc38', 'g36_band_top_+y_el90_yaw0_t06', 0, 'collision', 59, 1330, 0, (0.039992, 0.000194, 3.4e-05, 7.614093, None)),
+    ('6909c1b6fc38', 'g40_wall_edge_-v_el45_in15', 0, 'empty_grasp', 150, 3150, 0, (0.036599, 0.000424, 2.9e-05, 3.837518, None)),
+    ('71701c46f984', 'g01_top_centre_el90_yaw-60_d10', 0, 'blocked', 150, 3150, 0, (0.0, 0.000162, 0.0, 0.0, None)),
+    ('71701c46f984', 'g14_top_+x_el90_yaw90_d10', 0, 'blocked', 150, 3150, 0, (0.0, 0.000187, 0.0, 0.0, None)),
+    ('71701c46f984', 'g36_band_top_+y_el90_yaw0_t06', 0, 'collision', 59, 1330, 0, (0.0, 0.000185, 0.0, 0.0, None)),
+    ('71701c46f984', 'g40_wall_edge_-v_el45_in15', 0, 'empty_grasp', 150, 3150, 0, (0.0, 0.000464, 0.0, 0.0, None)),
 ]
 
 
@@ -199,7 +198,7 @@ def test_a_small_collections_labels_are_those_recorded_before_the_change():
 
     configs = catalogue("grasp", "test")
     behaviors = list(dict.fromkeys(r[1] for r in RECORDED))
-    assert {r[3] for r in RECORDED} == {"success", "collision", "empty_grasp"}
+    assert {r[3] for r in RECORDED} == {"success", "collision", "empty_grasp", "blocked"}
     got = []
     for i in (2, 77, 130):
         out = label_config({"config": configs[i].to_dict(), "behaviors": behaviors, "repeats": 1,

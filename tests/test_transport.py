@@ -275,3 +275,19 @@ def test_no_heuristic_labels_a_pour_of_a_portion_or_another_task():
     assert all(inferred_failure(portion, n) is None for n in behavior_names("transport") if "_pour_" in n)
     grasp = catalogue("grasp", "train")[0]
     assert inferred_failure(grasp, behavior_names("grasp")[0]) is None
+
+
+def test_early_ended_transports_give_the_labels_of_full_length_ones(train_env):
+    """A place and a pour whose hand closes on nothing beside a granular portion: ended once
+    that is decided, they keep the full episode's success, reason and transferred fraction (the
+    place's hand opens again at the plate: still an empty grasp, not 'not_lifted')."""
+    from vglb.behaviors.rollout import rollout_seed
+
+    cfg = catalogue("transport", "train")[60]
+    runs = {}
+    for early in (False, True):
+        runs[early] = [run_rollout(train_env, make_behavior("transport", n), cfg, seed=rollout_seed(cfg.id, n, 0),
+                                   early_end=early) for n in ("t10_place_side_left", "t25_pour_side_front")]
+    assert [(r.success, r.reason, r.transferred) for r in runs[True]] == \
+        [(r.success, r.reason, r.transferred) for r in runs[False]]
+    assert any(e.steps < f.steps for e, f in zip(runs[True], runs[False]))  # at least one ended early

@@ -12,8 +12,9 @@ import numpy as np
 # (the hand, contacts, objects, controllers' execution): a label collection resumes only in its
 # own world. 1: before issue 11; 2: issue 11's Franka Hand, friction pairs, collision reflex and
 # objects as they are; 3: the Franka Hand's drive (speed-limited, force-regulated, not
-# back-drivable) instead of a force servo on free fingers.
-WORLD_VERSION = 3
+# back-drivable) instead of a force servo on free fingers; 4 (issue 42): objects within cited
+# real sizes (supplement D's scaling mapped into them), real plates, and the guarded descent.
+WORLD_VERSION = 4
 
 TABLE_TOP = 0.4
 TABLE_CENTRE = np.array([0.35, 0.0])

@@ -366,6 +366,14 @@ class PlannerPolicy(VisualPolicy):
     def act(self, state, cameras) -> np.ndarray:
         return self.hold if self.inner is None else self.inner.act(state)
 
+    @property
+    def guard(self) -> tuple | None:
+        """The planned grasp's guard (PlannedGrasp.guard); none while the hand holds still."""
+        return None if self.inner is None else self.inner.guard
+
+    def guard_stopped(self, force: float) -> None:
+        self.inner.guard_stopped(force)
+
 
 class DexNetPolicy(PlannerPolicy):
     """Dex-Net as an evaluated method: the height map of the cameras, CEM on the GQ-CNN."""

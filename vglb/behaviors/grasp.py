@@ -10,10 +10,13 @@ the vertical plane of the approach, above and below an edge: the one that lifts 
 
 Execution (as the paper's released code runs them): open, go to a pre-grasp point 8 cm back
 along the approach axis, move in to g, close, lift, carry the object to the goal, hold until
-the step budget ends. The gripper opens only as wide as keeps both fingertips above the table
-at g (the table plane is known, as on any real setup): a tilted hand opened fully at a low
-grasp point would put its lower finger into the table and never arrive. Top grasps always
-open fully, and their g is raised where needed to keep the fingertips above the table.
+the step budget ends. Ours (issue 42): the move in ends with a guarded descent, as real Franka
+grasping code's does (PlannedGrasp; vglb.sim.physics.GUARD_FORCE for the sources): the last
+GUARD_DISTANCE slowly, stopped on contact against the approach, closing from where it stopped.
+The gripper opens only as wide as keeps both fingertips above the table at g (the table plane
+is known, as on any real setup): a tilted hand opened fully at a low grasp point would put its
+lower finger into the table and never arrive. Top grasps always open fully, and their g is
+raised where needed to keep the fingertips above the table.
 
 Two things the parameters do not fix are read off the object: an edge grasp (alpha x or y
 nonzero) takes its height from the object's points near that edge, not from the top of the
@@ -58,7 +61,9 @@ import numpy as np
 
 from vglb.behaviors.base import AbstractState, Behavior, goto, register
 from vglb.errors import VglbError
+from vglb.sim.physics import GUARD_BACKOFF, GUARD_DISTANCE, GUARD_FORCE, GUARD_SPEED
 from vglb.sim.robot import FINGER_OPEN, FINGERTIP_BELOW_TCP, hand_rotation
+from vglb.sim.scene import CONTROL_DT
 from vglb.world import TABLE_TOP
 
 # (alpha, beta, gamma, eta) in Table 2's order.
@@ -101,9 +106,12 @@ FINGERTIP_CLEARANCE = 0.008  # m between a fingertip's centre and the table, whe
 TOP_CLEARANCE = 0.002  # m between a top grasp's fingertips and the table
 EDGE_BAND = 0.02  # m: an edge grasp's height is the highest object point this near it in xy
 HELD_DRIFT = 0.1  # m: farther than this from where it was taken, the object is no longer held
-SPEED = {"approach": 0.02, "descend": 0.01, "lift": 0.015, "carry": 0.015}  # m per control step
+# m per control step; "guarded": the descent's last GUARD_DISTANCE (vglb.sim.physics), 2 mm.
+SPEED = {"approach": 0.02, "descend": 0.01, "guarded": GUARD_SPEED * CONTROL_DT, "lift": 0.015, "carry": 0.015}
 ARRIVED = 0.01  # m: the hand is at a waypoint
-TIMEOUT = {"approach": 45, "descend": 20, "close": 22, "lift": 15, "carry": 40}  # control steps
+# Control steps. The descent's is its nominal 2 + 30 steps (8 cm, the last 6 at 2 mm) with the
+# 12 steps of slack the unguarded descent had (8 nominal, 20).
+TIMEOUT = {"approach": 45, "descend": 44, "close": 22, "lift": 15, "carry": 40}
 
 
 def _row(index: int) -> tuple:
@@ -135,7 +143,14 @@ def _wrap180(deg: float) -> float:
 class PlannedGrasp(Behavior):
     """The grasp phase machine (approach, descend, close, lift, carry to the goal and hold),
     closed loop on the abstract state; a subclass's plan() says where and how the hand takes
-    the object."""
+    the object.
+
+    The descent's last GUARD_DISTANCE is guarded, as a real Panda's is with a motion reaction:
+    slow, and stopped by the env on a force against the approach (`guard`, which the rollout
+    arms on the env: TableTopEnv.set_guard). Told of a stop (`guard_stopped`), the hand backs
+    off GUARD_BACKOFF and closes there, in the orientation it stopped in; a stop short of the
+    grasp point is noted `blocked`, as a descent that timed out short of it is: in both the
+    hand could not get to where the grasp is."""
 
     task = "grasp"
 
@@ -152,6 +167,8 @@ class PlannedGrasp(Behavior):
         self.quat = np.zeros(4)
         mujoco.mju_mat2Quat(self.quat, rot.reshape(9))
         self.pregrasp = self.grasp_point - PREGRASP_BACKOFF * self.approach
+        self.guard_from = self.grasp_point - min(GUARD_DISTANCE, PREGRASP_BACKOFF) * self.approach
+        self.guarded = self.stopped = False  # in the descent's guarded part; stopped there on contact
         self.cmd = state.gripper_pos.copy()
         self.phase, self.phase_steps = "approach", 0
         self.notes = {"unreached": [], "blocked": []}
@@ -160,6 +177,18 @@ class PlannedGrasp(Behavior):
     def _goto(self, state: AbstractState, waypoint, speed) -> bool:
         self.cmd, arrived = goto(self.cmd, state.gripper_pos, waypoint, speed, ARRIVED)
         return arrived
+
+    @property
+    def guard(self) -> tuple | None:
+        """The guard the next action's motion needs: (approach, force) in the descent's guarded
+        part until it stopped, else None (the close, where the fingers squeeze, is not guarded)."""
+        if self.phase == "descend" and self.guarded and not self.stopped:
+            return self.approach, GUARD_FORCE
+        return None
+
+    def guard_stopped(self, force: float) -> None:
+        """The env's guard stopped the arm on contact (with `force`, N): the descent is over."""
+        self.stopped = True
 
     def _next(self, phase: str, reached: bool) -> None:
         """Leave the current phase for `phase`, noting a move that timed out short of its point."""
@@ -170,12 +199,22 @@ class PlannedGrasp(Behavior):
     def act(self, state: AbstractState) -> np.ndarray:
         self.phase_steps += 1
         grip, p = 2.0 * self.opening - 1.0, self.phase
+        if p == "descend" and self.stopped:  # stopped on contact: back off a little and close, the hand as it is
+            self.cmd = state.gripper_pos - GUARD_BACKOFF * self.approach
+            mujoco.mju_mat2Quat(self.quat, np.ascontiguousarray(state.gripper_rot).reshape(9))
+            self._next("close", bool(np.linalg.norm(state.gripper_pos - self.grasp_point) < ARRIVED))
+            p, self.phase_steps = "close", 1
         if p == "approach":
             reached = self._goto(state, self.pregrasp, SPEED[p])
             if reached or self.phase_steps >= TIMEOUT[p]:
                 self._next("descend", reached)
         elif p == "descend":
-            reached = self._goto(state, self.grasp_point, SPEED[p])
+            if self.guarded:
+                reached = self._goto(state, self.grasp_point, SPEED["guarded"])
+            else:  # fast to where the guarded part begins (the command there, the hand just behind)
+                reached = False
+                self._goto(state, self.guard_from, SPEED[p])
+                self.guarded = bool(np.all(self.cmd == self.guard_from))
             if reached or self.phase_steps >= TIMEOUT[p]:
                 self._next("close", reached)
         elif p == "close":

@@ -44,7 +44,8 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
     """One episode of `behavior` on `cfg` in `env` (made with control="pose"). `views`: the
     cameras the multiview state source observes and a visual policy sees (default: the config's).
     `early_end`: stop once the task says the episode can no longer succeed (TaskSpec.decided,
-    for DECIDED_STEPS steps in a row); the outcome and reason are those of the full episode
+    for DECIDED_STEPS steps in a row: the hand closed on nothing, the object down); the outcome,
+    reason and soft label are those of the full episode
     (tests/test_physics.py checks it on a sample), `steps` says how many were run. `reset`
     False: go on from the scene as it is (a retry, after env.recover())."""
     if reset:
@@ -61,14 +62,20 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
     behavior.reset(state, cameras) if visual else behavior.reset(state)
     start = env.object_pos().copy()
     start_z = start[2]
-    max_lift, info, decided_for = 0.0, {}, 0
+    max_lift, info, decided_for, closed_empty = 0.0, {}, 0, False
     monitor = EpisodeMonitor()
     spec = task_spec(cfg.task)
     steps = max_steps or spec.max_episode_steps
-    decided = spec.decided if early_end else None
+    decided = spec.decided
     for t in range(steps):
         action = behavior.act(state, cameras) if visual else behavior.act(state)
+        # The motion reaction the behavior wants on this action (a grasp's guarded descent),
+        # armed on the env as a real program arms it on the robot; a stop is told back to it.
+        guard = getattr(behavior, "guard", None)
+        env.set_guard(*guard) if guard is not None else env.set_guard(None)
         _, _, terminated, _, info = env.step(action)
+        if info.get("guard_stop") is not None:
+            behavior.guard_stopped(info["guard_stop"])
         lift = float(env.object_pos()[2] - start_z)
         max_lift = max(max_lift, lift)
         monitor.update(env.hand, lifted=lift > LIFTED)
@@ -77,15 +84,19 @@ def run_rollout(env, behavior: Behavior | VisualPolicy, cfg: Config, seed: int, 
         if terminated:
             break
         if decided is not None:
+            # Watched in both modes: a hand that closed on nothing is an empty grasp even where the
+            # behavior opens it again later (transport's place), so both end with the same reason.
             empty = bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY))
             decided_for = decided_for + 1 if decided(empty, max(env.hand["finger_forces"]) > 0, lift) else 0
             if decided_for >= DECIDED_STEPS:
-                break
+                closed_empty = True
+                if early_end:
+                    break
         state = src.state(env)
     notes = getattr(behavior, "notes", {})
     end = EpisodeEnd(success=bool(info["is_success"]), failure=info["failure"], max_lift=max_lift,
                      final_lift=float(env.object_pos()[2] - start_z),
-                     fingers_empty=bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY)),
+                     fingers_empty=closed_empty or bool(np.all(env.controller.finger_widths() < FINGERS_EMPTY)),
                      moved=float(np.linalg.norm(env.object_pos()[:2] - start[:2])),
                      unreached=bool(notes.get("unreached")), blocked=bool(notes.get("blocked")),
                      **env.end_facts())

@@ -21,7 +21,7 @@ def run(args) -> None:
         if t is None:
             want = ""
         elif "min" not in t:
-            want = "  target: a collision reflex"
+            want = "  target: a collision reflex" if k == "collision_threshold_n" else "  target: a guard stop, no reflex"
         else:
             lo, hi = t["min"], t["max"]
             want = f"  target {lo}..{hi}" if lo is not None else f"  target <= {hi}"

@@ -80,6 +80,7 @@ from vglb.selector.model import views_sample
 from vglb.selector.checkpoint import load_checkpoint
 from vglb.settings import EvaluateSettings
 from vglb.tasks import cached_env, task_spec
+from vglb.world import WORLD_VERSION
 
 BASELINES = ("oracle", "best_fixed", "random")
 FIXED = {"push": {"abstract_3d": "p24_general"}}  # library behaviors that are a baseline on their own
@@ -353,7 +354,8 @@ def evaluate(job: EvaluateJob, progress: bool = True) -> dict:
         missing = [c.id for c in configs if c.id not in rates]
         if missing:
             raise VglbError(f"{job.labels} has no labels for {len(missing)} of the configs (e.g. {missing[0]})")
-    settings = {"task": task, "split": job.split, "protocols": list(job.protocols), "n_views": job.n_views,
+    settings = {"world": WORLD_VERSION, "task": task, "split": job.split, "protocols": list(job.protocols),
+                "n_views": job.n_views,
                 "source": job.source, "image_size": job.image_size, "config_ids": [c.id for c in configs],
                 "labels": str(job.labels) if job.labels else None,
                 "train_labels": str(job.train_labels) if job.train_labels else None,

@@ -24,6 +24,7 @@ from vglb.errors import VglbError
 from vglb.evaluation.evaluate import RECORDS, SETTINGS, EvaluateJob, _checkpoint_id
 from vglb.objects.catalogue import catalogue
 from vglb.selector.checkpoint import PRETRAINED_DIR
+from vglb.world import WORLD_VERSION
 
 OUTCOME = ("behavior", "success", "reason", "seed", "steps", "tries")
 # the flag that gives each recorded selector row's checkpoint (others: --extra NAME=CKPT)
@@ -98,6 +99,11 @@ def check_job(run, out, limit: int | None = None, checkpoints: dict | None = Non
                         "--check-against runs catalogue evaluations again")
     if Path(out).resolve() == Path(run).resolve():
         raise VglbError(f"--out {out} is the evaluation checked against; give a new directory")
+    # evaluation.json records its world since world 4; a run without it is of world 3 or before.
+    world = settings.get("world", 3)
+    if world != WORLD_VERSION:
+        raise VglbError(f"{run} ran in world {world}{'' if 'world' in settings else ' or before'}, this is world "
+                        f"{WORLD_VERSION} (vglb/world.py): its outcomes are not this world's to reproduce")
     ids = list(settings["config_ids"])
     if limit is not None and spread is not None:
         raise VglbError("give either --limit or --spread, not both")

@@ -7,6 +7,20 @@ random side and turned about z = 200. Grasp: the same rules with plates added (6
 test meshes): 645 train, 220 test. Copy 0 of a mesh is the mesh as generated; copies 1-4 are
 the supplement's augmentation (random scale and colour). The object draws of a (split,
 category, mesh, copy) are shared by both tasks; goals are drawn per task.
+
+Real sizes (issue 42). The supplement scaled ShapeNet meshes of arbitrary size by x1 ~ U[0.707,
+1.414] on all axes and clip(x1 * x2, 0.707, 1.414) on one random axis. Our generators already
+make real-size objects, and multiplying those again made copies up to 1.414 times the largest
+real one (93 mm cans, 358 mm plates). The factors are drawn as the supplement draws them, in the
+same order from the same streams (augment_scale), and real_scale maps each axis' factor f onto
+the real range [lo, hi] of the object's kind (generators.REAL_SIZES, cited): p = log2(f / 0.707)
+in [0, 1], and the axis' size is lo at p = 0, the generated size g at p = 0.5 (f = 1, the
+supplement's identity) and hi at p = 1, log-linear between (g * (hi / g)^(2p - 1) above p = 0.5,
+g * (lo / g)^(1 - 2p) below). The applied scale is that size over g. So the supplement's
+uniform scale stays a uniform change of size class, its odd axis a change of proportion, a
+copy's expected size is its mesh's, and no copy leaves the real range; the scale on the shape's
+walls keeps their thickness (vglb.objects.shapes.Part.wall). train-xl and train-everyday do the
+same for every object. Transport's carriers are not scaled (vglb.objects.ingredients).
 """
 from __future__ import annotations
 
@@ -20,7 +34,7 @@ import numpy as np
 
 from vglb.errors import VglbError
 from vglb.objects import ingredients
-from vglb.objects.generators import CATEGORIES, EVERYDAY_CATEGORIES, generate
+from vglb.objects.generators import CATEGORIES, EVERYDAY_CATEGORIES, generate, real_size_range
 from vglb.perception.views import View, paper_views
 from vglb.settings import SPLITS, TRAIN_SPLITS
 from vglb.world import WORKSPACE_CENTRE
@@ -169,14 +183,34 @@ def _rng(*key) -> np.random.Generator:
     return np.random.default_rng(ints)
 
 
+AUGMENT_RANGE = (0.707, 1.414)  # supplement D's scale factors
+
+
 def augment_scale(rng: np.random.Generator) -> tuple:
-    """Supplement D: x1 ~ U[0.707, 1.414] on all axes; one random axis gets clip(x1*x2, ...)."""
-    x1 = rng.uniform(0.707, 1.414)
+    """Supplement D: x1 ~ U[0.707, 1.414] on all axes; one random axis gets clip(x1*x2, ...).
+    These are the supplement's factors; real_scale turns them into the scale applied."""
+    x1 = rng.uniform(*AUGMENT_RANGE)
     d = int(rng.integers(3))
-    x2 = rng.uniform(0.707, 1.414)
+    x2 = rng.uniform(*AUGMENT_RANGE)
     s = [x1, x1, x1]
-    s[d] = float(np.clip(x1 * x2, 0.707, 1.414))
+    s[d] = float(np.clip(x1 * x2, *AUGMENT_RANGE))
     return tuple(float(v) for v in s)
+
+
+def real_scale(factors, shape) -> tuple:
+    """The scale that moves `shape` within its real size range (generators.REAL_SIZES) as far
+    as supplement D's per-axis `factors` say: a factor's position p = log2(f / 0.707) in [0, 1]
+    (0.707 to 1.414 is one octave) sets the axis' size on a log scale from the range's min
+    (p = 0) through the shape's own size (p = 0.5, f = 1) to its max (p = 1). Supplement D
+    scaled ShapeNet meshes of arbitrary size; our shapes are already real, so multiplying
+    them by f would make copies up to 1.414 times the largest real object."""
+    lo, hi = real_size_range(shape)
+    g = shape.extents
+    anchor = np.clip(g, lo, hi)  # (a generated shape lies in its range; a test holds them to it)
+    p = np.clip(np.log(np.asarray(factors, float) / AUGMENT_RANGE[0]) / np.log(AUGMENT_RANGE[1] / AUGMENT_RANGE[0]),
+                0.0, 1.0)
+    target = np.where(p >= 0.5, anchor * (hi / anchor) ** (2 * p - 1), anchor * (lo / anchor) ** (1 - 2 * p))
+    return tuple(float(v) for v in target / g)
 
 
 def random_colour(rng: np.random.Generator) -> tuple:
@@ -215,7 +249,7 @@ def _catalogue(task: str, split: str) -> tuple:
                 if copy == 0:
                     scale, rgba = (1.0, 1.0, 1.0), _shape_colour(category, seed)
                 else:
-                    scale, rgba = augment_scale(obj_rng), random_colour(obj_rng)
+                    scale, rgba = real_scale(augment_scale(obj_rng), _shape(category, seed)), random_colour(obj_rng)
                 if split == "train":
                     yaws = [0.0] + (list(TRAIN_YAWS) if category in ROTATED_AT_TRAIN else [])
                     poses = [("none", y) for y in yaws]
@@ -246,11 +280,11 @@ def _xl_catalogue(task: str, split: str, n_meshes: int = XL_MESHES) -> tuple:
         for category in categories:
             seed = shape_seed(split, mesh_index)
             obj_rng = _rng(split, category, mesh_index)
-            scale, rgba = augment_scale(obj_rng), random_colour(obj_rng)
+            scale, rgba = real_scale(augment_scale(obj_rng), _shape(category, seed)), random_colour(obj_rng)
             flip, yaw = _test_flip(obj_rng, category), float(obj_rng.uniform(0.0, 360.0))
             offset = tuple(float(x) for x in obj_rng.uniform(-START_RANGE, START_RANGE))
             goal_rng = _rng(task, split, category, mesh_index)
-            height = resting_height(generate(category, seed).vertices * np.asarray(scale), flip)
+            height = resting_height(_shape(category, seed).scaled(scale).vertices, flip)
             out.append(Config(task=task, split=split, category=category, shape_seed=seed, mesh_index=mesh_index,
                               copy=0, scale=scale, rgba=rgba, flip=flip, yaw=yaw, start_offset=offset,
                               goal=sample_goal(task, offset, height, goal_rng)))
@@ -337,7 +371,7 @@ def _test_flip(rng: np.random.Generator, category: str) -> str:
 
 
 def _resting_centre_height(category: str, seed: int, scale, flip: str) -> float:
-    return resting_height(_shape(category, seed).vertices * np.asarray(scale), flip)
+    return resting_height(_shape(category, seed).scaled(scale).vertices, flip)
 
 
 def resting_height(v: np.ndarray, flip: str) -> float:

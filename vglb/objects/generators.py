@@ -9,12 +9,15 @@ real size, wall thickness and mass, and SOURCES gives the public page behind eac
 (a number no page gave is marked "not cited" there). SIZE_RANGES bounds the canonical bounding
 box and MASS_RANGES the canonical mass; a test holds every generator to both.
 
-What the catalogue does afterwards: supplement D's augmentation scales copies 1-4 of every mesh
-by x1 ~ U[0.707, 1.414] on all axes and clip(x1 * x2) on one (vglb.objects.catalogue). It
-multiplies the canonical size, not a target size, so the generator's real size is what copy 0
-shows and what the others are relative to; the scale keeps the density, so a copy's mass goes
-with its volume (up to 1.414^3 = 2.8x). Those copies are the supplement's, not real objects; the
-ranges here are of the canonical shapes only.
+What the catalogue does afterwards: supplement D's augmentation draws factors x1 ~ U[0.707,
+1.414] on all axes and clip(x1 * x2) on one for copies 1-4 of every mesh (vglb.objects.catalogue).
+Supplement D multiplied ShapeNet meshes of arbitrary size by them; our shapes are already real, so
+the catalogue moves each copy within REAL_SIZES instead (the real objects' sizes per axis, per
+kind where a generator makes several, each citing SOURCES): the factor 0.707 gives the range's
+smallest size, 1.414 its largest, 1 the shape as generated (catalogue.real_scale). A scaled
+copy's walls keep their real thickness (Part.wall, vglb.objects.shapes), so a thin-walled
+object's mass goes with its area; a solid's, with its volume. SIZE_RANGES and MASS_RANGES are of
+the canonical shapes; the scaled copies' masses are reported in results/world4_sizes/sizes.md.
 
 Masses. Thin-walled objects (bowls, cups, plates, baskets, the cap's crown) are built as walls
 of their real thickness in their real material's density. Closed objects (cameras, keyboards,
@@ -31,7 +34,8 @@ from typing import Callable
 import numpy as np
 
 from vglb.errors import VglbError
-from vglb.objects.shapes import ObjectShape, Part, box, capsule, cylinder, ellipsoid, frustum, rot
+from vglb.objects.shapes import (WALL_ACROSS, WALL_RAYS, WALL_VERTICAL, ObjectShape, Part, box, capsule, cylinder,
+                                 ellipsoid, frustum, rot)
 
 # --- material densities (kg/m^3), from the pages in DENSITY_SOURCES --------------------------
 CERAMIC = 2400.0    # porcelain 2.3-2.5 g/cm^3
@@ -202,7 +206,15 @@ SOURCES: dict[str, dict[str, str]] = {
         "27 cm porcelain plate 650-800 g":
             "https://www.stallionhotelsupplies.com/"
             "stallion-porcelain-plates-are-light-weight-transluscent-highly-chip-resistent/",
-        "plate wall 4-6 mm, rim height 2-4 cm": "not cited",
+        "dinner plate 10 1/2 in standard, lunch 9 in; depth typically about 1 in, up to 1 1/2 in":
+            "https://hdconstructionco.com/blog/what-size-makes-a-standard-dinner-plate",
+        "flat or slightly concave well; rim width varies from narrow to wide":
+            "https://newinterior.ai/glossary/dinner-plate",
+        "foot ring: a circular band of clay supporting the vessel; shallow on machine-made ware":
+            "https://gotheborg.com/glossary/ringfoot.shtml ; "
+            "https://digitalfire.com/4sight/glossary/glossary_foot_ring.html",
+        "wall 4-5.5 mm, lip width 15-25 % of the radius rising 4-10 deg, cavetto, foot ring 3-6 mm at 70-90 % "
+        "of the well": "not cited",
     },
     "fruit": {
         "apples small 2.75 in 149 g, medium ~3 in 182 g, large 3.25 in 223 g":
@@ -298,6 +310,26 @@ def _cone_wall(n: int, r0: float, r1: float, z0: float, z1: float, t: float) -> 
                     pts.append((rr * np.cos(a), rr * np.sin(a), z))
         out.append(np.array(pts))
     return out
+
+
+def _wall(v: np.ndarray, t: float, keep="out", ring: bool = True) -> tuple:
+    """Part.wall of a wall piece of thickness t: its width along the face normal whose width is
+    closest to t, and that normal pointing out of the face that stays put when the piece is
+    scaled (vglb.objects.shapes): keep "out" (away from the z axis: a wall's outside), "up" (a
+    rim's top), "down" (a base's underside) or a direction. A steep piece (its normal nearer
+    the horizontal) of a ring (ring: its corners on rays from the z axis, as _cone_wall's and
+    _revolve's) moves along those rays; a flat one vertically; a steep one of no ring across."""
+    from scipy.spatial import ConvexHull
+
+    hint = {"out": np.r_[v.mean(0)[:2], 0.0], "up": np.array([0.0, 0, 1]), "down": np.array([0.0, 0, -1])}.get(
+        keep, keep) if isinstance(keep, str) else np.asarray(keep, float)
+    normals = ConvexHull(v).equations[:, :3]
+    widths = np.ptp(v @ normals.T, axis=0)
+    i = int(np.argmin(np.abs(widths - t) + 1e-6 * np.abs(normals[:, 2])))  # ties: a foot ring's radial width
+    n = normals[i] * (1.0 if normals[i] @ hint >= 0 else -1.0)
+    # Decided here, on the canonical shape, so that all the pieces of a ring move alike at any scale.
+    way = WALL_VERTICAL if abs(n[2]) >= np.hypot(n[0], n[1]) else WALL_RAYS if ring else WALL_ACROSS
+    return (float(widths[i]), *(float(x) for x in n), way, 0.0, 0.0)
 
 
 def _disc(n: int, r: float, z0: float, z1: float) -> np.ndarray:
@@ -406,8 +438,10 @@ def cap(rng) -> ObjectShape:
     visor_mass = (insert * PLASTIC + 2 * layer) * sum(_volume(v) for v in visor) / tv
     button_mass = _volume(button) * PLASTIC
     crown_rho = _density_for(mass - visor_mass - button_mass, crown)
-    parts = [Part(v, crown_rho, material="fabric") for v in crown]
-    parts += [Part(v, visor_mass / sum(_volume(u) for u in visor), material="fabric") for v in visor]
+    # (a panel's outside faces away from the crown's centre, the origin here; the visor keeps its underside)
+    parts = [Part(v, crown_rho, material="fabric", wall=_wall(v, t, v.mean(0))) for v in crown]
+    parts += [Part(v, visor_mass / sum(_volume(u) for u in visor), material="fabric",
+                   wall=_wall(v, tv, "down", ring=False)) for v in visor]
     parts.append(Part(button, PLASTIC, material="fabric"))
     return ObjectShape("cap", parts, params=dict(a=float(a), b=float(b), h=h, t=t, brim=brim, visor_t=tv, mass=mass))
 
@@ -432,7 +466,8 @@ def basket(rng) -> ObjectShape:
     for sign in (-1, 1):  # four walls, each of thickness t, outer faces on the box
         walls.append(box((t / 2, ly / 2, h / 2), (sign * (lx / 2 - t / 2), 0, h / 2)))
         walls.append(box((lx / 2, t / 2, h / 2), (0, sign * (ly / 2 - t / 2), h / 2)))
-    parts = [Part(v, WICKER, material="wicker") for v in walls]
+    parts = [Part(v, WICKER, material="wicker", wall=_wall(v, t, "down" if i == 0 else "out", ring=False))
+             for i, v in enumerate(walls)]
     handle = rng.random() < 0.5
     if handle:  # carrying handle arching over the long axis: a rod of 8 x 12 mm
         arc_h = _u(rng, 0.04, 0.08)
@@ -581,7 +616,8 @@ def bowl(rng) -> ObjectShape:
     clouds = _cone_wall(n, r_foot, r_foot, 0.0, foot, t)                # foot ring
     clouds.append(_disc(n, r_base, foot, foot + t))                      # base
     clouds += _cone_wall(n, r_base, r_top, foot, h, t)                   # wall
-    parts = [Part(v, CERAMIC, material="ceramic") for v in clouds]
+    parts = [Part(v, CERAMIC, material="ceramic", wall=_wall(v, t, "down" if i == n else "out"))
+             for i, v in enumerate(clouds)]
     return ObjectShape("bowl", parts, params=dict(r_top=r_top, r_base=r_base, h=h, t=t, foot=foot, base_t=t))
 
 
@@ -600,13 +636,15 @@ def cup(rng) -> ObjectShape:
     taper = _u(rng, 0.8, 1.0)
     n = 10
     clouds = [_disc(n, r * taper, 0.0, t)] + _cone_wall(n, r * taper, r, 0.0, h, t)
+    walls = len(clouds)
     # Handle: a C of three boxes on +x.
     hw, hz = _u(rng, 0.02, 0.03), _u(rng, 0.3, 0.4) * h
     hx = r + hw
     clouds += [box((hw / 2 + 0.003, 0.005, 0.004), (r + hw / 2, 0, h / 2 + hz)),
                box((hw / 2 + 0.003, 0.005, 0.004), (r + hw / 2, 0, h / 2 - hz)),
                box((0.004, 0.005, hz + 0.004), (hx, 0, h / 2))]
-    parts = [Part(v, CERAMIC, material="ceramic") for v in clouds]
+    parts = [Part(v, CERAMIC, material="ceramic", wall=_wall(v, t, "down" if i == 0 else "out") if i < walls else None)
+             for i, v in enumerate(clouds)]
     return ObjectShape("cup", parts, params=dict(r=r, h=h, t=t, taper=taper, handle=hw, foot=0.0, base_t=t))
 
 
@@ -753,21 +791,83 @@ def knife(rng) -> ObjectShape:
 
 # --- plate -----------------------------------------------------------------------------------
 
-def plate(rng) -> ObjectShape:
-    """Porcelain plate, lunch (23 cm) to dinner (28 cm): flat, wider than the 8 cm gripper opening.
+PLATE_SEGMENTS, PLATE_FOOT_SEGMENTS = 12, 8
+PLATE_MASS = (0.45, 0.80)  # kg: 10 in porcelain 450-700 g, 27 cm 650-800 g
 
-    Real: lunch plates 9 in (23 cm), dinner plates 24-28 cm (25 cm typical, 27 cm common); a 10 in
-    porcelain dinner plate weighs 450-700 g, a 27 cm one 650-800 g. Here 20-28 cm across, 2-4 cm
-    tall, a flat well and a sloping rim 4-5.5 mm thick (their real thickness; wall and height
-    not cited). Porcelain 2400 kg/m^3: 0.3-0.95 kg (a deep 28 cm plate at 5.5 mm is over the
-    cited 800 g).
+
+def _revolve(n: int, profile) -> list[np.ndarray]:
+    """n convex pieces of a closed ring whose cross-section is the convex (rho, z) polygon
+    `profile`: rho is the distance from the axis to the middle of each flat segment (its
+    apothem), so offsets drawn in (rho, z) are the pieces' true thicknesses; corners sit at the
+    walls' angles (as _cone_wall's and _disc's)."""
+    c = np.cos(np.pi / n)
+    out = []
+    for k in range(n):
+        a = (2 * np.pi * k / n, 2 * np.pi * (k + 1) / n)
+        out.append(np.array([(rho / c * np.cos(t), rho / c * np.sin(t), z) for t in a for rho, z in profile]))
+    return out
+
+
+def plate_profile(r, h, t, foot, rim, lip, run):
+    """The (rho, z) sections of a plate, outer edge at apothem r: the cavetto (the well's wall)
+    and the lip, each a slab of thickness t, mitred where they meet; the well's top is at
+    foot + t. Returns (well apothem, cavetto, lip)."""
+    dz = t / np.cos(lip)                      # the lip's slab, measured vertically
+    z_r = h - dz                              # underside at the outer edge
+    rho_in, z_c = r - rim, h - dz - rim * np.tan(lip)  # the lip's underside starts here
+    rho_w = rho_in - run                      # the well's edge, on the underside
+    beta = np.arctan2(z_c - foot, run)        # the cavetto's slope from the horizontal
+    dr = t / np.sin(beta)                     # its slab, measured horizontally
+    k, m = run / (z_c - foot), np.tan(lip)
+    # The mitre: where the cavetto's top line meets the lip's top line.
+    p_rho = rho_in + (k * dz - dr) / (1 - k * m)
+    p = (p_rho, z_c + dz + (p_rho - rho_in) * m)
+    cavetto = [(rho_w, foot), (rho_w - dr, foot), p, (rho_in, z_c)]
+    lip_s = [(rho_in, z_c), p, (r, h), (r, z_r)]
+    return rho_w, cavetto, lip_s
+
+
+def plate(rng) -> ObjectShape:
+    """Porcelain plate, lunch (23 cm) to dinner (28 cm): a flat well on a foot ring, a short
+    sloping wall (the cavetto) and a near-flat rim (the lip) rising slightly to the edge.
+
+    Real: lunch plates 9 in (23 cm), dinner plates 24-28 cm (25 cm typical, 27 cm common), deep
+    plates 20-22.5 cm; depth about 1 in (25 mm), up to 1.5 in (38 mm); a flat or slightly
+    concave well and a rim 'from narrow to wide'; a foot ring under the well (a circular band of
+    clay supporting the vessel; shallow on machine-made ware). A 10 in porcelain dinner plate
+    weighs 450-700 g, a 27 cm one 650-800 g. Here 20-28 cm across and 22-38 mm tall overall; a
+    lip 15-25 % of the radius wide rising 4-10 deg toward the edge, a cavetto 6-12 % of the
+    radius long, a foot ring 3-6 mm tall at 70-90 % of the well's radius, all 4-5.5 mm thick
+    (their real thickness; lip, cavetto, foot ring and thickness not cited), thinner where the
+    drawn thickness would make the plate heavier than the heaviest cited one (800 g; 6 % of
+    plates, the large thick ones). Porcelain 2400 kg/m^3: 0.34-0.8 kg (plates of 20-23 cm weigh
+    less than the 450 g cited for 10 in).
     """
-    r, h, t = _u(rng, 0.10, 0.14), _u(rng, 0.02, 0.04), _u(rng, 0.004, 0.0055)
-    r_base = r * _u(rng, 0.55, 0.75)
-    n = 16
-    clouds = [_disc(n, r_base, 0.0, t)] + _cone_wall(n, r_base, r, 0.0, h, t)
-    parts = [Part(v, CERAMIC, material="ceramic") for v in clouds]
-    return ObjectShape("plate", parts, params=dict(r=r, h=h, t=t, r_base=r_base))
+    r, h, t = _u(rng, 0.10, 0.14), _u(rng, 0.022, 0.038), _u(rng, 0.004, 0.0055)
+    rim, lip, run = r * _u(rng, 0.15, 0.25), np.radians(_u(rng, 4.0, 10.0)), r * _u(rng, 0.06, 0.12)
+    foot, q_foot = _u(rng, 0.003, 0.006), _u(rng, 0.7, 0.9)
+    n, c = PLATE_SEGMENTS, np.cos(np.pi / PLATE_SEGMENTS)
+
+    def build(t):
+        rho_w, cavetto, lip_s = plate_profile(r * c, h, t, foot, rim, lip, run)
+        r_foot = rho_w / c * q_foot
+        clouds = _cone_wall(PLATE_FOOT_SEGMENTS, r_foot, r_foot, 0.0, foot, t)  # foot ring
+        clouds.append(_disc(n, rho_w / c, foot, foot + t))                       # well
+        return rho_w, r_foot, clouds + _revolve(n, cavetto) + _revolve(n, lip_s)
+
+    rho_w, r_foot, clouds = build(t)
+    for _ in range(3):  # no heavier than the heaviest cited plate: a thinner wall (the thickness is not cited)
+        mass = CERAMIC * sum(_volume(v) for v in clouds)
+        if mass <= PLATE_MASS[1]:
+            break
+        t *= PLATE_MASS[1] / mass * 0.999
+        rho_w, r_foot, clouds = build(t)
+    # A scaled plate keeps its walls' thickness, its underside and its lip's top (the scale's size);
+    # the cavetto keeps its top face, which meets the lip's at the mitre, so the two stay joined there.
+    keep = ["out"] * PLATE_FOOT_SEGMENTS + ["down"] + ["up"] * (2 * n)
+    parts = [Part(v, CERAMIC, material="ceramic", wall=_wall(v, t, k)) for v, k in zip(clouds, keep)]
+    return ObjectShape("plate", parts, params=dict(r=r, h=h, t=t, r_base=rho_w / c, foot=foot, r_foot=r_foot,
+                                                   rim=rim, lip=float(lip), run=run))
 
 
 # --- everyday kinds beyond supplement D (train-everyday only) --------------------------------
@@ -1028,12 +1128,102 @@ SIZE_RANGES: dict[str, tuple[tuple, tuple]] = {
     "bus": ((0.13, 0.034, 0.038), (0.314, 0.062, 0.103)),
     "car": ((0.088, 0.039, 0.032), (0.20, 0.08, 0.069)),
     "knife": ((0.19, 0.016, 0.014), (0.34, 0.047, 0.02)),
-    "plate": ((0.20, 0.20, 0.02), (0.28, 0.28, 0.04)),
+    "plate": ((0.20, 0.20, 0.022), (0.28, 0.28, 0.038)),
     "fruit": ((0.058, 0.03, 0.029), (0.23, 0.083, 0.083)),
     "tool": ((0.15, 0.022, 0.006), (0.40, 0.131, 0.039)),
     "toy": ((0.088, 0.049, 0.027), (0.182, 0.183, 0.218)),
     "carton": ((0.172, 0.05, 0.10), (0.363, 0.212, 0.33)),
 }
+
+# Real sizes: (min, max) full extents (x, y, z) in metres of the canonical box, per category and,
+# where a generator makes several kinds of object (drink and food cans, three bottles, the
+# everyday kinds), per kind; each with the real objects behind it (SOURCES cites the pages; a
+# number no page gave is "not cited"). The catalogue's augmentation moves every scaled copy
+# within its kind's range here (vglb.objects.catalogue.real_scale), so no copy is larger or
+# smaller than the real objects; every generated shape lies within its range too.
+REAL_SIZES: dict[str, dict[str, tuple[tuple, tuple, str]]] = {
+    "camera": {"": ((0.10, 0.06, 0.06), (0.13, 0.125, 0.116),
+                    "bodies 120 x 45 x 67 mm (a6000) to 129 x 78 x 101 mm (2000D, not cited); y adds the kit lens "
+                    "(20-50 mm, not cited), z the viewfinder hump (not cited); 100 mm wide not cited")},
+    "cap": {"": ((0.24, 0.14, 0.058), (0.31, 0.19, 0.104),
+                 "opening of a 54-62 cm head circumference plus a 6.5-8 cm visor (x); crowns 2-4 in tall; "
+                 "the opening's length/breadth 1.1-1.25 not cited")},
+    "basket": {"": ((0.14, 0.12, 0.06), (0.30, 0.22, 0.27),
+                    "willow baskets 22-30 x 19-24 x 10-19 cm; smaller ones (14 x 12 x 6 cm) and the handle's "
+                    "arch (to 27 cm) not cited")},
+    "keyboard": {"": ((0.279, 0.115, 0.0105), (0.47, 0.17, 0.039),
+                      "Apple Magic Keyboard 279 x 114.9 x 10.9 mm to full-size 440-470 mm, Corsair K68 "
+                      "455 x 170 x 39 mm")},
+    "earphone": {"": ((0.175, 0.13, 0.064), (0.235, 0.20, 0.09),
+                      "40-50 mm drivers set the cups; headband span, arch and cup depth not cited")},
+    "bottle": {
+        "pet": ((0.06, 0.06, 0.20), (0.072, 0.072, 0.25), "500 ml PET 70 mm x 235 mm; 60-72 x 200-250 not cited"),
+        "glass": ((0.068, 0.068, 0.23), (0.077, 0.077, 0.28), "500 ml glass 76 mm x 264 mm; 68-77 x 230-280 "
+                  "not cited"),
+        "wine": ((0.073, 0.073, 0.29), (0.077, 0.077, 0.305), "750 ml wine 73-76 mm x 290-300 mm; 77 x 305 "
+                 "not cited")},
+    "bowl": {"": ((0.10, 0.10, 0.038), (0.18, 0.18, 0.105),
+                  "rice bowls 10-12 cm x 5-6 cm deep, cereal 14.6-17.8 cm, soup 15-18 cm x 8-10 cm; plus a "
+                  "foot ring (height not cited)")},
+    "cup": {"": ((0.09, 0.066, 0.08), (0.13, 0.095, 0.115),
+                 "mugs 9-11.5 cm tall, rims 7.5-9 cm (8 oz: 70 x 80 mm); x adds the handle (not cited); "
+                 "7 and 9.5 cm rims and 8 cm tall not cited")},
+    "can": {
+        "drink": ((0.063, 0.063, 0.115), (0.068, 0.068, 0.168), "12 oz can 68 x 122 mm, 500 ml 66.1 x 168 mm; "
+                  "115 mm tall not cited"),
+        "food": ((0.067, 0.066, 0.076), (0.081, 0.081, 0.124), "CMI food cans 8Z short 68 x 76 mm to #303 "
+                 "81 x 111 mm; 124 mm tall not cited")},
+    "bus": {"": ((0.13, 0.034, 0.038), (0.314, 0.062, 0.103),
+                 "buses 10-13.5 x 2.5-2.55 x 2.9-4.4 m at the cited toy scales 1:76 to 1:43 "
+                 "(a 1:76 double-decker is 122 x 33 x 50 mm)")},
+    "car": {"": ((0.088, 0.039, 0.032), (0.20, 0.08, 0.069),
+                 "1:43 models 8-13 cm, 1:24 16-20 cm long; the real car's width and height not cited")},
+    "knife": {"": ((0.19, 0.016, 0.014), (0.34, 0.047, 0.02),
+                   "blades 10-21 cm (utility 4-7 in to an 8 in chef's), 2-4 cm wide; handles not cited")},
+    "plate": {"": ((0.20, 0.20, 0.022), (0.28, 0.28, 0.038),
+                   "deep plates 20-22.5 cm, lunch 23 cm, dinner 24-28 cm; depth about 1 in, up to 1.5 in")},
+    "fruit": {
+        "apple": ((0.068, 0.066, 0.064), (0.083, 0.081, 0.083), "apples 2.75-3.25 in (70-83 mm) across; "
+                  "heights (squash) not cited"),
+        "orange": ((0.058, 0.056, 0.048), (0.078, 0.076, 0.073), "oranges 2 3/8 to 3 1/16 in (60-78 mm); heights "
+                   "not cited"),
+        "banana": ((0.15, 0.03, 0.029), (0.23, 0.045, 0.036), "bananas 6-9 in long, 3.6 cm mean diameter; "
+                   "3.2-3.8 cm and the bend not cited")},
+    "tool": {
+        "hammer": ((0.33, 0.10, 0.024), (0.40, 0.131, 0.032), "claw hammers 13-18 in (a 20 oz Stanley 13 1/8 "
+                   "in); head length and sections not cited"),
+        "screwdriver": ((0.165, 0.022, 0.025), (0.27, 0.032, 0.039), "shafts 3-8 mm, 75 mm and longer; handles "
+                        "not cited"),
+        "wrench": ((0.15, 0.035, 0.006), (0.25, 0.055, 0.0085), "adjustable wrenches 6-10 in; sections not "
+                   "cited")},
+    "toy": {
+        "duck": ((0.085, 0.047, 0.061), (0.136, 0.088, 0.107), "a bath duck about 10 cm wide; 8-12 cm not "
+                 "cited"),
+        "teddy": ((0.097, 0.097, 0.116), (0.182, 0.183, 0.218), "a 19 cm plush bear; 15-28 cm not cited"),
+        "block": ((0.108, 0.054, 0.027), (0.14, 0.07, 0.035), "unit blocks 4 1/4 x 2 1/8 x 1 1/16 in to "
+                  "5 1/2 x 2 3/4 x 1 3/8 in")},
+    "carton": {
+        "shoebox": ((0.254, 0.152, 0.102), (0.362, 0.209, 0.152), "shoeboxes 10 x 6 x 4 in to 14 x 8 x 6 in, "
+                    "plus the lid's 3 mm each side (not cited)"),
+        "cereal": ((0.172, 0.05, 0.259), (0.224, 0.064, 0.33), "cereal boxes ~12 x 8 x 2-2.5 in (x, z; y is "
+                   "its depth); 0.85-1.1 of those not cited")},
+}
+
+
+def size_kind(shape: ObjectShape) -> str:
+    """The key of a shape's entry in REAL_SIZES[category] ("" where a category has one)."""
+    p = shape.params
+    if shape.category == "can":
+        return "food" if p["food"] else "drink"
+    if shape.category == "bottle":
+        return "wine" if p["wine"] else "glass" if p["glass"] else "pet"
+    return p.get("kind", "") if shape.category in ("fruit", "tool", "toy", "carton") else ""
+
+
+def real_size_range(shape: ObjectShape) -> tuple[np.ndarray, np.ndarray]:
+    """(min, max) full extents of the real objects `shape` stands for (REAL_SIZES)."""
+    lo, hi, _ = REAL_SIZES[shape.category][size_kind(shape)]
+    return np.array(lo), np.array(hi)
 
 # (min, max) mass of the canonical shape (kg), before the catalogue's scaling (which keeps the
 # density, so a scaled copy weighs its volume). Cited where SOURCES cites a mass; "derived" where
@@ -1051,7 +1241,7 @@ MASS_RANGES: dict[str, tuple[float, float]] = {
     "bus": (0.05, 0.7),        # derived; small die-cast buses 65-74 g
     "car": (0.05, 0.4),        # derived; 1:64 cars 24-41 g
     "knife": (0.025, 0.3),     # derived
-    "plate": (0.3, 0.95),      # 450-700 g (10 in), 650-800 g (27 cm)
+    "plate": (0.3, 0.8),       # 450-700 g (10 in), 650-800 g (27 cm); smaller plates lighter (derived)
     "fruit": (0.06, 0.21),     # derived; the cited fruits are 81-223 g
     "tool": (0.085, 0.93),     # screwdrivers 3-8 oz; hammers a 16-25 oz head on a handle (derived)
     "toy": (0.025, 0.455),     # teddies 4-16 oz; ducks and blocks derived

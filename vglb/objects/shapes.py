@@ -13,6 +13,8 @@ import numpy as np
 
 from vglb.errors import VglbError
 
+WALL_VERTICAL, WALL_RAYS, WALL_ACROSS = 0, 1, 2  # how a scaled wall piece gets its thickness back (Part.wall)
+
 
 @dataclass
 class Part:
@@ -22,6 +24,13 @@ class Part:
     # What the piece is made of: its friction against the fingertips and the table top comes
     # from vglb.objects.materials (one of its MATERIALS).
     material: str = "plastic"
+    # A wall piece (a bowl's wall, a plate's lip): (thickness, nx, ny, nz, way, ax, ay), its real
+    # thickness, the unit normal it is measured along (out of the face that stays put when it is
+    # scaled), and how its other faces move back to that thickness: WALL_VERTICAL, WALL_RAYS
+    # (along rays from the vertical axis through (ax, ay): a ring's pieces, so neighbours stay
+    # joined) or WALL_ACROSS (horizontally along the normal). ObjectShape.scaled keeps the
+    # thickness; None: a solid piece.
+    wall: tuple | None = None
 
 
 @dataclass
@@ -44,7 +53,7 @@ class ObjectShape:
         """The same shape with its bounding-box centre at the origin."""
         v = self.vertices
         c = (v.max(0) + v.min(0)) / 2
-        parts = [replace(p, vertices=p.vertices - c) for p in self.parts]
+        parts = [replace(p, vertices=p.vertices - c, wall=_moved_wall(p.wall, -c)) for p in self.parts]
         return ObjectShape(self.category, parts, self.rgba, dict(self.params))
 
     def scaled(self, scale) -> "ObjectShape":
@@ -52,10 +61,46 @@ class ObjectShape:
         if np.any(s <= 0) or not np.all(np.isfinite(s)):
             raise VglbError(f"scale must be positive and finite, got {list(s)}")
         parts = [replace(p, vertices=p.vertices * s) for p in self.parts]
+        if np.any(s != 1.0):  # (the normal too, so that a scaled shape scales again as it should)
+            walls = [_scaled_wall(p.wall, s) if p.wall else None for p in parts]
+            parts = [replace(p, vertices=_keep_wall(p.vertices, w), wall=w) if w else p for p, w in zip(parts, walls)]
         return ObjectShape(self.category, parts, self.rgba, dict(self.params))
 
     def recoloured(self, rgba) -> "ObjectShape":
         return ObjectShape(self.category, list(self.parts), tuple(rgba), dict(self.params))
+
+
+def _moved_wall(wall: tuple | None, shift: np.ndarray) -> tuple | None:
+    return None if wall is None else (*wall[:5], float(wall[5] + shift[0]), float(wall[6] + shift[1]))
+
+
+def _scaled_wall(wall: tuple, s: np.ndarray) -> tuple:
+    n = np.asarray(wall[1:4], float) / s  # a plane's normal maps by the inverse scale
+    return (wall[0], *(float(x) for x in n / np.linalg.norm(n)), wall[4], float(wall[5] * s[0]),
+            float(wall[6] * s[1]))
+
+
+def _keep_wall(v: np.ndarray, wall: tuple) -> np.ndarray:
+    """A wall piece scaled (vertices `v`; `wall` already maps its normal), brought back to its
+    thickness: a scale would thicken a bowl's wall with its size, a real bowl's wall is as thick
+    at any size. The face the normal points out of (a wall's outside, a base's underside, a
+    rim's top) stays where the scale put it; the others move towards it, each in proportion to
+    its depth, along the vertical where the wall is flat (a base, a lip) and horizontally where
+    it is steep (a bowl's wall: along the ring's rays, where the piece has an axis, so that a
+    corner its neighbour shares moves with it), so the piece's height, or its footprint, stays
+    as scaled; its thickness along the normal is then exactly t."""
+    t, n, way = wall[0], np.asarray(wall[1:4], float), wall[4]
+    d = v @ n
+    depth = d.max() - d
+    if way == WALL_VERTICAL:
+        e = np.broadcast_to([0.0, 0.0, 1.0], v.shape)
+    elif way == WALL_RAYS:
+        e = np.c_[v[:, :2] - np.asarray(wall[5:7]), np.zeros(len(v))]
+    else:
+        e = np.broadcast_to([n[0], n[1], 0.0], v.shape)
+    e = e / np.linalg.norm(e, axis=1, keepdims=True)
+    en = e @ n
+    return v + e * (depth * (1.0 - t / np.ptp(d)) / en)[:, None]  # each moves depth * (1 - t/w) along n
 
 
 # --- convex primitives as vertex clouds ------------------------------------------------------

@@ -15,7 +15,8 @@ from dataclasses import asdict, dataclass
 import mujoco
 import numpy as np
 
-from vglb.sim.robot import FINGER_BODIES, FINGER_JOINTS, GRIP_FORCE, STROKE, PandaController, top_down_rotation
+from vglb.sim.robot import (FINGER_BODIES, FINGER_JOINTS, FINGERTIP_BELOW_TCP, GRIP_FORCE, STROKE, PandaController,
+                             top_down_rotation)
 from vglb.sim.scene import CONTROL_DT, OBJECT_BODY, SUBSTEPS, _base_spec, add_object_geom
 from vglb.world import TABLE_TOP
 
@@ -34,6 +35,23 @@ MAX_GAP, MAX_PENETRATION = STROKE + 0.0005, 0.0015
 # tested after every physics step, as the real reflex runs at the 1 kHz control rate.
 COLLISION_FORCE = 20.0
 REFLEX_WINDOW = CONTROL_DT
+# The guarded descent (docs/grasp.md): the last GUARD_DISTANCE of a grasp's approach runs at
+# GUARD_SPEED and stops on contact, as frankx (https://github.com/pantor/frankx) does on a real
+# Panda: examples/reaction.py moves down with Reaction(Measure.ForceZ < -5.0,
+# CartesianPoseStopMotion()), a 5 N force against the motion stopping it where it is; its
+# examples/grasping.py runs at set_dynamic_rel(0.03), 3 % of the Panda's 1.7 m/s Cartesian
+# limit, 5.1 cm/s (its commented-out reaction there is 7 N). The distance covers the deepest
+# fingertip-to-top contact of the library's grasps (2.3 cm deep, 8.9 mm of fingertip) with room
+# for perception (the issue 42 audit's 6 cm). The force is the reflex's own estimate (the
+# windowed contact force), along the approach only (Guard).
+GUARD_FORCE = 5.0      # N
+GUARD_SPEED = 0.05     # m/s
+GUARD_DISTANCE = 0.06  # m
+# After a stop the hand backs off this far along the approach before it closes, as frankx's
+# examples/reaction.py reacted to its 5 N before it used CartesianPoseStopMotion (commit
+# 20ef154: StopMotion(Affine(0.0, 0.0, 0.002), 0.0), 2 mm back up), so that the fingers do not
+# close while pressed on what stopped them.
+GUARD_BACKOFF = 0.002  # m
 
 
 class CollisionReflex:
@@ -52,15 +70,31 @@ class CollisionReflex:
         self.total, self.i = (0.0, 0.0, 0.0), 0
 
 
+@dataclass
+class Guard:
+    """A motion reaction, as frankx's Reaction(Measure.ForceZ < -5.0, CartesianPoseStopMotion()):
+    `approach` is the guarded motion's direction (a unit vector); the first physics step the
+    reflex's force estimate against it (what the surface in the way pushes the hand back with)
+    passes `force` (N), the arm stops where it is, as the reflex stops it but with no failure.
+    Forces across the approach (a side grasp's sweep, a finger brushing a wall) do not count.
+    `stopped`: that force (N), once it fired; a fired guard stays fired (its motion has ended)."""
+
+    approach: tuple
+    force: float = GUARD_FORCE
+    stopped: float | None = None
+
+
 def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaController, reflex: CollisionReflex,
-                     substeps: int, armed: bool = True) -> float | None:
+                     substeps: int, armed: bool = True, guard: Guard | None = None) -> float | None:
     """Run one control step of `substeps` physics steps. The arm's servo targets the controller
     set for this step are reached by linear interpolation from the last step's, physics step by
     physics step, as the Panda's 1 kHz motion generator interpolates (a target that jumped once
     per control step would slam the arm into what it touches); the hand's drive runs every
     physics step too. The first time the robot's windowed contact force passes COLLISION_FORCE
     on an axis (when `armed`) the arm stops where it is (ctrl.stop) for the rest of the step.
-    Returns that force (N, the largest axis), or None when the reflex did not fire."""
+    Returns that force (N, the largest axis), or None when the reflex did not fire. A `guard`
+    not yet fired (with `armed`) is tested in the same physics steps, after the reflex: when
+    it fires the arm stops the same way and guard.stopped says with what force."""
     # Every physics step's Python is here, so it is kept to Python floats and one read of the
     # sensors per step; the arithmetic is that of the plain loop (tests/test_step_speed.py):
     # the targets row k is start + step * (k + 1), and the reflex's window that of the plain running sum.
@@ -73,8 +107,15 @@ def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaCont
     tx, ty, tz = reflex.total
     drive, mj_step = ctrl.drive_fingers, mujoco.mj_step
     sensors = sd.tolist()
+    moving = True
+    watch = armed and guard is not None and guard.stopped is None
+    if watch:
+        # The contact sensor reads the force the robot exerts on what it touches: the push back
+        # against the approach is that force's component along it.
+        gx, gy, gz = guard.approach
+        limit = guard.force
     for k in range(substeps):
-        if fired is None:
+        if moving:
             u[:] = targets[k]
         drive(sensors)
         mj_step(model, data)
@@ -88,7 +129,11 @@ def step_with_reflex(model: mujoco.MjModel, data: mujoco.MjData, ctrl: PandaCont
             peak = max(abs(tx), abs(ty), abs(tz)) / n
             if peak > COLLISION_FORCE:
                 ctrl.stop()
-                fired = float(peak)
+                fired, moving = float(peak), False
+            elif watch and (tx * gx + ty * gy + tz * gz) / n > limit:
+                ctrl.stop_motion()
+                moving = watch = False
+                guard.stopped = float((tx * gx + ty * gy + tz * gz) / n)
     reflex.total, reflex.i = (tx, ty, tz), i
     ctrl.applied = data.ctrl.copy()
     return fired
@@ -290,6 +335,14 @@ def physics_facts(settle_s: float = 1.5) -> dict:
                             force_at_stop_n, the force in the physics step it fired (an impact
                             at speed passes the threshold within one 2 ms step), and
                             press_force_peak_n, the largest force over the 3 s
+    guard_force_n, guard_speed_mm_s, guard_distance_mm, guard_backoff_mm
+                            the guarded descent's setting (GUARD_FORCE, GUARD_SPEED,
+                            GUARD_DISTANCE, GUARD_BACKOFF)
+    guard_stop_n            the open hand's guarded descent onto a fixed block wider than the
+                            stroke (12 cm): the reflex estimate against the approach in the
+                            physics step the guard stopped the arm (None: it never stopped);
+                            guard_reflex_fired, whether the collision reflex (armed throughout,
+                            every physics step) fired in that descent or the 1 s held after it
     """
     steps = int(round(settle_s / CONTROL_DT))
     out = {}
@@ -338,8 +391,45 @@ def physics_facts(settle_s: float = 1.5) -> dict:
     out["collision_threshold_n"] = COLLISION_FORCE if fired is not None else None
     out["force_at_stop_n"] = fired
     out["press_force_peak_n"] = peak
+    out["guard_force_n"], out["guard_speed_mm_s"] = GUARD_FORCE, 1e3 * GUARD_SPEED
+    out["guard_distance_mm"], out["guard_backoff_mm"] = 1e3 * GUARD_DISTANCE, 1e3 * GUARD_BACKOFF
+    out["guard_stop_n"], reflex_fired = _guarded_descent()
     out = {k: (None if v is None else round(float(v), 2)) for k, v in out.items()}
+    out["guard_reflex_fired"] = reflex_fired
     out["targets"] = {k: {"min": lo, "max": hi, "met": out[k] is not None and (lo is None or out[k] >= lo)
                           and (hi is None or out[k] <= hi)} for k, (lo, hi) in TARGETS.items()}
     out["targets"]["collision_threshold_n"] = {"met": out["collision_threshold_n"] is not None}
+    out["targets"]["guard_stop_n"] = {"met": out["guard_stop_n"] is not None and not reflex_fired}
     return out
+
+
+def _guarded_descent() -> tuple:
+    """The open hand coming straight down at GUARD_SPEED, guarded, onto a fixed 12 x 12 cm steel
+    block whose top is 3 cm below the fingertips, then held 1 s where it stopped: (the guard's
+    stop force or None, whether the collision reflex fired)."""
+    spec = _base_spec().copy()
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    ctrl = PandaController(model, data, CONTROL_DT)
+    ctrl.reset()
+    mujoco.mj_forward(model, data)
+    tcp = data.site_xpos[ctrl.site].copy()
+    top = tcp[2] - FINGERTIP_BELOW_TCP - 0.03
+    body = spec.worldbody.add_body(name=OBJECT_BODY, pos=[tcp[0], tcp[1], top - 0.02])
+    add_object_geom(spec, body.add_geom(name="probe_block", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                        size=[0.06, 0.06, 0.02]), "steel")
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    ctrl = PandaController(model, data, CONTROL_DT)
+    ctrl.reset()
+    mujoco.mj_forward(model, data)
+    reflex, guard, target, fired, held = CollisionReflex(model), Guard((0.0, 0.0, -1.0)), tcp.copy(), None, None
+    step = GUARD_SPEED * CONTROL_DT
+    for _ in range(int(round(0.05 / step + 1.0 / CONTROL_DT))):  # down to 2 cm into the block, 1 s more
+        if guard.stopped is None:
+            target[2] = max(target[2] - step, top - 0.02)
+        elif held is None:  # stopped: the command backs off from where the hand is, as the grasp behaviors' does
+            held = target = data.site_xpos[ctrl.site] + np.array([0.0, 0.0, GUARD_BACKOFF])
+        ctrl.command(target, top_down_rotation(0.0), 1.0)
+        fired = fired or step_with_reflex(model, data, ctrl, reflex, SUBSTEPS, guard=guard)
+    return guard.stopped, fired is not None

@@ -326,6 +326,14 @@ class PandaController:
         self.q_target = self.data.qpos[self.qadr].copy()
         self.data.ctrl[self.arm_act] = self.q_target
 
+    def stop_motion(self) -> None:
+        """A guard's stop (frankx's CartesianPoseStopMotion): the arm held where it is, as the
+        reflex holds it (stop), after which the arm goes on: the IK's next solve starts from
+        the arm as it is, as a real robot's next motion starts from the measured state (its
+        last solution, for the pose the stop cut short, is not where the arm is)."""
+        self.stop()
+        self._q_ik = self.q_target.copy()
+
     def hold_gripper(self, command: float) -> None:
         """Put the gripper's goal at `command` and the spindle at the fingers (no motion), as
         at a reset."""

@@ -82,4 +82,4 @@ register_task(TaskSpec("push", "vglb/Push-v0", "vglb.tasks.tabletop:PushEnv", 10
                        eval_source="ground_truth", closed_loop=True, failure_reasons=PUSH_REASONS, judge=push_reason))
 register_task(TaskSpec("transport", "vglb/Transport-v0", "vglb.tasks.transport:TransportEnv", 250,
                        "vglb.behaviors.transport", eval_source="multiview", closed_loop=False,
-                       failure_reasons=TRANSPORT_REASONS, judge=transport_reason))
+                       failure_reasons=TRANSPORT_REASONS, judge=transport_reason, decided=grasp_decided))

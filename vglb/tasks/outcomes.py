@@ -18,7 +18,7 @@ class EpisodeEnd:
     failure: str | None   # the env's own ending: physics divergence, object off the table
     max_lift: float       # highest the object got above its start, m
     final_lift: float     # where it ended above its start, m
-    fingers_empty: bool   # both fingers closed past FINGERS_EMPTY
+    fingers_empty: bool   # both fingers closed past FINGERS_EMPTY on nothing, the object down (then or at the end)
     moved: float          # how far the object's centre moved in the table plane, m
     unreached: bool       # the behavior noted a target the arm could not bring the hand to
     blocked: bool = False  # the behavior's descent to its grasp point stopped short of it
@@ -32,8 +32,9 @@ DECIDED_STEPS = 5  # control steps (0.2 s) a decided state must last before an e
 
 
 def grasp_decided(fingers_empty: bool, touching: bool, lift: float) -> bool:
-    """Whether a grasp episode can no longer succeed: the fingers are closed on nothing (a
-    grasp controller never opens again) and the object is down (never lifted, or dropped)."""
+    """Whether a grasp (or transport) episode can no longer succeed: the fingers are closed on
+    nothing and the object is down (never lifted, or dropped). A grasp controller never opens
+    again; transport's place opens at the plate, with nothing to put down there."""
     return fingers_empty and not touching and lift < LIFTED
 
 

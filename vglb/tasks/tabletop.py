@@ -17,6 +17,12 @@ A physics blow-up, NaN state, the object leaving the table, or the arm's collisi
 axis; the arm stops where it is) ends the episode (terminated) as a failure with `info["failure"]`
 saying why. `env.hand` is the hand's physics after the last step (HandProbe.read).
 
+A guarded motion (`env.set_guard(approach, force)`, as a real Panda's motion reaction): while
+armed, the first physics step the arm's external force estimate against `approach` passes
+`force` the arm stops where it is, with no failure (vglb.sim.physics.Guard);
+`info["guard_stop"]` is that force in the step it stopped (else None), `env.guard_stop` the
+episode's last. The grasp behaviors arm it for their descent's last centimetres.
+
 `info["ik_converged"]`: whether this step's inverse kinematics got the hand's joint targets
 within 5 mm / 3 deg of the commanded pose. The controller runs one warm-started IK iteration
 per control step, so it is False while the solution is still catching up with a target that
@@ -37,7 +43,7 @@ from vglb.objects.catalogue import FLIPS, SPLITS, Config, catalogue
 from vglb.sim import scene
 from vglb.perception.views import View
 from vglb.sim.camera import MultiViewRenderer
-from vglb.sim.physics import CollisionReflex, HandProbe, step_with_reflex
+from vglb.sim.physics import GUARD_FORCE, CollisionReflex, Guard, HandProbe, step_with_reflex
 from vglb.sim.robot import PandaController, clip, top_down_rotation
 
 SUCCESS_DISTANCE = 0.05
@@ -145,6 +151,7 @@ class TableTopEnv(gym.Env):
         self.steps = 0
         self.failure = None
         self.reflex.reset()
+        self.guard = self.guard_stop = self._stopped_now = None
         self.hand = self.probe.read(self.data)
         self._last_obs = self._obs()
         return self._last_obs, self._info(self._last_obs)
@@ -232,6 +239,7 @@ class TableTopEnv(gym.Env):
         self._settle()
         self.steps, self.failure = 0, None
         self.reflex.reset()
+        self.guard = self.guard_stop = self._stopped_now = None
         self.hand = self.probe.read(d)
         self._last_obs = self._obs()
         return True
@@ -239,16 +247,34 @@ class TableTopEnv(gym.Env):
     def _apply_gripper_rule(self) -> None:
         """Push keeps the gripper closed; grasp starts open."""
 
+    def set_guard(self, approach=None, force: float = GUARD_FORCE) -> None:
+        """Arm a guard on the motion along the unit vector `approach` for the next steps (None:
+        disarm). The same guard asked for again stays as it is: once it stopped the arm it stays
+        fired, and the arm moves again on the next command."""
+        if approach is None:
+            self.guard = None
+            return
+        a = tuple(float(v) for v in approach)
+        g = self.guard
+        if g is None or g.approach != a or g.force != force:
+            self.guard = Guard(a, float(force))
+
     def step(self, action):
         if self.config is None:
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action, float)
         if action.shape != self.action_space.shape:
             raise VglbError(f"action must have shape {self.action_space.shape}, got {action.shape}")
+        self._stopped_now = None
         if self.failure is None:
             self._act(action if np.isfinite(action.sum()) else np.nan_to_num(action))
             t0 = self.data.time
-            reflex = step_with_reflex(self.model, self.data, self.controller, self.reflex, self.substeps)
+            g = self.guard
+            fresh = g is not None and g.stopped is None
+            reflex = step_with_reflex(self.model, self.data, self.controller, self.reflex, self.substeps, guard=g)
+            if fresh and g.stopped is not None:
+                self._stopped_now = g.stopped
+                self.guard_stop = self._stopped_now
             self.failure = self._check_failure(t0) or (None if reflex is None else "collision")
             if self.failure is None or self.failure == "collision":
                 self.hand = self.probe.read(self.data)
@@ -359,7 +385,7 @@ class TableTopEnv(gym.Env):
         return {"is_success": self.failure is None and dist <= SUCCESS_DISTANCE, "distance": dist,
                 "failure": self.failure, "config_id": self.config.id,
                 "ik_converged": True if ik is None else bool(ik.reachable),
-                "ik_error": 0.0 if ik is None else ik.pos_error}
+                "ik_error": 0.0 if ik is None else ik.pos_error, "guard_stop": self._stopped_now}
 
     # -- video -------------------------------------------------------------------------------
     def render(self):
