@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from vglb.behaviors.base import AbstractState, StateSource, behavior_names, make_behavior
-from vglb.behaviors.grasp import EDGE_FACES, ORIENTED, TABLE2, TOP_GRASPS, TopBandPinch, WallEdgePinch
+from vglb.behaviors.grasp import EDGE_FACES, ORIENTED, TABLE2, TOP_GRASPS, TopBandPinch, UnderRimPinch, WallEdgePinch
 from vglb.behaviors.rollout import rollout_seed, run_rollout
 from vglb.errors import VglbError
 from vglb.objects.catalogue import catalogue, get_config
@@ -19,11 +19,12 @@ def env():
 
 def test_library_is_table2_then_ours():
     names = behavior_names("grasp")
-    assert len(names) == 30 + len(ORIENTED) + 1 + len(EDGE_FACES) == len(set(names)) and len(TABLE2) == 30
+    assert len(names) == 30 + len(ORIENTED) + 1 + len(EDGE_FACES) + 1 == len(set(names)) and len(TABLE2) == 30
     assert all(n.startswith(f"g{i:02d}_") for i, n in enumerate(names))
     assert all("obox" not in n for n in names[:30]) and all("obox" in n for n in names[30:36])
     assert names[36] == TopBandPinch.NAME
-    assert names[37:] == [WallEdgePinch(f).name for f in EDGE_FACES] and all("wall_edge" in n for n in names[37:])
+    assert names[37:41] == [WallEdgePinch(f).name for f in EDGE_FACES] and all("wall_edge" in n for n in names[37:41])
+    assert names[41] == UnderRimPinch.NAME and make_behavior("grasp", names[41]).index == 41
     # Table 2's repeated first row is read as the first of the depth -0.023 block.
     assert TABLE2[6] == ((0, 0, 1), (0, 0, -0.023), 90, -90) and TABLE2[0] != TABLE2[6]
     assert len(set(TABLE2)) == 30
@@ -124,6 +125,81 @@ def test_the_wall_edge_pinch_lifts_a_basket_on_its_side_at_its_opening_only():
                 assert r.success == lifts and (lifts or r.reason != "unreachable"), (mesh, face, r)
     finally:
         env.close()
+
+
+def test_the_under_rim_pinch_carries_upright_plates_to_their_goal(env):
+    """g41 slides the tilted hand's lower finger along the table under a plate's lip and closes
+    on the lip from below and above (world 4's plates, 20-28 cm: no grasp takes them across).
+    Two train plates it lifts with the label seed (results/plate_pinch: 20 of the 30)."""
+    from vglb.sim.physics import MAX_GAP
+
+    cfgs = {c.id: c for c in catalogue("grasp", "train") if c.category == "plate"}
+    name = UnderRimPinch.NAME
+    for cid in ("d7422b2954ff", "3a604988862a"):
+        cfg = cfgs[cid]
+        b = make_behavior("grasp", name)
+        r = run_rollout(env, b, cfg, rollout_seed(cfg.id, name, 0))
+        assert r.success and not r.artefact and r.physics["max_finger_gap"] <= MAX_GAP, (cid, r)
+        assert b.plan_kind == "rim" and 0.0 < b.insert and b.width <= 0.04
+
+
+def test_the_under_rim_pinch_fails_cleanly_where_there_is_no_lip_to_go_under():
+    """An upside-down plate's lip lies on the table and a cup or a can has no lip: g41 lifts
+    neither, and its tilted hand meets nothing hard enough for the collision reflex (the guard
+    watches the slide's horizontal direction, so the table under the lower finger does not
+    stop it, and the object in its way does)."""
+    env = GraspEnv(split="test", control="pose", render_views=False)
+    name = UnderRimPinch.NAME
+    test = catalogue("grasp", "test")
+    upside_down = [c for c in test if c.category == "plate" and c.flip == "x180"][:2]
+    others = [next(c for c in test if c.category == k and c.flip == "none") for k in ("cup", "can")]
+    try:
+        for cfg in upside_down + others:
+            b = make_behavior("grasp", name)
+            r = run_rollout(env, b, cfg, rollout_seed(cfg.id, name, 0))
+            assert not r.success and r.reason != "collision" and not r.artefact, (cfg.category, cfg.flip, r)
+            if cfg.category == "plate":
+                assert b.plan_kind == "not_upright", cfg.id
+    finally:
+        env.close()
+    state = AbstractState(object_pos=np.zeros(3), object_quat=np.array([1.0, 0, 0, 0]), box_lo=np.zeros(3),
+                          box_hi=np.ones(3), gripper_pos=np.zeros(3), gripper_rot=np.eye(3), finger_widths=np.zeros(2),
+                          goal=np.zeros(3), object_points=None)
+    with pytest.raises(VglbError, match="needs the object's points"):
+        make_behavior("grasp", name).plan(state)
+
+
+def test_the_under_rim_pinch_reads_the_hand_as_the_model_has_it():
+    """g41 places the tilted hand with the finger's tip thickness (FINGER_TIP_THICK) and the
+    hand body's lowest corner (HAND_BODY_CORNER): both as the collision meshes have them, to 1 mm,
+    at the tilts it could use."""
+    import mujoco
+
+    from vglb.behaviors.grasp import FINGER_TIP_THICK, HAND_BODY_CORNER
+    from vglb.sim.robot import FINGER_OPEN, FINGERTIP_BELOW_TCP, PAD_GEOMS
+
+    env = GraspEnv(split="test", control="pose", render_views=False)
+    env.reset(seed=0, options={"config": catalogue("grasp", "test")[0]})
+    m, d = env.model, env.data
+    tcp, rot = d.site_xpos[env.controller.site].copy(), d.site_xmat[env.controller.site].reshape(3, 3).copy()
+
+    def local(g):  # a mesh geom's vertices in the TCP frame, the hand open
+        mid = m.geom_dataid[g]
+        v = m.mesh_vert[m.mesh_vertadr[mid]:m.mesh_vertadr[mid] + m.mesh_vertnum[mid]]
+        return (d.geom_xpos[g] + v @ d.geom_xmat[g].reshape(3, 3).T - tcp) @ rot
+
+    body = m.body("panda_hand").id
+    hull = np.vstack([local(g) for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_contype[g]])
+    finger = local(m.geom(PAD_GEOMS[0]).id)
+    side = np.sign(finger[:, 1].mean())
+    env.close()
+    assert mujoco is not None and len(hull)
+    for gamma in (40.0, 42.0, 45.0, 50.0, 55.0):
+        c, s = np.cos(np.deg2rad(gamma)), np.sin(np.deg2rad(gamma))
+        body_low = (side * hull[:, 1] * c + hull[:, 2] * s).max()  # below the TCP, the lower finger's side
+        tip_low = (side * finger[:, 1] * c + finger[:, 2] * s).max()
+        assert body_low == pytest.approx(HAND_BODY_CORNER[0] * c + HAND_BODY_CORNER[1] * s, abs=0.001), gamma
+        assert tip_low == pytest.approx((FINGER_OPEN + FINGER_TIP_THICK) * c + FINGERTIP_BELOW_TCP * s, abs=0.001)
 
 
 def test_a_caps_thin_crown_can_be_pinched_and_lifted():

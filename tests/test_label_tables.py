@@ -2,6 +2,7 @@
 its labels alone and made whole again by `vglb dataset observe`, which renders the same arrays
 the collection did without a rollout."""
 import shutil
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -156,3 +157,49 @@ def test_observe_refuses_what_it_cannot_render(collected, tmp_path):
     (foreign / "notes.txt").write_text("mine")
     assert main(["dataset", "observe", str(foreign)]) == 2
     assert sorted(p.name for p in foreign.iterdir()) == ["notes.txt"]
+
+
+COMMITTED = Path(__file__).resolve().parent.parent / "labels"
+
+
+def test_every_committed_table_is_of_this_world_and_reads_without_renders(tmp_path):
+    """What labels/ commits (its three files; a checkout that rendered or collected there has
+    more, which git ignores): finalised tables of this world, read without observations."""
+    from vglb.world import WORLD_VERSION
+
+    tables = sorted(p.parent for p in COMMITTED.glob("*/*/manifest.json"))
+    assert tables, "labels/ holds no table"
+    for src in tables:
+        t = tmp_path / src.parent.name / src.name
+        t.mkdir(parents=True)
+        for name in (ds.MANIFEST, ds.CONFIGS, ds.LABELS):
+            shutil.copy(src / name, t / name)
+        assert ds.is_table(t), t
+        m, rows = ds.load_labels(t, observations=False)
+        assert m["world"] == WORLD_VERSION and m["finalised"], t
+        summary = info(t)
+        assert summary["observations"] == {"rendered": False}
+        assert summary["counts"]["configs_done"] == summary["counts"]["configs"] == len(m["config_ids"]), t
+
+
+def test_the_committed_grasp_test_table_renders_and_trains_one_epoch(tmp_path):
+    """A fresh clone's path to a trained selector: copy the committed table, render its
+    observations (no rollout), train one epoch on its first configs; the checkpoint scores the
+    table's behaviors. (The test split's labels here only exercise the path: selectors train on
+    the train splits.)"""
+    from vglb.cli import main
+    from vglb.selector.checkpoint import load_checkpoint
+
+    src = COMMITTED / "grasp" / "test"
+    table = tmp_path / "table"
+    table.mkdir()
+    for name in (ds.MANIFEST, ds.CONFIGS, ds.LABELS):
+        shutil.copy(src / name, table / name)
+    summary, rendered = observe(table, Runner(workers=2), progress=False)
+    assert rendered == summary["counts"]["configs"] and ds.intact(table)
+    out = tmp_path / "selector.pt"
+    assert main(["train", "--task", "grasp", "--data", str(table), "--out", str(out), "--epochs", "1",
+                 "--limit", "12"]) == 0
+    names = [b["name"] for b in ds.load_labels(table, observations=False)[0]["behaviors"]]
+    _, payload = load_checkpoint(out, task="grasp", behaviors=names)
+    assert payload["behaviors"] == names

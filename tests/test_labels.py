@@ -170,7 +170,7 @@ def test_cli_lists_behaviors_and_dataset_info(reference):
     out = subprocess.run([sys.executable, "-m", "vglb.cli", "behaviors", "--task", "grasp", "--json"],
                          capture_output=True, text=True, check=True)
     lib = json.loads(out.stdout)["behaviors"]
-    assert len(lib) == 41 and len({b["name"] for b in lib}) == 41
+    assert len(lib) == 42 and len({b["name"] for b in lib}) == 42
     assert sum(b["params"]["top_grasp"] for b in lib[:30]) == 18 and all(b["params"]["top_grasp"] for b in lib[30:37])
     assert not any(b["params"]["top_grasp"] for b in lib[37:])  # the wall-edge pinches come in from the side
     out = subprocess.run([sys.executable, "-m", "vglb.cli", "dataset", "info", str(reference), "--json"],

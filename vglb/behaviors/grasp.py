@@ -53,6 +53,27 @@ EDGE_BELOW under the top, closing across the wall (horizontal), the hand coming 
 outside the face at EDGE_ELEVATION. One behavior per face (+u, -u, +v, -v): which face is the
 opening is the selector's to see. At a closed face the inner finger meets the wall and the
 grasp fails.
+
+Ours, g41 (UnderRimPinch): a plate's lip pinched from the side, as a person takes a plate
+off a table: the hand tilted RIM_ELEVATION below the horizontal, pointing in over the rim,
+fingers closing in the vertical plane through the plate's centre, slides in horizontally
+(from a pre-grasp RIM_SLIDE_DROP above that line) with its lower finger just above the table
+until that finger's tip is under the lip and the upper fingertip over it, waits RIM_SETTLE
+steps for the arm to settle there, and closes. The plate is read from its points: the centre
+of a circle fit to its top band (the lip's edge), the edge where the ray from that centre
+along the chosen side leaves the points' hull, the lip's top there, its underside RIM_LIP
+under that. The side: the rim point across the plate toward the robot's x axis (y = 0), -y for a plate
+centred more than 1 cm to +y, else +y (as Table 2's side grasps), the hand coming from outside it. The lower pad passes RIM_GAP_UNDER
+under the lip's edge, its tip up to RIM_INSERT past it along the hand's axis, as far as
+keeps the fingertip's outer corner (FINGER_TIP_THICK) RIM_TIP_CLEARANCE above the table; the
+opening puts the upper fingertip RIM_GAP_OVER over the lip's top, but never less than keeps
+the hand body's lowest corner (HAND_BODY_CORNER) as high as that fingertip. The guarded part of
+the slide watches the slide's horizontal direction only: the table under the lower finger
+pushes up, across it, and does not stop the hand; an edge in the way does. An upside-down
+plate (its lip on the table: plan_kind "not_upright", the top band well inside the outline)
+offers no lip to go under: the slide stops with the lower fingertip RIM_STANDOFF outside the
+edge and the hand closes on nothing (empty_grasp, no collision; results/plate_pinch), g36
+being the pinch for its foot ring.
 """
 from __future__ import annotations
 
@@ -392,3 +413,139 @@ for _i in range(len(TABLE2) + len(ORIENTED)):
 register("grasp", TopBandPinch.NAME, TopBandPinch)
 for _face in EDGE_FACES:
     register("grasp", WallEdgePinch(_face).name, lambda f=_face: WallEdgePinch(f))
+
+
+# g41 (UnderRimPinch): the near-flat lip of an upright plate, pinched from the side.
+RIM_ELEVATION = 42.0       # deg: the hand's axis below the horizontal, pointing in over the rim
+RIM_TIP_CLEARANCE = 0.003  # m: the lower finger's lowest point above the table, at most this low
+RIM_GAP_UNDER = 0.002      # m: the lower pad under the lip's edge, across the pad, as the close begins
+RIM_GAP_OVER = 0.006       # m: the upper fingertip over the lip's top, along the close, as it begins
+RIM_INSERT = 0.010         # m: the lower fingertip past the lip's edge along the hand's axis, at most
+RIM_LIP = 0.006            # m: the lip's underside under its top at the edge (4-5.5 mm of porcelain, 4-10 deg)
+RIM_SLIDE_DROP = 10.0      # deg: the slide's path below the horizontal (the pre-grasp is above the table)
+RIM_TOP_BAND = 0.004       # m: the top band, below the object's highest point (the lip's edge, upright)
+RIM_UPRIGHT = 0.8          # the top band reaches this far of the outline's radius: an upright plate
+RIM_STANDOFF = 0.01        # m: the lower fingertip outside the edge where there is no lip (upside down)
+RIM_SETTLE = 4             # control steps the open hand waits at the grasp point before it closes
+# The finger's collision mesh in the TCP frame (tests/test_behaviors.py reads it off the model):
+# its pad face at the opening w along the closing axis, its outer face FINGER_TIP_THICK beyond
+# at the tip (FINGERTIP_BELOW_TCP along the approach).
+FINGER_TIP_THICK = 0.0144
+# The hand body's collision hull, in the TCP frame (along the closing axis, along the approach):
+# the corner that is lowest when the hand tilts between 40 and 60 degrees (tests/test_behaviors.py).
+HAND_BODY_CORNER = (0.097, -0.0404)
+
+
+def _ray_to_hull(xy: np.ndarray, centre: np.ndarray, d: np.ndarray) -> float:
+    """How far from `centre` along the unit `d` the convex hull of the points `xy` ends."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        eq = ConvexHull(xy).equations  # n . x + off <= 0 inside
+    except QhullError:
+        return float(np.max((xy - centre) @ d))
+    nd = eq[:, :2] @ d
+    out = nd > 1e-9
+    return float(np.min((-eq[out, 2] - eq[out, :2] @ centre) / nd[out]))
+
+
+class UnderRimPinch(PlannedGrasp):
+    """g41: see the module docstring."""
+
+    NAME = f"g41_under_rim_side_el{RIM_ELEVATION:.0f}_c{RIM_TIP_CLEARANCE * 1000:.0f}"
+
+    def __init__(self):
+        self.index, self.name, self.eta = len(TABLE2) + len(ORIENTED) + 1 + len(EDGE_FACES), self.NAME, 0.0
+        self.plan_kind = None
+
+    def params(self) -> dict:
+        return {"kind": "under_rim_pinch", "elevation": RIM_ELEVATION, "tip_clearance": RIM_TIP_CLEARANCE,
+                "gap_under": RIM_GAP_UNDER, "gap_over": RIM_GAP_OVER, "insert": RIM_INSERT, "lip": RIM_LIP,
+                "slide_drop": RIM_SLIDE_DROP, "top_band": RIM_TOP_BAND, "upright": RIM_UPRIGHT,
+                "standoff": RIM_STANDOFF, "settle": RIM_SETTLE, "top_grasp": False}
+
+    def turned(self, degrees: float) -> str | None:
+        return None  # which rim point it takes depends on where the object lies
+
+    @staticmethod
+    def rim(state: AbstractState) -> tuple:
+        """(centre xy, top band radius, top z) of the object read as a plate: the centre and
+        radius of a circle fit to its top band's points (the lip's edge all round, or the part
+        of it a state source sees)."""
+        pts = state.object_points
+        if pts is None or not len(pts):
+            raise VglbError("g41 needs the object's points (a state source that observes them)")
+        top_z = pts[:, 2].max()
+        top = pts[pts[:, 2] > top_z - RIM_TOP_BAND][:, :2]
+        centre = (pts[:, :2].min(0) + pts[:, :2].max(0)) / 2
+        if len(top) >= 3:  # algebraic circle fit: x^2 + y^2 = 2 a x + 2 b y + c
+            a = np.c_[2 * top, np.ones(len(top))]
+            fit = np.linalg.lstsq(a, (top ** 2).sum(1), rcond=None)[0][:2]
+            if np.linalg.norm(fit - centre) < np.linalg.norm(np.ptp(pts[:, :2], 0)) / 2:
+                centre = fit
+        band = float(np.linalg.norm(top - centre, axis=1).mean()) if len(top) else 0.0
+        return centre, band, float(top_z)
+
+    def plan(self, state: AbstractState):
+        centre, band, top_z = self.rim(state)
+        pts = state.object_points
+        # The side: the rim point toward the robot's x axis (y = 0), the hand coming from outside
+        # it; +y where the plate is centred on that axis (within 1 cm), as Table 2's side grasps.
+        d = np.array([0.0, -1.0 if centre[1] > 0.01 else 1.0, 0.0])
+        radius = _ray_to_hull(pts[:, :2], centre, d[:2])
+        self.plan_kind = "rim" if band >= RIM_UPRIGHT * _ray_to_hull(pts[:, :2], centre, -d[:2]) else "not_upright"
+        edge = centre + radius * d[:2]
+        near = pts[np.linalg.norm(pts[:, :2] - edge, axis=1) < EDGE_BAND]
+        h = float(near[:, 2].max()) if len(near) else top_z  # the lip's top at its edge
+        gam = np.deg2rad(RIM_ELEVATION)
+        cg, sg = np.cos(gam), np.sin(gam)
+        # In the vertical plane of d (rho out from the centre, z up): the hand's axis
+        # a = (-cg, -sg), the closing axis n = (sg, -cg) toward the lower finger. B: the lip's
+        # edge, underneath. The lower pad's line runs RIM_GAP_UNDER under B (across the pad);
+        # its inner tip corner P is `t` past B along a, as far as RIM_INSERT and the table let it
+        # (the corner's outer side, FINGER_TIP_THICK beyond, RIM_TIP_CLEARANCE above the table).
+        a, n = np.array([-cg, -sg]), np.array([sg, -cg])
+        b = np.array([radius, h - RIM_LIP])
+        t_max = (b[1] - RIM_GAP_UNDER * cg - FINGER_TIP_THICK * cg - TABLE_TOP - RIM_TIP_CLEARANCE) / sg
+        t = float(np.clip(t_max, 0.0, RIM_INSERT))
+        p = b + RIM_GAP_UNDER * n + t * a
+        # A lip lower than that (t_max < 0) leaves the pad at the edge, not under it: the tip stays up.
+        p[1] = max(p[1], TABLE_TOP + RIM_TIP_CLEARANCE + FINGER_TIP_THICK * cg)
+        # The upper fingertip (2 w across from P) starts RIM_GAP_OVER, along the close, over the top.
+        w = (h + RIM_GAP_OVER * cg - p[1]) / (2 * cg)
+        # Opened at least as far as keeps the hand's body (its lowest corner, HAND_BODY_CORNER)
+        # as high above the table as the lower fingertip: a tilted hand's body reaches down on the
+        # lower finger's side, and the more so the less it is open.
+        y_b, z_b = HAND_BODY_CORNER
+        w = max(w, y_b - FINGER_TIP_THICK + (z_b - FINGERTIP_BELOW_TCP) * sg / cg)
+        w = float(np.clip(w, 0.1 * FINGER_OPEN, FINGER_OPEN))
+        if self.plan_kind != "rim":  # no lip to go under: the slide ends RIM_STANDOFF short of the edge
+            p[0] = radius + RIM_STANDOFF
+        tcp = p - w * n - FINGERTIP_BELOW_TCP * a
+        g = np.array([*(centre + tcp[0] * d[:2]), tcp[1]])
+        self.width, self.insert = w, t
+        drop = np.deg2rad(RIM_SLIDE_DROP)
+        approach = -(np.cos(drop) * d + np.array([0.0, 0.0, np.sin(drop)]))
+        eta = np.degrees(np.arctan2(-d[0], d[1]))  # fingers close along d on the top-down hand
+        return g, approach, hand_rotation(d, RIM_ELEVATION, eta)
+
+    def reset(self, state: AbstractState) -> None:
+        super().reset(state)
+        self.opening = self.width / FINGER_OPEN
+        self.slide = np.append(self.approach[:2], 0.0) / np.linalg.norm(self.approach[:2])
+
+    @property
+    def guard(self) -> tuple | None:
+        """The guard watches the slide's horizontal direction only: the table under the lower
+        finger pushes up, across it, and does not stop the hand; the plate's edge in the way does."""
+        g = super().guard
+        return None if g is None else (self.slide, g[1])
+
+    def act(self, state: AbstractState) -> np.ndarray:
+        action = super().act(state)
+        if self.phase == "close" and self.phase_steps <= RIM_SETTLE:  # the hand settles at the grasp point, open
+            action[-1] = 2.0 * self.opening - 1.0
+        return action
+
+
+register("grasp", UnderRimPinch.NAME, UnderRimPinch)

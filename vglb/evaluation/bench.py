@@ -16,6 +16,7 @@ from vglb.selector.model import PRESETS, build_selector, preset, views_sample
 from vglb.sim import scene
 from vglb.tasks import cached_env, make_env
 from vglb.tasks.tabletop import GraspEnv
+from vglb.world import WORLD_VERSION
 
 
 def bench_sim(control_steps: int = 2000, render_repeats: int = 30, seed: int = 0) -> dict:
@@ -72,6 +73,7 @@ def bench_sim(control_steps: int = 2000, render_repeats: int = 30, seed: int = 0
         "substeps": scene.SUBSTEPS,
         "machine": _machine(),
         "mujoco": mujoco.__version__,
+        "world": WORLD_VERSION,
     }
 
 
@@ -169,6 +171,7 @@ def bench_collect(n_configs: int = 12, n_behaviors: int = 10, seed: int = 0) -> 
         "wall_pool_1_worker_s": walls[1],
         "wall_pool_2_workers_s": walls[2],
         "machine": _machine(),
+        "world": WORLD_VERSION,
     }
 
 
