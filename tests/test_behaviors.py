@@ -89,6 +89,13 @@ def test_a_rim_grasp_carries_an_upright_bowl_to_its_goal(env):
         assert 63 <= r.physics["grip_force_lifted"] <= 77, r.physics
 
 
+def _state_without_points() -> AbstractState:
+    """An abstract state with a box but no points (a state source that gives none)."""
+    return AbstractState(object_pos=np.zeros(3), object_quat=np.array([1.0, 0, 0, 0]), box_lo=np.zeros(3),
+                         box_hi=np.ones(3), gripper_pos=np.zeros(3), gripper_rot=np.eye(3), finger_widths=np.zeros(2),
+                         goal=np.zeros(3), object_points=None)
+
+
 def test_the_band_pinch_lifts_an_upside_down_bowl_by_its_foot_ring():
     """No grasp of the box reaches an upside-down bowl (test labels: 0 of its 10 test configs);
     g36 pinches the foot ring on top, its fingertips above the base inside the ring."""
@@ -101,9 +108,7 @@ def test_the_band_pinch_lifts_an_upside_down_bowl_by_its_foot_ring():
             assert r.success, (cfg.id, r)
     finally:
         env.close()
-    state = AbstractState(object_pos=np.zeros(3), object_quat=np.array([1.0, 0, 0, 0]), box_lo=np.zeros(3),
-                          box_hi=np.ones(3), gripper_pos=np.zeros(3), gripper_rot=np.eye(3), finger_widths=np.zeros(2),
-                          goal=np.zeros(3), object_points=None)
+    state = _state_without_points()
     with pytest.raises(VglbError, match="needs the object's points"):
         make_behavior("grasp", TopBandPinch.NAME).plan(state)
 
@@ -162,9 +167,7 @@ def test_the_under_rim_pinch_fails_cleanly_where_there_is_no_lip_to_go_under():
                 assert b.plan_kind == "not_upright", cfg.id
     finally:
         env.close()
-    state = AbstractState(object_pos=np.zeros(3), object_quat=np.array([1.0, 0, 0, 0]), box_lo=np.zeros(3),
-                          box_hi=np.ones(3), gripper_pos=np.zeros(3), gripper_rot=np.eye(3), finger_widths=np.zeros(2),
-                          goal=np.zeros(3), object_points=None)
+    state = _state_without_points()
     with pytest.raises(VglbError, match="needs the object's points"):
         make_behavior("grasp", name).plan(state)
 

@@ -280,22 +280,24 @@ def _scene(block_thickness: float | None):
     """The Panda at home over the table, with (optionally) a fixed block between its fingertips,
     `block_thickness` across the closing axis (world y at home), 4 x 4 cm otherwise."""
     spec = _base_spec().copy()
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    ctrl = PandaController(model, data, CONTROL_DT)
-    ctrl.reset()
-    mujoco.mj_forward(model, data)
+    model, data, ctrl = _at_home(spec)
     tcp = data.site_xpos[ctrl.site].copy()
     if block_thickness is not None:
         body = spec.worldbody.add_body(name=OBJECT_BODY, pos=list(tcp))
         add_object_geom(spec, body.add_geom(name="probe_block", type=mujoco.mjtGeom.mjGEOM_BOX,
                                             size=[0.02, block_thickness / 2, 0.02]), "steel")
-        model = spec.compile()
-        data = mujoco.MjData(model)
-        ctrl = PandaController(model, data, CONTROL_DT)
-        ctrl.reset()
-        mujoco.mj_forward(model, data)
+        model, data, ctrl = _at_home(spec)
     return model, data, ctrl, tcp
+
+
+def _at_home(spec):
+    """`spec` compiled, the Panda at home with the gripper open, kinematics computed: (model, data, controller)."""
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    ctrl = PandaController(model, data, CONTROL_DT)
+    ctrl.reset()
+    mujoco.mj_forward(model, data)
+    return model, data, ctrl
 
 
 def _run(model, data, ctrl, probe, steps: int, target, gripper: float, push=None) -> list:
@@ -408,21 +410,13 @@ def _guarded_descent() -> tuple:
     block whose top is 3 cm below the fingertips, then held 1 s where it stopped: (the guard's
     stop force or None, whether the collision reflex fired)."""
     spec = _base_spec().copy()
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    ctrl = PandaController(model, data, CONTROL_DT)
-    ctrl.reset()
-    mujoco.mj_forward(model, data)
+    model, data, ctrl = _at_home(spec)
     tcp = data.site_xpos[ctrl.site].copy()
     top = tcp[2] - FINGERTIP_BELOW_TCP - 0.03
     body = spec.worldbody.add_body(name=OBJECT_BODY, pos=[tcp[0], tcp[1], top - 0.02])
     add_object_geom(spec, body.add_geom(name="probe_block", type=mujoco.mjtGeom.mjGEOM_BOX,
                                         size=[0.06, 0.06, 0.02]), "steel")
-    model = spec.compile()
-    data = mujoco.MjData(model)
-    ctrl = PandaController(model, data, CONTROL_DT)
-    ctrl.reset()
-    mujoco.mj_forward(model, data)
+    model, data, ctrl = _at_home(spec)
     reflex, guard, target, fired, held = CollisionReflex(model), Guard((0.0, 0.0, -1.0)), tcp.copy(), None, None
     step = GUARD_SPEED * CONTROL_DT
     for _ in range(int(round(0.05 / step + 1.0 / CONTROL_DT))):  # down to 2 cm into the block, 1 s more
