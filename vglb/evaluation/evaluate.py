@@ -79,6 +79,7 @@ from vglb.paths import atomic_path, claim_output_dir, output_lock, read_checkpoi
 from vglb.selector.calibration import success_probability
 from vglb.selector.model import views_sample
 from vglb.selector.checkpoint import load_checkpoint
+from vglb.selector.retry import next_behavior
 from vglb.settings import EvaluateSettings
 from vglb.tasks import cached_env, task_spec
 from vglb.world import WORLD_VERSION
@@ -284,24 +285,31 @@ def _library_methods(env, cfg: Config, job: dict, selectors: dict, library: list
         if rates is not None:
             methods[method]["offline"] = rates.get(behavior)  # None: not labelled
     if job.get("tries", 1) > 1 and "selector_3d" in p_success:
-        methods["selector_3d"]["tries"] = _retries(env, cfg, selectors["selector_3d"], methods["selector_3d"],
-                                                   job, views, protocol)
+        sel, first = selectors["selector_3d"], methods["selector_3d"]
+        informed = "failure_evidence" in sel[1]["train_args"]  # selectors trained before 2026-12-24 have none
+        first["tries"] = _retries(env, cfg, sel, first, job, views, protocol, informed)
+        if informed:  # beside it, the blind next-best, on the same first try
+            first["tries_blind"] = _retries(env, cfg, sel, first, job, views, protocol, informed=False)
     return codes, decide_ms, methods, done
 
 
-def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol: str) -> list[dict]:
+def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol: str, informed: bool) -> list[dict]:
     """The selector's tries, up to job["tries"]: after a failure the scene is recovered (the hand
     opens, the arm goes home, the object rests where it fell: TableTopEnv.recover), seen again
-    by the same cameras, and the selector chooses its best-scored behavior not yet tried there."""
+    by the same cameras, and the selector chooses among the behaviors not yet tried there:
+    blind, by its score of the new view; `informed`, with what the failed tries showed added
+    (vglb.selector.retry: which behavior failed and how, weighed on its training labels)."""
     tries = [{k: first[k] for k in ("behavior", "success", "reason")}]
     if first["success"] or first["behavior"] is None:
         return tries
     model, meta = selector
+    evidence = meta["train_args"].get("failure_evidence") if informed else None
+    temperature = meta["train_args"].get("calibration", {}).get("temperature", 1.0)
     # The scene after the first try: that rollout again (same seed; the simulation is deterministic).
     r = run_rollout(env, make_behavior(cfg.task, first["behavior"]), cfg, first["seed"], source=job["source"],
                     views=views)
     tries[0]["replayed_same"] = (r.success, r.reason) == (first["success"], first["reason"])
-    tried = {first["behavior"]}
+    failures = [(first["behavior"], r.reason)]  # what the robot saw of the try it replayed
     for k in range(1, job["tries"]):
         if not env.recover():
             tries.append({"behavior": None, "success": False, "reason": "no_retry"})
@@ -309,8 +317,9 @@ def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol
         try:
             with torch.no_grad():
                 scores = model.scores(model.codes([views_sample(env.observe_views(views), goal=env.goal)]))[0]
-            behavior = next(meta["behaviors"][int(i)] for i in torch.argsort(scores, descending=True)
-                            if meta["behaviors"][int(i)] not in tried)
+            behavior = next_behavior(scores.numpy(), meta["behaviors"], failures, evidence, temperature)
+            if behavior is None:
+                break
             seed = rollout_seed(cfg.id, behavior, EVAL_REPEAT + RETRY_REPEAT * k + PROTOCOLS.index(protocol))
             r = run_rollout(env, make_behavior(cfg.task, behavior), cfg, seed, source=job["source"], views=views,
                             reset=False)
@@ -318,7 +327,7 @@ def _retries(env, cfg: Config, selector, first: dict, job: dict, views, protocol
             tries.append({"behavior": None, "success": False, "reason": "object_not_seen"})
             break
         tries.append({"behavior": behavior, "success": r.success, "reason": r.reason, "seed": seed})
-        tried.add(behavior)
+        failures.append((behavior, r.reason))
         if r.success:
             break
     return tries

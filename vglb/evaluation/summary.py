@@ -42,9 +42,11 @@ def _method_summary(rows: list[dict], name: str, oracle_rate: float | None, abst
     for r in rows:
         reasons[r["methods"][name]["reason"]] = reasons.get(r["methods"][name]["reason"], 0) + 1
     s["outcomes"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
-    if all("tries" in r["methods"][name] for r in rows):  # success within k tries
-        s["retry"] = {str(k): round(float(np.mean([any(t["success"] for t in r["methods"][name]["tries"][:k])
-                                                    for r in rows])), 4) for k in range(1, tries + 1)}
+    for key, out in (("tries", "retry"), ("tries_blind", "retry_blind")):
+        if all(key in r["methods"][name] for r in rows):  # success within k tries
+            s[out] = {str(k): round(float(np.mean([any(t["success"] for t in r["methods"][name][key][:k])
+                                                   for r in rows])), 4) for k in range(1, tries + 1)}
+    if "retry" in s:
         s["retry_replayed_same"] = round(float(np.mean([r["methods"][name]["tries"][0].get("replayed_same", True)
                                                          for r in rows])), 4)
     if all("p_success" in r["methods"][name] for r in rows):

@@ -755,6 +755,27 @@ def info(out: Path, verify: bool = True) -> dict:
     return summary
 
 
+def failure_fractions(rows: list[dict], config_ids: list[str], behaviors: list[str], repeats: int) -> dict:
+    """{reason: [configs, behaviors] array}: the fraction of each pair's repeats that failed
+    with that reason. Rollouts the early stop did not run are failures (as in the success
+    rate) shared out in the proportions of the pair's observed failures."""
+    row = {c: i for i, c in enumerate(config_ids)}
+    col = {b: j for j, b in enumerate(behaviors)}
+    out: dict = {}
+    for r in rows:
+        if r["config_id"] not in row or r["behavior"] not in col:
+            continue
+        failed = [x for x in r["reasons"] if x != "success"]
+        if not failed:
+            continue
+        share = (repeats - r["successes"]) / repeats / len(failed)
+        for x in failed:
+            arr = out.setdefault(x, np.zeros((len(config_ids), len(behaviors)), np.float32))
+            arr[row[r["config_id"]], col[r["behavior"]]] += share
+    return out
+
+
+
 class LabelDataset:
     """A map-style dataset (works with torch.utils.data.DataLoader) over a finalised directory.
 
@@ -781,6 +802,7 @@ class LabelDataset:
         for r in rows:
             self.success_rate[row[r["config_id"]], col[r["behavior"]]] = r["success_rate"]
         self.labels = (self.success_rate >= threshold).astype(np.float32)
+        self.failure_fractions = failure_fractions(rows, self.config_ids, self.behaviors, m["repeats"])
         self.configs = read_configs(self.path, m)
         self._h5 = None
 
@@ -834,6 +856,9 @@ class CombinedLabels:
         self.configs = [c for p in self.parts for c in p.configs]
         self.success_rate = np.concatenate([p.success_rate for p in self.parts])
         self.labels = np.concatenate([p.labels for p in self.parts])
+        reasons = sorted({x for p in self.parts for x in p.failure_fractions})
+        self.failure_fractions = {x: np.concatenate([p.failure_fractions.get(x, np.zeros_like(p.success_rate))
+                                                     for p in self.parts]) for x in reasons}
         self._starts = np.cumsum([0] + [len(p) for p in self.parts])
 
     def __len__(self) -> int:

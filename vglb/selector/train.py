@@ -28,6 +28,7 @@ from vglb.labels.dataset import LabelDataset, open_labels, read_manifest
 from vglb.objects.user_meshes import EXTERNAL_TEST_SET, is_external_test_mesh
 from vglb.selector.calibration import apply_isotonic, expected_calibration_error, fit_isotonic, fit_temperature, sigmoid
 from vglb.selector.checkpoint import load_checkpoint, save_checkpoint
+from vglb.selector.retry import failure_evidence
 from vglb.settings import TrainSettings
 from vglb.selector.model import (VIEW_ARRAYS, SelectorBase, SelectorConfig, build_selector, preset, sample_box,
                                  turn_views)
@@ -165,6 +166,7 @@ def train(job: TrainJob, log=print) -> dict:
     target = rates if soft_labels else torch.as_tensor(data.labels[:, cols])
     best_fixed = names[int(rates[:job.limit].mean(0).argmax())]  # on all the training labels used (a baseline's choice)
     prior = behavior_prior(data.configs[:job.limit], rates[:job.limit].numpy(), names)
+    evidence = training_failure_evidence(data, cols, names, job.limit)
     library = [make_behavior(cfg.task, n) for n in names]
     turns = [(30.0 * k, *yaw_relabelling(library, 30.0 * k)) for k in range(1, 12)]
     if turn_augment and cfg.goal_frame:
@@ -176,7 +178,7 @@ def train(job: TrainJob, log=print) -> dict:
             "soft_labels": soft_labels, "view_pool": list(view_pool) if view_pool is not None else None,
             "val_fraction": job.val_fraction,
             "turn_augment": turn_augment, "consistency": job.consistency,
-            "best_fixed": best_fixed, "behavior_prior": prior,
+            "best_fixed": best_fixed, "behavior_prior": prior, "failure_evidence": evidence,
             "train_configs": len(train_idx), "val_configs": len(val_idx),
             "job": {k: list(v) if isinstance(v, tuple) else str(v) if isinstance(v, Path) else v
                     for k, v in asdict(job).items()}}
@@ -267,6 +269,13 @@ def behavior_prior(configs: list[dict], rates: np.ndarray, names: list[str]) -> 
     return {"all": row(slice(None)), "category": {str(c): row(cats == c) for c in sorted(set(cats))}}
 
 
+def training_failure_evidence(data, cols: list[int], names: list[str], limit: int | None = None) -> dict:
+    """What a failed try says about the other behaviors, on the training labels (the informed
+    retry's evidence, vglb.selector.retry)."""
+    fractions = {r: f[:limit][:, cols] for r, f in data.failure_fractions.items()}
+    return failure_evidence(data.success_rate[:limit][:, cols], fractions, names)
+
+
 def check_test_data(data_dir, task: str) -> None:
     """--test-data as offline_test will read it, checked before any training: finalised labels
     of `task` whose observations can be read."""
@@ -346,7 +355,9 @@ def calibrate(ckpt, out, data_dir=None, log=print) -> dict:
     cols = [data.behaviors.index(n) for n in meta["behaviors"]]
     view_pool = tuple(args["view_pool"]) if args.get("view_pool") else None
     calibration = _calibration(model, data, val_idx, cols, seed, tuple(args["views"]), view_pool)
-    save_checkpoint(out, model, meta["behaviors"], meta["history"], {**args, "calibration": calibration})
+    evidence = training_failure_evidence(data, cols, meta["behaviors"], job.get("limit"))
+    save_checkpoint(out, model, meta["behaviors"], meta["history"],
+                    {**args, "calibration": calibration, "failure_evidence": evidence})
     log(json.dumps({"calibration": calibration}))
     return calibration
 
