@@ -228,30 +228,42 @@ def test_the_offline_evaluation_draws_the_views_twice_for_the_code_ratio_and_the
     assert few["val_view_ratio"] > 0.0 and 0.0 <= few["val_same_choice"] <= 1.0
 
 
-def test_the_shipped_selectors_code_is_view_invariant():
-    """For fixed objects, the learned code's distance between two camera rigs is small against
-    its distance between different objects (README reports the ratio on the test split)."""
+# Measured on these six configs with the shipped checkpoints (2026-12-24): code distance between
+# the random and unseen rigs over that between different configs, and same choices of six.
+SHIPPED_INVARIANCE = {"grasp": (0.5, 3), "push": (0.5, 3)}  # (most ratio, fewest same choices) held
+
+
+@pytest.mark.parametrize("task", sorted(SHIPPED_INVARIANCE))
+def test_the_shipped_selectors_code_is_view_invariant(task):
+    """For fixed objects, the shipped selector's code distance between two camera rigs is small
+    against its distance between different objects, and it mostly chooses the same behavior
+    (the evaluations report both on the test split). Push's sample carries the goal, as the
+    evaluation's does: a goal-frame selector reads it."""
     from vglb.evaluation.protocols import protocol_views
     from vglb.objects.catalogue import catalogue
     from vglb.selector.checkpoint import load_checkpoint, pretrained_selector
-    from vglb.tasks.tabletop import GraspEnv
+    from vglb.selector.model import views_sample
+    from vglb.tasks import make_env
 
-    model, _ = load_checkpoint(pretrained_selector("grasp"), task="grasp")
-    configs = catalogue("grasp", "test")[::37][:6]  # six objects of several categories
-    env = GraspEnv(split="test", render_views=False)
-    codes = {"random": [], "unseen": []}
+    model, _ = load_checkpoint(pretrained_selector(task), task=task)
+    configs = catalogue(task, "test")[::37][:6]  # six objects of several categories
+    env = make_env(task, split="test", control="pose", render_views=False)
+    codes, choices = {"random": [], "unseen": []}, {"random": [], "unseen": []}
     for cfg in configs:
         env.reset(seed=0, options={"config": cfg})
         for rig in codes:
-            obs = env.observe_views(protocol_views(rig, cfg.id, 3))
-            sample = {k: np.stack([o[k] for o in obs]) for k in ("rgb", "depth", "mask", "K", "extrinsics")}
+            sample = views_sample(env.observe_views(protocol_views(rig, cfg.id, 3)), goal=env.goal)
             with torch.no_grad():
-                codes[rig].append(model.codes([sample])[0].numpy())
+                code = model.codes([sample])
+                choices[rig].append(int(model.scores(code)[0].argmax()))
+            codes[rig].append(code[0].numpy())
     env.close()
     a, b = np.array(codes["random"]), np.array(codes["unseen"])
     d = np.linalg.norm(a[:, None] - b[None], axis=-1)
     same, other = np.diag(d).mean(), d[~np.eye(len(d), dtype=bool)].mean()
-    assert same < 0.5 * other, (same, other)
+    most_ratio, fewest_same = SHIPPED_INVARIANCE[task]
+    assert same < most_ratio * other, (same, other)
+    assert sum(x == y for x, y in zip(choices["random"], choices["unseen"])) >= fewest_same, choices
 
 
 def test_turning_the_world_turns_the_lifted_points_and_the_centre_grasp_labels():
@@ -296,10 +308,10 @@ def test_the_goal_frame_undoes_a_turn_of_the_whole_scene(tiny):
 
     item = LabelDataset(tiny)[0]
     sample = {k: item[k] for k in ("rgb", "depth", "mask", "K", "extrinsics")}
-    from vglb.perception.geometry import MASK_OBJECT, unproject
+    from vglb.perception.geometry import MASK_OBJECT, oriented_box, unproject
 
-    centre = np.concatenate([unproject(d, k, e, m == MASK_OBJECT) for d, m, k, e in
-                             zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])]).mean(0)
+    centre = oriented_box(np.concatenate([unproject(d, k, e, m == MASK_OBJECT) for d, m, k, e in
+                                          zip(sample["depth"], sample["mask"], sample["K"], sample["extrinsics"])]))[0]
     sample["goal"] = centre + np.array([0.1, 0.15, 0.0])
     c, s = np.cos(np.deg2rad(50)), np.sin(np.deg2rad(50))
     turned = turn_views(sample, 50.0, centre)

@@ -7,6 +7,9 @@ visual selector never sees, cannot beat the best fixed behavior, the push choice
 predictable from object and goal at this data size, whatever the encoder.
 Run: .venv/bin/python results/push_selector/state_probe.py [TRAIN_DIR ...]  (seeds 0-4; writes
 state_probe.json, or state_probe_<the folders' names>.json for other training folders)
+     .venv/bin/python results/push_selector/state_probe.py --heldout TRAIN_DIR ...: no test split;
+scored on the held-out meshes that `vglb train --seed S` holds out of the same folders (seeds
+0-2), so it compares with a selector's validation selected success (state_probe_heldout_*.json).
 """
 import json
 import sys
@@ -69,7 +72,28 @@ def per_category_choice(train: list, test: LabelDataset) -> float:
 DEFAULT_TRAIN = ["data/labels/w3/push_train", "data/labels/w3/push_train_xl360"]
 
 
+def heldout(train_dirs: list) -> None:
+    from vglb.labels.dataset import open_labels
+    from vglb.selector.train import split_by_mesh
+
+    data = open_labels(train_dirs)
+    x_all = torch.as_tensor(np.stack([features(c) for c in data.configs]))
+    y_all = torch.as_tensor(data.labels, dtype=torch.float32)
+    runs = {}
+    for seed in range(3):
+        tr, va = split_by_mesh(data.configs, 0.1, np.random.default_rng(seed))  # TrainSettings.val_fraction
+        runs[seed] = {"val_configs": len(va), "by_epoch": probe(x_all[tr], y_all[tr], x_all[va], data.labels[va], seed),
+                      "val_oracle": float(data.labels[va].max(1).mean()),
+                      "val_best_fixed_of_train": float(data.labels[va][:, data.labels[tr].mean(0).argmax()].mean())}
+    result = {"train": train_dirs, "scored_on": "held-out meshes (vglb train's split, seeds 0-2)", "runs": runs}
+    print(json.dumps(result, indent=1))
+    name = "state_probe_heldout_" + "_".join(Path(d).name for d in train_dirs)
+    (Path(__file__).parent / f"{name}.json").write_text(json.dumps(result, indent=1) + "\n")
+
+
 def main() -> None:
+    if sys.argv[1:2] == ["--heldout"]:
+        return heldout(sys.argv[2:])
     train_dirs = sys.argv[1:] or DEFAULT_TRAIN
     test_dir = "data/labels/w3/push_test"
     train, test = [LabelDataset(d) for d in train_dirs], LabelDataset(test_dir)

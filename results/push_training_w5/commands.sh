@@ -1,0 +1,20 @@
+#!/bin/bash
+# World 5's push selectors and their executed evaluation (2026-12-24, this project's 2-core CPU;
+# times and the choice in README.md). Each command resumes when run again. The labels are the
+# committed tables' (labels/push/*): with them, skip the collections and use
+# --data labels/push/train labels/push/train-xl after `vglb dataset observe` of each.
+set -e
+L=data/labels/w5/push
+V=.venv/bin/vglb
+T=out/train
+$V collect --task push --split train --out $L/train --extra-views 5 --workers 2
+$V collect --task push --split train-xl --limit 360 --out $L/train-xl --extra-views 5 --workers 2
+DATA="$L/train $L/train-xl"
+train() {  # name, seed, flags: soft labels, view consistency, 20 epochs on one thread; no test split read
+  OMP_NUM_THREADS=1 $V train --task push --data $DATA --out $T/push_w5_$1_s$2.pt --epochs 20 --seed $2 --soft-labels \
+    --consistency 1.0 --device cpu $3
+}
+# The two candidates, one flag apart. Rule fixed before they ran: the higher best validation
+# selected success (held-out meshes, seed 0) ships; its seed 1 is trained and run beside it.
+train world 0 ""
+train goal 0 "--goal-frame"
