@@ -14,7 +14,10 @@ train() {  # name, seed, flags: soft labels, view consistency, 20 epochs on one 
   OMP_NUM_THREADS=1 $V train --task push --data $DATA --out $T/push_w5_$1_s$2.pt --epochs 20 --seed $2 --soft-labels \
     --consistency 1.0 --device cpu $3
 }
-# The two candidates, one flag apart. Rule fixed before they ran: the higher best validation
+# The candidates, one flag apart. Rule fixed before they ran: the higher best validation
 # selected success (held-out meshes, seed 0) ships; its seed 1 is trained and run beside it.
 train world 0 ""
-train goal 0 "--goal-frame"
+# train goal 0 "--goal-frame"   # the goal frame turned about the seen points' centroid (before ce21e82):
+#                               # validation 0.789, but its frame moved with the cameras; retired, see README.md
+train goalbox 0 "--goal-frame"  # the goal frame turned about the seen outline's centre (ce21e82)
+train goalbox 1 "--goal-frame"  # the second seed of whichever of world / goalbox ships

@@ -245,6 +245,11 @@ def render_markdown(results: dict) -> str:
                                    if "retry_blind" in m else within(m["retry"]))
                      + (f" (oracle, one try: {oracle:.3f})" if oracle is not None else "")
                      + f"; first failures replayed to the same outcome: {m['retry_replayed_same']:.2f}")
+            if "retry_informed_vs_blind" in m:
+                v = m["retry_informed_vs_blind"]
+                L.append(f"  - of {v['first_failures']} first failures: the second choice differs on "
+                         f"{v['second_choice_differs']}; solved within {len(m['retry'])} tries only informed "
+                         f"{v['only_informed']}, only blind {v['only_blind']}")
         L.append("")
     calibrated = {n: main[n]["calibration"] for n in names if "calibration" in main[n]}
     if calibrated:
