@@ -148,9 +148,9 @@ def test_user_meshes_are_collected_and_evaluated_like_catalogue_objects(setup, t
     assert list(retry) == ["1", "2", "3"] and retry["1"] == res["methods"]["selector_3d"]["success_rate"]
     assert retry["1"] <= retry["2"] <= retry["3"] and res["methods"]["selector_3d"]["retry_replayed_same"] == 1.0
     records = [json.loads(line) for line in (tmp_path / "ev" / "records.jsonl").read_text().splitlines()]
-    assert list(res["methods"]["selector_3d"]["retry_blind"]) == ["1", "2", "3"]  # trained now: it has the evidence
+    assert list(res["methods"]["selector_3d"]["retry_informed"]) == ["1", "2", "3"]  # trained now: it has the evidence
     for r in records:
-        for key in ("tries", "tries_blind"):  # the informed retry and the blind one beside it
+        for key in ("tries", "tries_informed"):  # the blind retry and the informed one beside it
             tries = r["methods"]["selector_3d"][key]
             assert tries[0]["behavior"] == r["methods"]["selector_3d"]["behavior"] and 1 <= len(tries) <= 3
             assert len({t["behavior"] for t in tries}) == len(tries)  # never the same behavior twice

@@ -58,16 +58,16 @@ def test_failure_fractions_share_unrun_repeats_as_the_observed_failures():
 def test_the_summary_sets_the_informed_retry_beside_the_blind_one():
     from vglb.evaluation.summary import _method_summary
 
-    def row(informed, blind):
+    def row(blind, informed):
         def tries(outcomes, tag):
             return [{"behavior": "first" if i == 0 else f"{tag}{i}", "success": o,
                      "reason": "success" if o else "off_goal"} for i, o in enumerate(outcomes)]
-        t = tries(informed, "i")
-        return {"category": "cup", "methods": {"sel": {**t[0], "tries": t, "tries_blind": tries(blind, "b")}}}
+        t = tries(blind, "b")
+        return {"category": "cup", "methods": {"sel": {**t[0], "tries": t, "tries_informed": tries(informed, "i")}}}
 
     rows = [row((False, True), (False, False, False)), row((True,), (True,)), row((False, False, False), (False, True))]
     s = _method_summary(rows, "sel", None, tries=3)
     assert s["retry"] == {"1": round(1 / 3, 4), "2": round(2 / 3, 4), "3": round(2 / 3, 4)}
-    assert s["retry_blind"]["2"] == round(2 / 3, 4) and s["retry_blind"]["1"] == round(1 / 3, 4)
+    assert s["retry_informed"]["2"] == round(2 / 3, 4) and s["retry_informed"]["1"] == round(1 / 3, 4)
     assert s["retry_informed_vs_blind"] == {"first_failures": 2, "second_choice_differs": 2, "only_informed": 1,
                                             "only_blind": 1}

@@ -1,5 +1,6 @@
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -228,24 +229,28 @@ def test_the_offline_evaluation_draws_the_views_twice_for_the_code_ratio_and_the
     assert few["val_view_ratio"] > 0.0 and 0.0 <= few["val_same_choice"] <= 1.0
 
 
-# Measured on these six configs with the shipped checkpoints (2026-12-24): code distance between
-# the random and unseen rigs over that between different configs, and same choices of six.
-SHIPPED_INVARIANCE = {"grasp": (0.5, 3), "push": (0.5, 3)}  # (most ratio, fewest same choices) held
+# Measured on these six test configs with the shipped checkpoints (2026-12-24): the code
+# distance between the random and unseen rigs over that between different configs (grasp 0.38,
+# push 0.22), the same choice (grasp 4 of 6, push 3), the two choices' test label rates agreeing
+# (both at least 0.8 or both below: grasp 5, push 6). Held with a margin: another CPU's floats
+# may turn a near-tie.
+SHIPPED_INVARIANCE = {"grasp": (0.45, 3, 4), "push": (0.3, 2, 5)}  # most ratio, fewest same, fewest agreeing
 
 
 @pytest.mark.parametrize("task", sorted(SHIPPED_INVARIANCE))
 def test_the_shipped_selectors_code_is_view_invariant(task):
     """For fixed objects, the shipped selector's code distance between two camera rigs is small
-    against its distance between different objects, and it mostly chooses the same behavior
-    (the evaluations report both on the test split). Push's sample carries the goal, as the
-    evaluation's does: a goal-frame selector reads it."""
+    against its distance between different objects, and its two choices mostly are the same or
+    as good (the evaluations report all three on the test split). Push's sample carries the
+    goal, as the evaluation's does: the goal-frame selector turns its grid with it."""
     from vglb.evaluation.protocols import protocol_views
-    from vglb.objects.catalogue import catalogue
+    from vglb.labels.dataset import LabelDataset
+    from vglb.objects.catalogue import Config, catalogue
     from vglb.selector.checkpoint import load_checkpoint, pretrained_selector
     from vglb.selector.model import views_sample
     from vglb.tasks import make_env
 
-    model, _ = load_checkpoint(pretrained_selector(task), task=task)
+    model, meta = load_checkpoint(pretrained_selector(task), task=task)
     configs = catalogue(task, "test")[::37][:6]  # six objects of several categories
     env = make_env(task, split="test", control="pose", render_views=False)
     codes, choices = {"random": [], "unseen": []}, {"random": [], "unseen": []}
@@ -255,15 +260,21 @@ def test_the_shipped_selectors_code_is_view_invariant(task):
             sample = views_sample(env.observe_views(protocol_views(rig, cfg.id, 3)), goal=env.goal)
             with torch.no_grad():
                 code = model.codes([sample])
-                choices[rig].append(int(model.scores(code)[0].argmax()))
+                choices[rig].append(meta["behaviors"][int(model.scores(code)[0].argmax())])
             codes[rig].append(code[0].numpy())
     env.close()
     a, b = np.array(codes["random"]), np.array(codes["unseen"])
     d = np.linalg.norm(a[:, None] - b[None], axis=-1)
     same, other = np.diag(d).mean(), d[~np.eye(len(d), dtype=bool)].mean()
-    most_ratio, fewest_same = SHIPPED_INVARIANCE[task]
+    labels = Path(__file__).resolve().parents[1] / "labels" / task / "test"
+    table = LabelDataset(labels, observations=False)  # the committed test labels, by key
+    row = {Config.from_dict(c).key: i for i, c in enumerate(table.configs)}
+    rate = [[table.success_rate[row[cfg.key], table.behaviors.index(choices[rig][k])] for rig in choices]
+            for k, cfg in enumerate(configs)]
+    most_ratio, fewest_same, fewest_agreeing = SHIPPED_INVARIANCE[task]
     assert same < most_ratio * other, (same, other)
     assert sum(x == y for x, y in zip(choices["random"], choices["unseen"])) >= fewest_same, choices
+    assert sum((x >= 0.8) == (y >= 0.8) for x, y in rate) >= fewest_agreeing, rate
 
 
 def test_turning_the_world_turns_the_lifted_points_and_the_centre_grasp_labels():

@@ -21,3 +21,10 @@ train world 0 ""
 #                               # validation 0.789, but its frame moved with the cameras; retired, see README.md
 train goalbox 0 "--goal-frame"  # the goal frame turned about the seen outline's centre (ce21e82)
 train goalbox 1 "--goal-frame"  # the second seed of whichever of world / goalbox ships
+cp $T/push_w5_goalbox_s0.pt vglb/models/selector_push.pt   # shipped (the rule above); seed 1 is seed1.pt here
+git show c2469cb:vglb/models/selector_push.pt > $T/push_shipped_w3.pt   # the selector shipped before (world 3's labels)
+$V evaluate --task push --split test --selector vglb/models/selector_push.pt --extra seed1=results/push_training_w5/seed1.pt \
+  --extra world_frame=$T/push_w5_world_s0.pt --extra shipped_w3=$T/push_shipped_w3.pt \
+  --policy contextual_3d=vglb/models/dagger_push.pt --policy abstract_3d_image=vglb/models/bc_push.pt \
+  --policy abstract_3d_rl=results/push_rl_demos/general_td3_rerun.pt --labels labels/push/test \
+  --protocols random,unseen --tries 3 --workers 2 --videos 2 --out out/eval_push_test_w5   # results/eval_push_test_w5

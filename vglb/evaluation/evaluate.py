@@ -286,10 +286,9 @@ def _library_methods(env, cfg: Config, job: dict, selectors: dict, library: list
             methods[method]["offline"] = rates.get(behavior)  # None: not labelled
     if job.get("tries", 1) > 1 and "selector_3d" in p_success:
         sel, first = selectors["selector_3d"], methods["selector_3d"]
-        informed = "failure_evidence" in sel[1]["train_args"]  # selectors trained before 2026-12-24 have none
-        first["tries"] = _retries(env, cfg, sel, first, job, views, protocol, informed)
-        if informed:  # beside it, the blind next-best, on the same first try
-            first["tries_blind"] = _retries(env, cfg, sel, first, job, views, protocol, informed=False)
+        first["tries"] = _retries(env, cfg, sel, first, job, views, protocol, informed=False)
+        if "failure_evidence" in sel[1]["train_args"]:  # beside it, the informed retry (none before 2026-12-24)
+            first["tries_informed"] = _retries(env, cfg, sel, first, job, views, protocol, informed=True)
     return codes, decide_ms, methods, done
 
 

@@ -234,15 +234,15 @@ def render_markdown(results: dict) -> str:
     if retried:
         L += [f"## Trying again (views `{results['views']['main_protocol']}`)", "",
               "After a failure the scene is recovered (the hand opens, the arm goes home, the object rests where "
-              "it fell), seen again by the same cameras, and the selector chooses among the behaviors not yet "
-              "tried: by its score of the new view (blind), or with what the failed tries showed added (informed: "
-              "which behavior failed and how, weighed on the training labels; `vglb.selector.retry`). Success "
-              "within k tries:", ""]
+              "it fell), seen again by the same cameras, and the selector chooses its best-scored behavior of the "
+              "new view not yet tried there (blind); beside it, where the checkpoint has the evidence, the informed "
+              "retry adds what the failed tries showed (which behavior failed and how, weighed on the training "
+              "labels; `vglb.selector.retry`). Success within k tries:", ""]
         for n, m in retried.items():
             oracle = main.get("oracle", {}).get("success_rate")
             within = lambda r: ", ".join(f"{k}: {v:.3f}" for k, v in r.items())  # noqa: E731
-            L.append(f"- {n}: " + (f"informed {within(m['retry'])}; blind {within(m['retry_blind'])}"
-                                   if "retry_blind" in m else within(m["retry"]))
+            L.append(f"- {n}: " + within(m["retry"])
+                     + (f"; informed {within(m['retry_informed'])}" if "retry_informed" in m else "")
                      + (f" (oracle, one try: {oracle:.3f})" if oracle is not None else "")
                      + f"; first failures replayed to the same outcome: {m['retry_replayed_same']:.2f}")
             if "retry_informed_vs_blind" in m:

@@ -42,19 +42,20 @@ def _method_summary(rows: list[dict], name: str, oracle_rate: float | None, abst
     for r in rows:
         reasons[r["methods"][name]["reason"]] = reasons.get(r["methods"][name]["reason"], 0) + 1
     s["outcomes"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
-    for key, out in (("tries", "retry"), ("tries_blind", "retry_blind")):
+    for key, out in (("tries", "retry"), ("tries_informed", "retry_informed")):
         if all(key in r["methods"][name] for r in rows):  # success within k tries
             s[out] = {str(k): round(float(np.mean([any(t["success"] for t in r["methods"][name][key][:k])
                                                    for r in rows])), 4) for k in range(1, tries + 1)}
-    if "retry_blind" in s:  # the two retries side by side, on the configs whose first try failed
+    if "retry_informed" in s:  # the two retries side by side, on the configs whose first try failed
         failed = [r["methods"][name] for r in rows if not r["methods"][name]["success"]]
         within = lambda t: any(x["success"] for x in t)  # noqa: E731
         s["retry_informed_vs_blind"] = {
             "first_failures": len(failed),
-            "second_choice_differs": sum(len(m["tries"]) > 1 and len(m["tries_blind"]) > 1
-                                         and m["tries"][1]["behavior"] != m["tries_blind"][1]["behavior"] for m in failed),
-            "only_informed": sum(within(m["tries"]) and not within(m["tries_blind"]) for m in failed),
-            "only_blind": sum(within(m["tries_blind"]) and not within(m["tries"]) for m in failed)}
+            "second_choice_differs": sum(len(m["tries"]) > 1 and len(m["tries_informed"]) > 1
+                                         and m["tries"][1]["behavior"] != m["tries_informed"][1]["behavior"]
+                                         for m in failed),
+            "only_informed": sum(within(m["tries_informed"]) and not within(m["tries"]) for m in failed),
+            "only_blind": sum(within(m["tries"]) and not within(m["tries_informed"]) for m in failed)}
     if "retry" in s:
         s["retry_replayed_same"] = round(float(np.mean([r["methods"][name]["tries"][0].get("replayed_same", True)
                                                          for r in rows])), 4)
