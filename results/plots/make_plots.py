@@ -25,7 +25,7 @@ SIZE, DPI = (8, 5), 100  # 800 x 500 px
 plt.rcParams.update({"font.size": 12, "axes.titlesize": 13, "axes.labelsize": 12, "legend.fontsize": 10,
                      "axes.grid": True, "grid.alpha": 0.3})
 # One colour per method in every figure; methods not named here take the rest of tab10 in turn.
-COLORS = {"selector_3d": "tab:blue", "cons": "tab:olive", "dexnet": "tab:pink", "selector_2d": "tab:cyan", "oracle": "0.35", "best_fixed": "tab:orange",
+COLORS = {"selector_3d": "tab:blue", "cons": "tab:olive", "seed1": "navy", "dexnet": "tab:pink", "selector_2d": "tab:cyan", "oracle": "0.35", "best_fixed": "tab:orange",
           "random": "0.75", "abstract_3d": "tab:green", "abstract_3d_image": "tab:purple",
           "contextual_3d": "tab:brown", "abstract_3d_rl": "tab:red"}
 
@@ -191,6 +191,7 @@ if __name__ == "__main__":
         grasp_reliability()
         per_category("grasp", RESULTS / "eval_grasp_test_w5_sel" / "results.json",
                      only=("selector_3d", "cons", "dexnet", "oracle", "best_fixed"))
-        per_category("push", RESULTS / "eval_push_test" / "results.json")
+        per_category("push", RESULTS / "eval_push_test_w5" / "results.json",
+                     only=("selector_3d", "seed1", "oracle", "best_fixed", "abstract_3d", "abstract_3d_image"))
         per_category("transport", RESULTS / "eval_transport_test" / "results.json")
         push_bc_curve()
