@@ -28,3 +28,9 @@ $V evaluate --task push --split test --selector vglb/models/selector_push.pt --e
   --policy contextual_3d=vglb/models/dagger_push.pt --policy abstract_3d_image=vglb/models/bc_push.pt \
   --policy abstract_3d_rl=results/push_rl_demos/general_td3_rerun.pt --labels labels/push/test \
   --protocols random,unseen --tries 3 --workers 2 --videos 2 --out out/eval_push_test_w5   # results/eval_push_test_w5
+
+# A larger training set (2026-12-24, after the run above). Rule fixed before it ran: the
+# candidate trained on train + the first 720 of train-xl ships over the one above if its
+# offline selected success on train-xl's configs 720-899 (180 meshes neither trained on) is
+# higher; a tie keeps the one above.
+$V collect --task push --split train-xl --limit 900 --out $L/train-xl900 --reuse $L/train-xl --extra-views 5 --workers 2

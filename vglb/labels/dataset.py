@@ -775,7 +775,6 @@ def failure_fractions(rows: list[dict], config_ids: list[str], behaviors: list[s
     return out
 
 
-
 class LabelDataset:
     """A map-style dataset (works with torch.utils.data.DataLoader) over a finalised directory.
 
