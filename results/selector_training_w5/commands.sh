@@ -28,3 +28,10 @@ $V evaluate --task grasp --split test $M --labels labels/grasp/test --protocols 
   --videos 2 --out out/eval_grasp_test_w5_sel
 $V evaluate --task grasp --meshes pybullet_data --size 0.06:0.22 --mass 0.3 --poses 2 --objects pybullet_data $M \
   --labels labels/grasp/external --protocols random,unseen --tries 3 --workers 2 --videos 0 --out out/eval_grasp_external_w5_sel
+
+# Which of plain and consistency ships, decided again on more held-out configs (2026-12-24,
+# after the test run above; rule fixed before these labels were collected): the offline selected
+# success of w5_plain_cal.pt (shipped) and cons_cal.pt on train-xl's configs 520-699 (180 meshes
+# neither trained on); the consistency-trained one replaces the shipped selector if it is higher
+# by at least 0.02 (about 4 configs), otherwise the shipped one stays.
+$V collect --task grasp --split train-xl --limit 700 --out $L/train-xl700 --reuse $L/train-xl --extra-views 5 --workers 1
