@@ -34,3 +34,7 @@ $V evaluate --task push --split test --selector vglb/models/selector_push.pt --e
 # offline selected success on train-xl's configs 720-899 (180 meshes neither trained on) is
 # higher; a tie keeps the one above.
 $V collect --task push --split train-xl --limit 900 --out $L/train-xl900 --reuse $L/train-xl --extra-views 5 --workers 2
+OMP_NUM_THREADS=1 $V train --task push --data $L/train $L/train-xl900 --limit 1335 --out $T/push_w5_xl720_s0.pt --epochs 20 \
+  --seed 0 --soft-labels --consistency 1.0 --goal-frame --device cpu   # 1335: the 615 of train, the first 720 of train-xl
+.venv/bin/python tools/score_offline.py $L/train-xl900 --configs 720:900 --out results/push_training_w5/heldout_xl.json \
+  vglb/models/selector_push.pt $T/push_w5_xl720_s0.pt

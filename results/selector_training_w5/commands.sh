@@ -31,7 +31,9 @@ $V evaluate --task grasp --meshes pybullet_data --size 0.06:0.22 --mass 0.3 --po
 
 # Which of plain and consistency ships, decided again on more held-out configs (2026-12-24,
 # after the test run above; rule fixed before these labels were collected): the offline selected
-# success of w5_plain_cal.pt (shipped) and cons_cal.pt on train-xl's configs 520-699 (180 meshes
+# success of the shipped selector (w5_plain_cal.pt) and cons_cal.pt on train-xl's configs 520-699 (180 meshes
 # neither trained on); the consistency-trained one replaces the shipped selector if it is higher
 # by at least 0.02 (about 4 configs), otherwise the shipped one stays.
 $V collect --task grasp --split train-xl --limit 700 --out $L/train-xl700 --reuse $L/train-xl --extra-views 5 --workers 1
+.venv/bin/python tools/score_offline.py $L/train-xl700 --configs 520:700 --out results/selector_training_w5/heldout_xl.json \
+  vglb/models/selector_grasp.pt results/selector_training_w5/cons_cal.pt
