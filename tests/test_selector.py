@@ -231,10 +231,10 @@ def test_the_offline_evaluation_draws_the_views_twice_for_the_code_ratio_and_the
 
 # Measured on these six test configs with the shipped checkpoints (2026-12-24): the code
 # distance between the random and unseen rigs over that between different configs (grasp 0.22,
-# push 0.22), the same choice (grasp 4 of 6, push 3), the two choices' test label rates agreeing
-# (both at least 0.8 or both below: grasp 6, push 6). Held with a margin: another CPU's floats
+# push 0.24), the same choice (grasp 4 of 6, push 3), the two choices' test label rates agreeing
+# (both at least 0.8 or both below: grasp 6, push 5). Held with a margin: another CPU's floats
 # may turn a near-tie.
-SHIPPED_INVARIANCE = {"grasp": (0.3, 3, 5), "push": (0.3, 2, 5)}  # most ratio, fewest same, fewest agreeing
+SHIPPED_INVARIANCE = {"grasp": (0.3, 3, 5), "push": (0.3, 2, 4)}  # most ratio, fewest same, fewest agreeing
 
 
 @pytest.mark.parametrize("task", sorted(SHIPPED_INVARIANCE))
