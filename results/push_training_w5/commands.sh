@@ -2,7 +2,8 @@
 # World 5's push selectors and their executed evaluation (2026-12-24, this project's 2-core CPU;
 # times and the choice in README.md). Each command resumes when run again. The labels are the
 # committed tables' (labels/push/*): with them, skip the collections and use
-# --data labels/push/train labels/push/train-xl after `vglb dataset observe` of each.
+# --data labels/push/train labels/push/train-xl after `vglb dataset observe` of each (that
+# train-xl table has 900 configs: add --limit 975 to the first trainings, which had 360).
 set -e
 L=data/labels/w5/push
 V=.venv/bin/vglb
@@ -38,7 +39,7 @@ $V collect --task push --split train-xl --limit 900 --out $L/train-xl900 --reuse
 OMP_NUM_THREADS=1 $V train --task push --data $L/train $L/train-xl900 --limit 1335 --out $T/push_w5_xl720_s0.pt --epochs 20 \
   --seed 0 --soft-labels --consistency 1.0 --goal-frame --device cpu   # 1335: the 615 of train, the first 720 of train-xl
 .venv/bin/python tools/score_offline.py $L/train-xl900 --configs 720:900 --out results/push_training_w5/heldout_xl.json \
-  vglb/models/selector_push.pt $T/push_w5_xl720_s0.pt
+  $T/push_w5_goalbox_s0.pt $T/push_w5_xl720_s0.pt   # run again after seed 1, with every candidate (heldout_xl.json)
 # Higher (0.692 against 0.666; heldout_xl.json): it ships, its seed 1 beside it, and the test run again with every row
 OMP_NUM_THREADS=2 $V train --task push --data $L/train $L/train-xl900 --limit 1335 --out $T/push_w5_xl720_s1.pt --epochs 20 \
   --seed 1 --soft-labels --consistency 1.0 --goal-frame --device cpu
